@@ -26,7 +26,9 @@ if(SCREWDEM_OPENMP)
 endif()
 
 add_library(screwdem_options INTERFACE)
-target_compile_options(screwdem_options INTERFACE -Wall -Wextra)
+# -fno-math-errno: std::sqrt need not set errno, so it compiles to one instruction without a
+# libm fallback branch in the contact loops (nothing in screwdem reads errno).
+target_compile_options(screwdem_options INTERFACE -Wall -Wextra -fno-math-errno)
 if(SCREWDEM_NATIVE)
   target_compile_options(screwdem_options INTERFACE -march=native)
 endif()
@@ -41,13 +43,19 @@ endif()
 
 # One library per module: sources in src/<module>/, public headers in include/screwdem/<module>/.
 # A module may only include the modules it names in DEPS, so a wrong include fails to link.
+# PRIVATE_LIBS are used by the module's sources only: their compile options do not reach the
+# modules that depend on it (CGAL's -frounding-math would otherwise stop constant folding and
+# cost a division per contact in the pair loop of src/sim).
 function(screwdem_module name)
-  cmake_parse_arguments(M "" "" "DEPS;LIBS" ${ARGN})
+  cmake_parse_arguments(M "" "" "DEPS;LIBS;PRIVATE_LIBS" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
   if(srcs)
     add_library(screwdem_${name} STATIC ${srcs})
     target_include_directories(screwdem_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
     target_link_libraries(screwdem_${name} PUBLIC screwdem_options ${M_LIBS})
+    if(M_PRIVATE_LIBS)
+      target_link_libraries(screwdem_${name} PRIVATE ${M_PRIVATE_LIBS})
+    endif()
     foreach(d IN LISTS M_DEPS)
       target_link_libraries(screwdem_${name} PUBLIC screwdem_${d})
     endforeach()
@@ -68,7 +76,7 @@ screwdem_module(domain     DEPS core)
 screwdem_module(neighbour  DEPS particles domain)
 screwdem_module(scene      DEPS domain LIBS tomlplusplus::tomlplusplus)
 screwdem_module(contact    DEPS particles neighbour scene domain)
-screwdem_module(geometry   DEPS core LIBS CGAL::CGAL)
+screwdem_module(geometry   DEPS core PRIVATE_LIBS CGAL::CGAL)
 screwdem_module(walls      DEPS contact neighbour)
 screwdem_module(integrate  DEPS particles)
 screwdem_module(io         DEPS particles scene LIBS hdf5::hdf5 ZLIB::ZLIB)

@@ -13,6 +13,15 @@ double damping_ratio_from_restitution(double e) {
     return l / std::sqrt(l * l + pi * pi);
 }
 
+void PairCoefficients::derive() {
+    // LIGGGHTS 3.8 normal_model_hertz.h / tangential_model_history.h: γ = -2 sqrt(5/6) β sqrt(S m*)
+    // with S_n = 2 Y* sqrt(R* δ) and S_t = 8 G* sqrt(R* δ).
+    const double tsuji = -2.0 * std::sqrt(5.0 / 6.0) * beta;
+    hertz_normal_damping = tsuji * std::sqrt(2.0 * youngs_eff);
+    hertz_tangential_damping = tsuji * std::sqrt(8.0 * shear_eff);
+    linear_tangential_damping_ratio = std::sqrt(tangential_stiffness_ratio);
+}
+
 namespace {
 
 std::string join_names(const std::vector<scene::MaterialSpec>& m) {
@@ -55,6 +64,7 @@ InteractionTable::InteractionTable(const std::vector<scene::MaterialSpec>& mater
         c.normal_stiffness = in.normal_stiffness;
         c.tangential_stiffness_ratio = in.tangential_stiffness_ratio;
         c.defined = true;
+        c.derive();
         table_[b * n_ + a] = c;
     }
     // Pairs that can meet: (particle, particle) and (particle, wall).

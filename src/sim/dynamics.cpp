@@ -51,7 +51,8 @@ public:
         wall_stats = {};
         if (s.has_box_walls) {
             wall_stats = contact::compute_box_wall_forces<Law>(s.store, s.box, s.wall_material, wall_history_,
-                                                               s.table, s.params, want_energy, record);
+                                                               s.table, s.params, want_energy, record,
+                                                               &wall_candidates_);
             st.merge(wall_stats);
         }
         if (s.meshes.size() > 0) {
@@ -91,6 +92,7 @@ public:
         }
         pair_history_.template prepare<Law>(s.list.pair_count());
         wall_history_.template prepare<Law>(s.has_box_walls ? s.store.size() : 0);
+        refresh_wall_candidates(s);
     }
 
     void export_history(const SimState& s, io::Checkpoint& c) const override {
@@ -124,6 +126,7 @@ public:
     void import_history(SimState& s, const io::Checkpoint& c) override {
         pair_history_.template prepare<Law>(s.list.pair_count());
         wall_history_.template prepare<Law>(s.has_box_walls ? s.store.size() : 0);
+        refresh_wall_candidates(s);
         const std::uint32_t per = c.pair_history.values_per_record;
         if (per == 0) return;
         std::vector<neighbour::PairKey> keys(c.pair_history.id_a.size());
@@ -163,6 +166,7 @@ public:
                 if constexpr (Law::needs_rolling_history)
                     wall_history_.rolling[k] = {w.values[per * r + o], w.values[per * r + o + 1], w.values[per * r + o + 2]};
             }
+            contact::zero_far_wall_history(wall_history_, wall_candidates_, s.store.size());
         }
     }
 
@@ -177,6 +181,15 @@ public:
     }
 
 private:
+    /// Box walls: only particles within a skin of a wall face are visited between rebuilds.
+    void refresh_wall_candidates(const SimState& s) {
+        wall_candidates_.clear();
+        if (!s.has_box_walls) return;
+        wall_candidates_ = contact::wall_candidates(s.store, s.box, s.skin);
+        contact::zero_far_wall_history(wall_history_, wall_candidates_, s.store.size());
+    }
+
+    std::vector<std::uint32_t> wall_candidates_;
     contact::PairHistory pair_history_;
     contact::WallHistory wall_history_;
     contact::ForceScratch scratch_;

@@ -21,6 +21,7 @@ PairCoefficients hertz_coefficients(double mu) {
     c.beta = -0.2154538;
     c.friction = mu;
     c.defined = true;
+    c.derive();
     return c;
 }
 

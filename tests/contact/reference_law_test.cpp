@@ -128,6 +128,7 @@ PairCoefficients coefficients(double mu, double mu_r, double k_c, double gamma) 
     c.normal_stiffness = 2e3;
     c.tangential_stiffness_ratio = 2.0 / 7.0;
     c.defined = true;
+    c.derive();
     return c;
 }
 

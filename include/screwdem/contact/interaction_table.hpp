@@ -28,6 +28,15 @@ struct PairCoefficients {
     double normal_stiffness = 0.0;         ///< linear law k_n [N/m]
     double tangential_stiffness_ratio = 0.0;  ///< linear law k_t / k_n [-]
     bool defined = false;       ///< false for pairs of materials that never meet (not looked up)
+
+    // Derived per-pair constants, filled by derive(): they take square roots of material constants
+    // out of the per-contact work (one sqrt per contact serves both damping coefficients).
+    double hertz_normal_damping = 0.0;      ///< -2 sqrt(5/6) β sqrt(2 Y*): γ_n = this · sqrt(m* sqrt(R* δ))
+    double hertz_tangential_damping = 0.0;  ///< -2 sqrt(5/6) β sqrt(8 G*): γ_t = this · sqrt(m* sqrt(R* δ))
+    double linear_tangential_damping_ratio = 0.0;  ///< sqrt(k_t/k_n): γ_t = γ_n · this (linear law)
+
+    /// Fills the derived constants from the primary ones; call after setting them.
+    void derive();
 };
 
 /// β(e) = ln e / sqrt(ln²e + π²), the damping ratio of a linear oscillator with restitution e.

@@ -26,6 +26,7 @@ struct NormalOutput {
     double force = 0.0;      ///< F_n (signed; clamped when asked) [N]
     double stiffness = 0.0;  ///< k_n at the current δ [N/m] (used by EPSD rolling)
     double root = 0.0;       ///< sqrt(R* δ) [m] (Hertz; 0 for linear)
+    double damping_root = 0.0;  ///< Hertz: sqrt(m* sqrt(R* δ)); linear: sqrt(m* k_n) (shared by γ_n and γ_t)
 };
 
 /// Tangential spring stiffness k_t [N/m] and damping coefficient γ_t [N s/m].
@@ -43,9 +44,11 @@ struct HertzTsuji {
                                  double v_n, bool clamp) {
         NormalOutput o;
         o.root = std::sqrt(r_eff * delta);
-        const double S_n = 2.0 * c.youngs_eff * o.root;
         o.stiffness = (4.0 / 3.0) * c.youngs_eff * o.root;
-        const double gamma_n = -2.0 * std::sqrt(5.0 / 6.0) * c.beta * std::sqrt(S_n * m_eff);
+        // γ_n = -2 sqrt(5/6) β sqrt(S_n m*), S_n = 2 Y* sqrt(R* δ): the material part is in
+        // c.hertz_normal_damping, the contact part sqrt(m* sqrt(R* δ)) is shared with γ_t.
+        o.damping_root = std::sqrt(m_eff * o.root);
+        const double gamma_n = c.hertz_normal_damping * o.damping_root;
         const double f = o.stiffness * delta - gamma_n * v_n;
         o.force = clamp ? std::max(f, 0.0) : f;
         return o;
@@ -54,10 +57,10 @@ struct HertzTsuji {
     static double energy(const NormalOutput& o, double delta) { return 0.4 * o.stiffness * delta * delta; }
 
     /// Mindlin (1949) k_t = S_t = 8 G* sqrt(R* δ); γ_t = -2 sqrt(5/6) β sqrt(S_t m*) (LIGGGHTS 3.8).
-    static TangentialCoefficients tangential(const PairCoefficients& c, const NormalOutput& o, double m_eff) {
+    static TangentialCoefficients tangential(const PairCoefficients& c, const NormalOutput& o, double /*m_eff*/) {
         TangentialCoefficients t;
         t.stiffness = 8.0 * c.shear_eff * o.root;
-        t.damping = -2.0 * std::sqrt(5.0 / 6.0) * c.beta * std::sqrt(t.stiffness * m_eff);
+        t.damping = c.hertz_tangential_damping * o.damping_root;
         return t;
     }
 };
@@ -70,7 +73,8 @@ struct LinearSpringDashpot {
                                  double v_n, bool clamp) {
         NormalOutput o;
         o.stiffness = c.normal_stiffness;
-        const double gamma_n = -2.0 * c.beta * std::sqrt(m_eff * c.normal_stiffness);
+        o.damping_root = std::sqrt(m_eff * c.normal_stiffness);
+        const double gamma_n = -2.0 * c.beta * o.damping_root;
         const double f = o.stiffness * delta - gamma_n * v_n;
         o.force = clamp ? std::max(f, 0.0) : f;
         return o;
@@ -79,10 +83,10 @@ struct LinearSpringDashpot {
     static double energy(const NormalOutput& o, double delta) { return 0.5 * o.stiffness * delta * delta; }
 
     /// k_t = (k_t/k_n) k_n; γ_t = -2 β sqrt(m* k_t) (same damping ratio as the normal spring).
-    static TangentialCoefficients tangential(const PairCoefficients& c, const NormalOutput& o, double m_eff) {
+    static TangentialCoefficients tangential(const PairCoefficients& c, const NormalOutput& o, double /*m_eff*/) {
         TangentialCoefficients t;
         t.stiffness = c.tangential_stiffness_ratio * o.stiffness;
-        t.damping = -2.0 * c.beta * std::sqrt(m_eff * t.stiffness);
+        t.damping = -2.0 * c.beta * c.linear_tangential_damping_ratio * o.damping_root;  // -2β sqrt(m* k_t)
         return t;
     }
 };

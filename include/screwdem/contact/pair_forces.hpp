@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -77,7 +78,34 @@ struct ForceScratch {
 
 namespace detail {
 
+/// Minimum-image shift of the hot loop: per axis the period L and L/2, with L = 0 and L/2 = ∞ on
+/// axes that are not periodic, so the wrap is two compares and selects per axis, no branch and no
+/// call. Valid for |d| < 3L/2, which the engine guarantees (positions are wrapped at every rebuild
+/// and move by less than the skin between rebuilds; Box::minimum_image keeps the general fallback).
+struct PeriodicShift {
+    double length[3];
+    double half[3];
+    explicit PeriodicShift(const domain::Box& box) {
+        for (int a = 0; a < 3; ++a) {
+            length[a] = box.periodic(a) ? box.length(a) : 0.0;
+            half[a] = box.periodic(a) ? 0.5 * box.length(a) : std::numeric_limits<double>::infinity();
+        }
+    }
+    [[gnu::always_inline]] double wrap(double d, int a) const {
+        d -= d > half[a] ? length[a] : 0.0;
+        d += d < -half[a] ? length[a] : 0.0;
+        return d;
+    }
+    [[gnu::always_inline]] Vec3 apply(Vec3 d) const { return {wrap(d.x, 0), wrap(d.y, 1), wrap(d.z, 2)}; }
+};
+
 /// Pairs of slots [i_begin, i_end): the hot loop.
+///
+/// Per touching pair it takes one square root (the distance) and one division: with P = R_i R_j,
+/// S = R_i + R_j, M = 1/m_i + 1/m_j and q = 1/(P S M |d|),
+///   1/|d| = P S M q,   R* = P/S = P² M |d| q,   m* = 1/M = P S |d| q,   1/min(R) = max(R) S M |d| q,
+/// instead of four divisions (the divider is the scarce unit of this loop). Statistics accumulate
+/// in registers and are written once per range.
 template <class Law, bool WantEnergy, bool Periodic>
 void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                 const InteractionTable& table, const domain::Box& box, const LawParams& p,
@@ -92,40 +120,53 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
     const std::uint32_t* partner = list.partner.data();
     Vec3* ht = Law::needs_tangential_history ? h.tangential.data() : nullptr;
     Vec3* hr = Law::needs_rolling_history ? h.rolling.data() : nullptr;
+    const PeriodicShift shift(box);
+    std::size_t contacts = 0;
+    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio, energy = 0.0;
     for (std::uint32_t i = i_begin; i < i_end; ++i) {
         const Vec3 xi = x[i];
+        const Vec3 vi = v[i];
         const double ri = rad[i];
+        const double inv_mi = inv_m[i];
+        const std::uint32_t mi = mat[i];
         Vec3 fi, ti;
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = partner[k];
-            const Vec3 d = Periodic ? box.minimum_image(xi, x[j]) : xi - x[j];
-            const double rsum = ri + rad[j];
+            Vec3 d = xi - x[j];
+            if constexpr (Periodic) d = shift.apply(d);
+            const double rj = rad[j];
+            const double rsum = ri + rj;
             const double dist2 = norm2(d);
             if (dist2 >= rsum * rsum) {
                 if constexpr (Law::needs_tangential_history) ht[k] = Vec3{};
                 if constexpr (Law::needs_rolling_history) hr[k] = Vec3{};
                 continue;
             }
+            const double dist = std::sqrt(dist2);
+            const double P = ri * rj;
+            const double M = inv_mi + inv_m[j];
+            const double q = 1.0 / (P * rsum * M * dist);
             ContactState cs;
-            cs.distance = std::sqrt(dist2);
-            cs.normal = d * (1.0 / cs.distance);
-            cs.overlap = rsum - cs.distance;
-            cs.relative_velocity = v[i] - v[j];
+            cs.distance = dist;
+            cs.normal = d * (P * rsum * M * q);
+            cs.overlap = rsum - dist;
+            cs.relative_velocity = vi - v[j];
             if constexpr (Law::exerts_torque) {
                 cs.omega_i = w[i];
                 cs.omega_j = w[j];
             }
             cs.radius_i = ri;
-            cs.radius_j = rad[j];
-            cs.effective_radius = ri * rad[j] / rsum;
-            cs.effective_mass = 1.0 / (inv_m[i] + inv_m[j]);
+            cs.radius_j = rj;
+            const double dq = dist * q;
+            cs.effective_radius = P * P * M * dq;
+            cs.effective_mass = P * rsum * dq;
             if constexpr (Law::needs_rolling_inertia) {
                 const double ai = s.inertia[i] + s.mass[i] * ri * ri;
-                const double aj = s.inertia[j] + s.mass[j] * rad[j] * rad[j];
+                const double aj = s.inertia[j] + s.mass[j] * rj * rj;
                 cs.rolling_inertia = 1.0 / (1.0 / ai + 1.0 / aj);
             }
             const ContactResult r = Law::template evaluate<WantEnergy>(
-                cs, table.pair(mat[i], mat[j]), p, Law::needs_tangential_history ? ht + k : nullptr,
+                cs, table.pair(mi, mat[j]), p, Law::needs_tangential_history ? ht + k : nullptr,
                 Law::needs_rolling_history ? hr + k : nullptr);
             fi += r.force;
             force[j] -= r.force;
@@ -133,17 +174,21 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
                 ti += r.torque_i;
                 torque[j] += r.torque_j;
             }
-            ++st.contacts;
-            st.max_overlap = std::max(st.max_overlap, cs.overlap);
-            st.max_overlap_ratio = std::max(st.max_overlap_ratio, cs.overlap / std::min(ri, rad[j]));
+            ++contacts;
+            max_overlap = std::max(max_overlap, cs.overlap);
+            max_ratio = std::max(max_ratio, cs.overlap * (std::max(ri, rj) * rsum * M * dq));
             if constexpr (WantEnergy) {
-                st.elastic_energy += r.energy;
+                energy += r.energy;
                 if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force});
             }
         }
         force[i] += fi;
         if constexpr (Law::exerts_torque) torque[i] += ti;
     }
+    st.contacts += contacts;
+    st.max_overlap = max_overlap;
+    st.max_overlap_ratio = max_ratio;
+    st.elastic_energy += energy;
 }
 
 template <class Law, bool WantEnergy>

@@ -63,18 +63,23 @@ struct MindlinHistory {
     [[gnu::always_inline]] static Vec3 force(const PairCoefficients& c, const NormalOutput& no, double m_eff, double fn_abs,
                       const Vec3& n, const Vec3& v_t, const LawParams& p, Vec3& xi, double& energy) {
         const TangentialCoefficients t = Normal::tangential(c, no, m_eff);
-        Spring::update(xi, n, v_t, p.dt);
+        Vec3 h = xi;  // work on a register copy: one load and one store of the history
+        Spring::update(h, n, v_t, p.dt);
         const double cap = c.friction * fn_abs;
-        const double spring2 = t.stiffness * t.stiffness * norm2(xi);
+        const double h2 = norm2(h);
+        const double spring2 = t.stiffness * t.stiffness * h2;
         Vec3 f;
         if (spring2 > cap * cap) {
-            // Sliding: Coulomb force along -ξ, history reset so that k_t ξ = μ|F_n|.
-            f = xi * (-cap / std::sqrt(norm2(xi)));
-            xi = f * (-1.0 / t.stiffness);
+            // Sliding: Coulomb force along -ξ, history reset so that k_t ξ = μ|F_n|
+            // (one sqrt and one division: s = 1/(k_t |ξ|)).
+            const double s = 1.0 / (std::sqrt(h2) * t.stiffness);
+            f = h * (-cap * t.stiffness * s);
+            h *= cap * s;
         } else {
-            f = xi * (-t.stiffness) - v_t * (p.tangential_damping * t.damping);
+            f = h * (-t.stiffness) - v_t * (p.tangential_damping * t.damping);
         }
-        if constexpr (WantEnergy) energy += 0.5 * t.stiffness * norm2(xi);
+        xi = h;
+        if constexpr (WantEnergy) energy += 0.5 * t.stiffness * norm2(h);
         return f;
     }
 };

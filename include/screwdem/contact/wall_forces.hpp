@@ -55,11 +55,13 @@ struct BoxFace {
     double position;
 };
 
+/// Particles [b, e) of `slots` (or slots b..e-1 themselves when slots is null).
 template <class Law, bool WantEnergy>
 void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces, int face_count,
                 std::uint32_t wall_material, WallHistory& h, const InteractionTable& table, const LawParams& p,
-                std::int64_t b, std::int64_t e, ContactStats& st) {
-    for (std::int64_t i = b; i < e; ++i) {
+                const std::uint32_t* slots, std::int64_t b, std::int64_t e, ContactStats& st) {
+    for (std::int64_t k = b; k < e; ++k) {
+        const std::int64_t i = slots ? static_cast<std::int64_t>(slots[k]) : k;
         const double r = s.radius[i];
         for (int q = 0; q < face_count; ++q) {
             const BoxFace& face = faces[q];
@@ -96,14 +98,27 @@ void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces
 
 }  // namespace detail
 
+/// Slots of the particles that can touch a plane wall of `box` before the next neighbour rebuild:
+/// those within `reach` [m] of a wall face (reach = the Verlet skin, since no particle moves more
+/// than the skin between rebuilds). The others have zero wall history (see zero_far_wall_history).
+std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box,
+                                           double reach);
+
+/// Zeroes the wall history of every particle not in `candidates` (sorted): a contact that ended
+/// while the particle was still a candidate was zeroed then; this makes it true for all.
+void zero_far_wall_history(WallHistory& history, const std::vector<std::uint32_t>& candidates, std::size_t n);
+
 /// Adds the forces of the box's plane walls (faces of axes with Boundary::walls, at rest, material
-/// `wall_material`) to every particle. `history` must be prepared for store.size() particles.
+/// `wall_material`) to every particle, or only to `candidates` (from wall_candidates) when given:
+/// this keeps the cost proportional to the wall area rather than the particle count.
+/// `history` must be prepared for store.size() particles.
 /// Each particle is independent, so threads need no buffers; statistics merge in thread order.
 template <class Law>
 ContactStats compute_box_wall_forces(particles::ParticleStore& store, const domain::Box& box,
                                      std::uint32_t wall_material, WallHistory& history,
                                      const InteractionTable& table, const LawParams& p,
-                                     bool want_energy = false, std::vector<RecordedContact>* record = nullptr) {
+                                     bool want_energy = false, std::vector<RecordedContact>* record = nullptr,
+                                     const std::vector<std::uint32_t>* candidates = nullptr) {
     std::array<detail::BoxFace, 6> faces{};
     int face_count = 0;
     for (int a = 0; a < 3; ++a)
@@ -112,7 +127,9 @@ ContactStats compute_box_wall_forces(particles::ParticleStore& store, const doma
             faces[face_count++] = {a, 1, box.hi[a]};
         }
     ContactStats total;
-    const std::int64_t n = static_cast<std::int64_t>(store.size());
+    const std::uint32_t* slots = candidates ? candidates->data() : nullptr;
+    const std::int64_t n = candidates ? static_cast<std::int64_t>(candidates->size())
+                                      : static_cast<std::int64_t>(store.size());
     if (face_count == 0 || n == 0) return total;
     const std::size_t need = WallHistory::faces * store.size();
     if ((Law::needs_tangential_history && history.tangential.size() != need) ||
@@ -120,9 +137,9 @@ ContactStats compute_box_wall_forces(particles::ParticleStore& store, const doma
         throw std::logic_error("compute_box_wall_forces: WallHistory not prepared for this store and law");
     auto run = [&](std::int64_t b, std::int64_t e, ContactStats& st) {
         if (want_energy)
-            detail::wall_range<Law, true>(store, faces, face_count, wall_material, history, table, p, b, e, st);
+            detail::wall_range<Law, true>(store, faces, face_count, wall_material, history, table, p, slots, b, e, st);
         else
-            detail::wall_range<Law, false>(store, faces, face_count, wall_material, history, table, p, b, e, st);
+            detail::wall_range<Law, false>(store, faces, face_count, wall_material, history, table, p, slots, b, e, st);
     };
 #ifdef SCREWDEM_HAVE_OPENMP
     const int threads = std::min<int>(omp_get_max_threads(), static_cast<int>(n));
