@@ -5,12 +5,14 @@
 #include "screwdem/core/error.hpp"
 #include "screwdem/theory/janssen_fit.hpp"
 #include "screwdem/theory/nonlocal_couette.hpp"
+#include "screwdem/theory/nonlocal_couette_unsteady.hpp"
 #include "screwdem/theory/nonlocal_plane_shear.hpp"
 #include "screwdem/theory/parameter_table.hpp"
 #include "screwdem/theory/plug_flow.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -34,6 +36,19 @@ struct JanssenCommand {
     std::string input;
     WeightMeaning meaning = WeightMeaning::relative;
     Method method = Method::log_linear;
+};
+
+/// The couette-unsteady command: the unsteady parameters (seed values where the seed gives them)
+/// plus the initial profile and the output times as text.
+struct UnsteadyCommand {
+    UnsteadyCouetteParams p;
+    std::string output_times = "0,0.1,0.3,1,3,10";
+    double initial_amplitude = 0.0;
+    int initial_modes = 3;
+    UnsteadyCommand() {
+        p.end_time = 10.0;
+        p.time_step = 0.01;
+    }
 };
 
 void bind(ParameterTable& t, PlugFlowCommand& c) {
@@ -99,6 +114,22 @@ void bind(ParameterTable& t, PlaneShearParams& p) {
     t.add_real("slip_coefficient", p.slip_coefficient, "-", "K of the slip condition", 0.0);
     t.add_real("u_w", p.u_w, "m/s", "wall speed (walls at -u_w and +u_w)");
     t.add_integer("intervals", p.intervals, "grid intervals N", 4);
+}
+
+void bind(ParameterTable& t, UnsteadyCommand& c) {
+    bind(t, c.p.steady);
+    t.add_real("mu", c.p.mu, "-", "internal friction coefficient (not given in the seed)", 0.0);
+    t.add_real("mu_b", c.p.mu_b, "-", "bulk friction coefficient of eq. 3.1b (not given in the seed)", 0.0);
+    t.add_real("beta", c.p.beta, "-", "dilatancy coefficient of the wall condition 4.4", 0.0);
+    t.add_real("sliding_regularisation", c.p.sliding_regularisation, "-",
+               "eps: base friction along (u_r, u_theta + eps u_w)", 0.0);
+    t.add_choice("scheme", c.p.scheme, {{"bdf2", TimeScheme::bdf2}, {"euler", TimeScheme::backward_euler}},
+                 "implicit time integrator");
+    t.add_real("time_step", c.p.time_step, "-", "time step in t_hat = t u_w/(r_o - r_i)", 0.0);
+    t.add_real("end_time", c.p.end_time, "-", "final t_hat", 0.0);
+    t.add_text("output_times", c.output_times, "comma-separated t_hat of the CSV snapshots");
+    t.add_real("initial_amplitude", c.initial_amplitude, "-", "a of phi_0 = phi_mean + a sin(m pi y) (mean kept)");
+    t.add_integer("initial_modes", c.initial_modes, "m of the initial perturbation", 0);
 }
 
 void bind(ParameterTable& t, JanssenCommand& c) {
@@ -228,6 +259,61 @@ int run_plane_shear(PlaneShearParams& p, const std::string& csv, std::ostream& o
     return 0;
 }
 
+int run_couette_unsteady(UnsteadyCommand& c, const std::string& csv, std::ostream& out) {
+    auto& p = c.p;
+    p.output_times.clear();
+    std::string list = c.output_times;
+    std::replace(list.begin(), list.end(), ',', ' ');
+    std::istringstream ls(list);
+    std::string word;
+    while (ls >> word) {
+        char* end = nullptr;
+        const double v = std::strtod(word.c_str(), &end);
+        if (end == word.c_str() || *end != '\0' || !(v >= 0.0))
+            throw InputError(SourceLocation{"--set", 0, 0}, "output_times", "'" + word + "' is not a time >= 0",
+                             "give comma-separated t_hat values, e.g. 0,1,10");
+        p.output_times.push_back(v);
+    }
+    p.phi_initial.clear();
+    if (c.initial_amplitude != 0.0) p.phi_initial = perturbed_profile(p.steady, c.initial_amplitude, c.initial_modes);
+    const auto s = solve_couette_unsteady(p);
+    // The state it tends to: the steady solver with phi_outer = phi_0(r_o), phi_mean = mean phi_0.
+    const auto st = solve_couette(steady_limit_params(p));
+    const auto& last = s.snapshots.empty() ? UnsteadyCouetteSnapshot{} : s.snapshots.back();
+    kv(out, "steps", s.steps);
+    kv(out, "step_halvings", s.step_halvings);
+    kv(out, "mass_initial", s.mass.front());
+    kv(out, "mass_final", s.mass.back());
+    kv(out, "max_relative_mass_drift", s.max_relative_mass_drift);
+    kv(out, "phi_inner_final", s.phi_inner.back());
+    kv(out, "max_u_r_initial", s.max_abs_u_r.front());
+    kv(out, "max_u_r_final", s.max_abs_u_r.back());
+    kv(out, "max_newton_residual", s.max_newton_residual);
+    kv(out, "max_newton_iterations", s.max_newton_iterations);
+    kv(out, "steady_p_c", st.p_c);
+    if (!s.snapshots.empty()) {
+        double dphi = 0.0, du = 0.0;
+        for (std::size_t j = 0; j < last.phi.size(); ++j) {
+            dphi = std::max(dphi, std::abs(last.phi[j] - st.phi[j]));
+            du = std::max(du, std::abs(last.u_theta[j] - st.u[j]) / std::abs(p.steady.u_w));
+        }
+        kv(out, "last_snapshot_t_hat", last.t_hat);
+        kv(out, "last_snapshot_max_change_phi_vs_steady", dphi);
+        kv(out, "last_snapshot_max_change_u_over_u_w_vs_steady", du);
+    }
+    if (csv.empty()) return 0;
+    auto f = open_csv(csv);
+    f << "t_hat[-],t[s],r[m],y=(r-r_i)/(r_o-r_i)[-],phi[-],u_theta[m/s],u_r[m/s],shear_rate[1/s],p_c[Pa],"
+         "normal_stress=-sigma_rr[Pa],sigma_rtheta/mu[Pa],mass=int_phi_r_dr[m^2],phi_steady[-],u_theta_steady[m/s]\n";
+    for (const auto& sn : s.snapshots)
+        for (std::size_t j = 0; j < s.r.size(); ++j)
+            f << sn.t_hat << ',' << sn.t << ',' << s.r[j] << ',' << (s.r[j] - p.steady.r_i) / (p.steady.r_o - p.steady.r_i)
+              << ',' << sn.phi[j] << ',' << sn.u_theta[j] << ',' << sn.u_r[j] << ',' << sn.shear_rate[j] << ','
+              << sn.p_c[j] << ',' << sn.normal_stress[j] << ',' << sn.sigma_rtheta_over_mu[j] << ',' << sn.mass << ','
+              << st.phi[j] << ',' << st.u[j] << '\n';
+    return 0;
+}
+
 int run_janssen(JanssenCommand& c, const std::string& csv, std::ostream& out) {
     const SourceLocation where{c.input, 0, 0};
     if (c.input.empty())
@@ -281,6 +367,7 @@ template <class Body>
 bool with_command(const std::string& which, Body&& body) {
     if (which == "plug-flow") { PlugFlowCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
     if (which == "couette") { CouetteParams c; ParameterTable t; bind(t, c); body(t, c); return true; }
+    if (which == "couette-unsteady") { UnsteadyCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
     if (which == "plane-shear") { PlaneShearParams c; ParameterTable t; bind(t, c); body(t, c); return true; }
     if (which == "janssen-fit") { JanssenCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
     return false;
@@ -288,12 +375,15 @@ bool with_command(const std::string& which, Body&& body) {
 
 int run(PlugFlowCommand& c, const std::string& csv, std::ostream& out) { return run_plug_flow(c, csv, out); }
 int run(CouetteParams& c, const std::string& csv, std::ostream& out) { return run_couette(c, csv, out); }
+int run(UnsteadyCommand& c, const std::string& csv, std::ostream& out) { return run_couette_unsteady(c, csv, out); }
 int run(PlaneShearParams& c, const std::string& csv, std::ostream& out) { return run_plane_shear(c, csv, out); }
 int run(JanssenCommand& c, const std::string& csv, std::ostream& out) { return run_janssen(c, csv, out); }
 
 }  // namespace
 
-std::vector<std::string> theory_command_names() { return {"plug-flow", "couette", "plane-shear", "janssen-fit"}; }
+std::vector<std::string> theory_command_names() {
+    return {"plug-flow", "couette", "couette-unsteady", "plane-shear", "janssen-fit"};
+}
 
 std::vector<TheoryParameterInfo> theory_parameters(const std::string& which) {
     std::vector<TheoryParameterInfo> info;

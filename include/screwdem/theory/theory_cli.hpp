@@ -2,8 +2,8 @@
 /// \file
 /// Command-line front of the theory module, free of any CLI library: the app module maps
 /// `screwdem theory <which> [--set key=value]... [--out FILE.csv]` onto run_theory_command.
-/// Commands: plug-flow, couette, plane-shear, janssen-fit. Key scalars are printed as `key=value`
-/// lines on `out`; profiles go to a CSV whose header names each column with its unit.
+/// Commands: plug-flow, couette, couette-unsteady, plane-shear, janssen-fit. Key scalars are
+/// printed as `key=value` lines on `out`; profiles go to a CSV whose header names each column with its unit.
 
 #include <iosfwd>
 #include <string>
