@@ -1,6 +1,7 @@
 #include "screwdem/neighbour/verlet_neighbours.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -178,25 +179,59 @@ DisplacementBound VerletNeighbours::displacements(const particles::ParticleStore
         if (d < -h) return d + length;
         return d;
     };
-    double m1 = 0.0, m2 = 0.0;  // squared
     const Vec3* x = store.position.data();
     const Vec3* x0 = reference_position_.data();
-    for (std::size_t s = 0; s < n; ++s) {
-        const double dx = image(x[s].x - x0[s].x, L[0], half[0]);
-        const double dy = image(x[s].y - x0[s].y, L[1], half[1]);
-        const double dz = image(x[s].z - x0[s].z, L[2], half[2]);
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 > m2) {
-            if (d2 > m1) {
-                m2 = m1;
-                m1 = d2;
-            } else {
-                m2 = d2;
+    // The two largest squared displacements of [b, e); NaN makes both infinite (rebuild, then the
+    // health check names the particle).
+    const auto top_two = [&](std::size_t b, std::size_t e) {
+        double m1 = 0.0, m2 = 0.0;
+        bool finite = true;
+        for (std::size_t s = b; s < e; ++s) {
+            const double dx = image(x[s].x - x0[s].x, L[0], half[0]);
+            const double dy = image(x[s].y - x0[s].y, L[1], half[1]);
+            const double dz = image(x[s].z - x0[s].z, L[2], half[2]);
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            finite &= d2 == d2;
+            if (d2 > m2) {
+                if (d2 > m1) {
+                    m2 = m1;
+                    m1 = d2;
+                } else {
+                    m2 = d2;
+                }
             }
         }
-        if (!(d2 == d2)) return {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+        if (!finite) m1 = m2 = std::numeric_limits<double>::infinity();
+        return std::array<double, 2>{m1, m2};
+    };
+    std::array<double, 2> m{0.0, 0.0};
+#ifdef SCREWDEM_HAVE_OPENMP
+    const int threads = n >= 8192 ? omp_get_max_threads() : 1;
+    if (threads > 1) {
+        std::vector<std::array<double, 2>> part(threads, {0.0, 0.0});
+#pragma omp parallel num_threads(threads)
+        {
+            const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+            const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+            part[me] = top_two(n * me / nt, n * (me + 1) / nt);
+        }
+        // Merging maxima does not depend on the order: the result is the same for any thread count.
+        for (const auto& p : part)
+            for (double d2 : p) {
+                if (d2 > m[1]) {
+                    if (d2 > m[0]) {
+                        m[1] = m[0];
+                        m[0] = d2;
+                    } else {
+                        m[1] = d2;
+                    }
+                }
+            }
+        return {std::sqrt(m[0]), std::sqrt(m[1])};
     }
-    return {std::sqrt(m1), std::sqrt(m2)};
+#endif
+    m = top_two(0, n);
+    return {std::sqrt(m[0]), std::sqrt(m[1])};
 }
 
 std::vector<std::uint32_t> VerletNeighbours::cell_order(const particles::ParticleStore& store) const {

@@ -294,11 +294,8 @@ void rebuild(SimState& s, bool allow_sort) {
 void Simulation::step() {
     Impl& s = *impl_;
     const double half = 0.5 * s.dt;
-    if (s.effects.gravity) integrate::kick_translation(s.store, half, s.scene.gravity);
-    else integrate::kick_translation(s.store, half);
     const bool rotation = s.dynamics->exerts_torque();
-    if (rotation) integrate::kick_rotation(s.store, half);
-    integrate::drift(s.store, s.dt);
+    integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity, rotation);
     s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
     ++s.step;
     if (s.meshes.size() > 0) s.meshes.move_to(s.time);
@@ -325,9 +322,7 @@ void Simulation::step() {
     s.record_contacts = false;
     s.sampling = false;
 
-    if (s.effects.gravity) integrate::kick_translation(s.store, half, s.scene.gravity);
-    else integrate::kick_translation(s.store, half);
-    if (rotation) integrate::kick_rotation(s.store, half);
+    integrate::kick(s.store, half, s.scene.gravity, s.effects.gravity, rotation);
 
     if (s.last_stats.max_overlap_ratio > 0.5 || s.step % 100 == 0) check_health();
 }

@@ -23,4 +23,13 @@ void kick_rotation(particles::ParticleStore& p, double half_dt);
 /// Drift: x += v dt. Returns nothing; displacement bookkeeping is the neighbour search's job.
 void drift(particles::ParticleStore& p, double dt);
 
+/// The first half of a step in one pass over the particles: half kick of translation (with
+/// gravity when `with_gravity`), of rotation when `with_rotation`, then the drift. Same arithmetic
+/// as kick_translation + kick_rotation + drift (bit-identical), one memory pass instead of three.
+/// The choice of loop is made once per call, outside the particle loop.
+void kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
+                bool with_rotation);
+/// The closing half kick in one pass (translation with gravity when asked, rotation when asked).
+void kick(particles::ParticleStore& p, double half_dt, const Vec3& gravity, bool with_gravity, bool with_rotation);
+
 }  // namespace screwdem::integrate
