@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #ifdef SCREWDEM_HAVE_OPENMP
@@ -17,6 +18,7 @@
 #endif
 
 #include "screwdem/contact/contact_law.hpp"
+#include "screwdem/contact/hertz_mindlin_batch.hpp"
 #include "screwdem/contact/history.hpp"
 #include "screwdem/contact/interaction_table.hpp"
 #include "screwdem/domain/box.hpp"
@@ -24,6 +26,10 @@
 #include "screwdem/particles/particle_store.hpp"
 
 namespace screwdem::contact {
+
+/// Route BatchedHertzMindlinLaw through the vectorised batch kernel (true by default; the tests
+/// switch it off to compare with the scalar loop).
+inline bool use_batched_kernel = true;
 
 /// Below this many particles the loops run on one thread: a parallel region's fork and barrier
 /// cost more than the work (and on a loaded machine much more).
@@ -191,10 +197,144 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
     st.elastic_energy += energy;
 }
 
+/// The law the batch kernel implements (hertz_mindlin_batch.hpp).
+using BatchedHertzMindlinLaw = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, NoRolling, NoCohesion>;
+
+/// pair_range for BatchedHertzMindlinLaw without energies: touching pairs whose two particles have
+/// the material of slot i_begin are gathered into a batch and evaluated vectorised; pairs of other
+/// materials take the composed law one by one. Forces are scattered in batch order, so the result
+/// equals the scalar loop's to rounding (not bit for bit) and is deterministic for a thread count.
+template <bool Periodic>
+void pair_range_batched(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
+                        const InteractionTable& table, const domain::Box& box, const LawParams& p,
+                        std::uint32_t i_begin, std::uint32_t i_end, Vec3* force, Vec3* torque, ContactStats& st) {
+    using Law = BatchedHertzMindlinLaw;
+    if (i_begin >= i_end) return;
+    const Vec3* x = s.position.data();
+    const Vec3* v = s.velocity.data();
+    const Vec3* w = s.angular_velocity.data();
+    const double* rad = s.radius.data();
+    const double* inv_m = s.inverse_mass.data();
+    const std::uint32_t* mat = s.material.data();
+    const std::uint32_t* off = list.offset.data();
+    const std::uint32_t* partner = list.partner.data();
+    Vec3* ht = h.tangential.data();
+    const PeriodicShift shift(box);
+    const std::uint32_t m0 = mat[i_begin];
+    const PairCoefficients& c0 = table.pair(m0, m0);
+    HertzMindlinConstants hc;
+    hc.youngs_eff = c0.youngs_eff;
+    hc.shear_eff = c0.shear_eff;
+    hc.normal_damping = c0.hertz_normal_damping;
+    hc.tangential_damping = c0.hertz_tangential_damping;
+    hc.friction = c0.friction;
+    hc.dt = p.dt;
+    hc.half_overlap_lever = p.half_overlap_lever;
+    hc.tangential_damping_on = p.tangential_damping;
+    hc.clamp_normal_force = p.clamp_normal_force;
+    HertzMindlinBatch b;
+    int nb = 0;
+    std::size_t contacts = 0;
+    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
+    auto flush = [&] {
+        evaluate_hertz_mindlin_batch(b, nb, hc);
+        for (int q = 0; q < nb; ++q) {
+            const std::uint32_t i = b.i[q], j = b.j[q];
+            const Vec3 f{b.fx[q], b.fy[q], b.fz[q]};
+            force[i] += f;
+            force[j] -= f;
+            torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
+            torque[j] += Vec3{b.tjx[q], b.tjy[q], b.tjz[q]};
+            ht[b.k[q]] = Vec3{b.hx[q], b.hy[q], b.hz[q]};
+            max_overlap = std::max(max_overlap, b.overlap[q]);
+            max_ratio = std::max(max_ratio, b.overlap_ratio[q]);
+        }
+        contacts += static_cast<std::size_t>(nb);
+        nb = 0;
+    };
+    for (std::uint32_t i = i_begin; i < i_end; ++i) {
+        const Vec3 xi = x[i];
+        const double ri = rad[i];
+        const std::uint32_t mi = mat[i];
+        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+            const std::uint32_t j = partner[k];
+            Vec3 d = xi - x[j];
+            if constexpr (Periodic) d = shift.apply(d);
+            const double rj = rad[j];
+            const double rsum = ri + rj;
+            const double dist2 = norm2(d);
+            if (dist2 >= rsum * rsum) {
+                ht[k] = Vec3{};
+                continue;
+            }
+            if (mi != m0 || mat[j] != m0) {
+                // Another material pair: the composed law, as in pair_range.
+                ContactState cs;
+                cs.distance = std::sqrt(dist2);
+                cs.normal = d * (1.0 / cs.distance);
+                cs.overlap = rsum - cs.distance;
+                cs.relative_velocity = v[i] - v[j];
+                cs.omega_i = w[i];
+                cs.omega_j = w[j];
+                cs.radius_i = ri;
+                cs.radius_j = rj;
+                cs.effective_radius = ri * rj / rsum;
+                cs.effective_mass = 1.0 / (inv_m[i] + inv_m[j]);
+                const ContactResult r = Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
+                force[i] += r.force;
+                force[j] -= r.force;
+                torque[i] += r.torque_i;
+                torque[j] += r.torque_j;
+                ++contacts;
+                max_overlap = std::max(max_overlap, cs.overlap);
+                max_ratio = std::max(max_ratio, cs.overlap / std::min(ri, rj));
+                continue;
+            }
+            b.dx[nb] = d.x;
+            b.dy[nb] = d.y;
+            b.dz[nb] = d.z;
+            b.dist2[nb] = dist2;
+            b.ri[nb] = ri;
+            b.rj[nb] = rj;
+            b.inv_mass_sum[nb] = inv_m[i] + inv_m[j];
+            const Vec3 vr = v[i] - v[j];
+            b.vx[nb] = vr.x;
+            b.vy[nb] = vr.y;
+            b.vz[nb] = vr.z;
+            b.wix[nb] = w[i].x;
+            b.wiy[nb] = w[i].y;
+            b.wiz[nb] = w[i].z;
+            b.wjx[nb] = w[j].x;
+            b.wjy[nb] = w[j].y;
+            b.wjz[nb] = w[j].z;
+            b.hx[nb] = ht[k].x;
+            b.hy[nb] = ht[k].y;
+            b.hz[nb] = ht[k].z;
+            b.i[nb] = i;
+            b.j[nb] = j;
+            b.k[nb] = k;
+            if (++nb == HertzMindlinBatch::capacity) flush();
+        }
+    }
+    if (nb > 0) flush();
+    st.contacts += contacts;
+    st.max_overlap = max_overlap;
+    st.max_overlap_ratio = max_ratio;
+}
+
 template <class Law, bool WantEnergy>
 void pair_range_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                     const InteractionTable& table, const domain::Box& box, const LawParams& p,
                     std::uint32_t b, std::uint32_t e, Vec3* f, Vec3* t, ContactStats& st) {
+    if constexpr (std::is_same_v<Law, BatchedHertzMindlinLaw> && !WantEnergy) {
+        if (use_batched_kernel) {
+            if (box.any_periodic())
+                pair_range_batched<true>(s, list, h, table, box, p, b, e, f, t, st);
+            else
+                pair_range_batched<false>(s, list, h, table, box, p, b, e, f, t, st);
+            return;
+        }
+    }
     if (box.any_periodic())
         pair_range<Law, WantEnergy, true>(s, list, h, table, box, p, b, e, f, t, st);
     else

@@ -1,0 +1,52 @@
+#pragma once
+/// \file
+/// The Hertz–Mindlin contact with incremental tangential history (LIGGGHTS 3.8 `hertz
+/// tangential history`, the law of the reference benchmarks), evaluated for a batch of touching
+/// pairs held as structure of arrays, so that the compiler vectorises the arithmetic across
+/// contacts (8 lanes with AVX-512, 4 with AVX2; the portable build selects the widest the CPU has
+/// at run time through GCC target clones). The pair loop gathers touching pairs of one material
+/// pair into the batch and scatters the results (pair_forces.hpp); everything else — other laws,
+/// mixed materials, sampling steps that need energies — goes through the composed law.
+///
+/// Same formulas, term by term, as ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>,
+/// NoRolling, NoCohesion>::evaluate (normal_models.hpp, tangential_models.hpp, contact_law.hpp);
+/// the sliding/sticking branch becomes a select. tests/contact/hertz_mindlin_batch_test.cpp holds
+/// the two to 1e-12.
+
+#include <cstdint>
+
+namespace screwdem::contact {
+
+/// Touching pairs of one force evaluation, structure of arrays. Inputs: separation d = x_i − x_j
+/// (minimum image), |d|², radii, 1/m_i + 1/m_j, v_i − v_j, ω_i, ω_j, tangential history ξ.
+/// Outputs: force on i, torques on i and j, updated ξ, overlap δ and δ / min(R_i, R_j).
+struct HertzMindlinBatch {
+    static constexpr int capacity = 64;
+    alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
+    alignas(64) double ri[capacity], rj[capacity], inv_mass_sum[capacity];
+    alignas(64) double vx[capacity], vy[capacity], vz[capacity];
+    alignas(64) double wix[capacity], wiy[capacity], wiz[capacity], wjx[capacity], wjy[capacity], wjz[capacity];
+    alignas(64) double hx[capacity], hy[capacity], hz[capacity];
+    alignas(64) double fx[capacity], fy[capacity], fz[capacity];
+    alignas(64) double tix[capacity], tiy[capacity], tiz[capacity], tjx[capacity], tjy[capacity], tjz[capacity];
+    alignas(64) double overlap[capacity], overlap_ratio[capacity];
+    std::uint32_t i[capacity], j[capacity], k[capacity];  ///< slots and list position of each pair
+};
+
+/// Material and run constants of the batch (one material pair).
+struct HertzMindlinConstants {
+    double youngs_eff = 0.0;           ///< Y* [Pa]
+    double shear_eff = 0.0;            ///< G* [Pa]
+    double normal_damping = 0.0;       ///< PairCoefficients::hertz_normal_damping
+    double tangential_damping = 0.0;   ///< PairCoefficients::hertz_tangential_damping
+    double friction = 0.0;             ///< μ
+    double dt = 0.0;                   ///< time step [s]
+    double half_overlap_lever = 1.0;   ///< LawParams::half_overlap_lever
+    double tangential_damping_on = 1.0;  ///< LawParams::tangential_damping
+    bool clamp_normal_force = false;   ///< LawParams::clamp_normal_force
+};
+
+/// Evaluates pairs [0, n) of the batch (n <= capacity).
+void evaluate_hertz_mindlin_batch(HertzMindlinBatch& b, int n, const HertzMindlinConstants& c);
+
+}  // namespace screwdem::contact

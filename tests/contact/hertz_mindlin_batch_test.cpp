@@ -1,0 +1,144 @@
+// The vectorised Hertz–Mindlin batch kernel against the composed law it replaces in the pair
+// loop: same forces, torques and tangential history to rounding, over many steps in which contacts
+// start, stick, slide and end, with two materials (pairs of the batch's material go through the
+// batch, the others through the composed law) and with one and two threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#ifdef SCREWDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include "screwdem/contact/pair_forces.hpp"
+
+using namespace screwdem;
+using namespace screwdem::contact;
+
+namespace {
+
+struct System {
+    particles::ParticleStore store;
+    domain::Box box;
+    neighbour::NeighbourList list;
+    InteractionTable table;
+};
+
+System make_system(unsigned seed) {
+    System s;
+    s.box.lo = {0, 0, 0};
+    s.box.hi = {0.02, 0.02, 0.02};
+    s.box.boundary = {domain::Boundary::periodic, domain::Boundary::periodic, domain::Boundary::walls};
+    std::mt19937_64 g(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int k = 0; k < 600; ++k) {
+        const Vec3 x{0.02 * U(g), 0.02 * U(g), 0.02 * U(g)};
+        const Vec3 v{U(g) - 0.5, U(g) - 0.5, U(g) - 0.5};
+        const Vec3 w{400 * (U(g) - 0.5), 400 * (U(g) - 0.5), 400 * (U(g) - 0.5)};
+        s.store.add(k, x, v, w, 1e-3 * (1 + U(g)), 2500, k % 3 == 2 ? 1 : 0);
+    }
+    scene::MaterialSpec a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
+    scene::InteractionSpec aa, ab, bb;
+    aa.a = aa.b = "a";
+    ab.a = "a";
+    ab.b = "b";
+    bb.a = bb.b = "b";
+    aa.friction = 0.4;
+    aa.restitution = 0.6;
+    ab.friction = 0.3;
+    bb.friction = 0.2;
+    s.table = InteractionTable({a, b}, {aa, ab, bb});
+    s.list.offset.assign(1, 0);
+    const int n = static_cast<int>(s.store.size());
+    for (int i = 0; i < n; ++i) {
+        for (int j = i + 1; j < n; ++j) {
+            const Vec3 d = s.box.minimum_image(s.store.position[i], s.store.position[j]);
+            if (norm(d) < s.store.radius[i] + s.store.radius[j] + 1e-3) s.list.partner.push_back(j);
+        }
+        s.list.offset.push_back(static_cast<std::uint32_t>(s.list.partner.size()));
+    }
+    return s;
+}
+
+void set_threads(int t) {
+#ifdef SCREWDEM_HAVE_OPENMP
+    omp_set_num_threads(t);
+#else
+    (void)t;
+#endif
+}
+
+double max_abs(const std::vector<Vec3>& a) {
+    double m = 0;
+    for (const auto& x : a) m = std::max({m, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+    return m;
+}
+
+double max_diff(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double m = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, norm(a[i] - b[i]));
+    return m;
+}
+
+}  // namespace
+
+class BatchKernel : public ::testing::TestWithParam<int> {};
+
+TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
+    using Law = detail::BatchedHertzMindlinLaw;
+    set_threads(GetParam());
+    System batched = make_system(11);
+    System scalar = batched;
+    PairHistory hb, hs;
+    hb.prepare<Law>(batched.list.pair_count());
+    hs.prepare<Law>(scalar.list.pair_count());
+    ForceScratch sb, ss;
+    LawParams p;
+    p.dt = 2e-6;
+    std::size_t contacts = 0, sliding = 0, released = 0;
+    for (int step = 0; step < 60; ++step) {
+        for (System* s : {&batched, &scalar})
+            for (std::size_t i = 0; i < s->store.size(); ++i) s->store.force[i] = s->store.torque[i] = Vec3{};
+        use_batched_kernel = true;
+        const ContactStats a = compute_pair_forces<Law>(batched.store, batched.list, hb, batched.table, batched.box, p, sb);
+        use_batched_kernel = false;
+        const ContactStats b = compute_pair_forces<Law>(scalar.store, scalar.list, hs, scalar.table, scalar.box, p, ss);
+        use_batched_kernel = true;
+        ASSERT_EQ(a.contacts, b.contacts);
+        ASSERT_NEAR(a.max_overlap, b.max_overlap, 1e-15);
+        ASSERT_NEAR(a.max_overlap_ratio, b.max_overlap_ratio, 1e-12 * b.max_overlap_ratio);
+        const double fscale = max_abs(scalar.store.force), tscale = max_abs(scalar.store.torque);
+        const double hscale = max_abs(hs.tangential);
+        ASSERT_GT(fscale, 0.0);
+        EXPECT_LE(max_diff(batched.store.force, scalar.store.force), 1e-12 * fscale) << "step " << step;
+        EXPECT_LE(max_diff(batched.store.torque, scalar.store.torque), 1e-12 * tscale) << "step " << step;
+        EXPECT_LE(max_diff(hb.tangential, hs.tangential), 1e-12 * hscale) << "step " << step;
+        contacts += b.contacts;
+        // Contacts at the Coulomb limit (|k_t ξ| = μ|F_n|) after this evaluation: the sliding branch ran.
+        for (std::size_t i = 0; i + 1 < scalar.list.offset.size(); ++i)
+            for (std::uint32_t k = scalar.list.offset[i]; k < scalar.list.offset[i + 1]; ++k) {
+                const std::uint32_t j = scalar.list.partner[k];
+                const Vec3 d = scalar.box.minimum_image(scalar.store.position[i], scalar.store.position[j]);
+                const double R = scalar.store.radius[i] + scalar.store.radius[j];
+                if (norm(d) >= R) {
+                    released += norm2(hs.tangential[k]) == 0.0 && step > 0;
+                    continue;
+                }
+                const PairCoefficients& c = scalar.table.pair(scalar.store.material[i], scalar.store.material[j]);
+                const double r_eff = scalar.store.radius[i] * scalar.store.radius[j] / R;
+                const double kt = 8 * c.shear_eff * std::sqrt(r_eff * (R - norm(d)));
+                const double kn = 4.0 / 3.0 * c.youngs_eff * std::sqrt(r_eff * (R - norm(d)));
+                // Elastic part only as a proxy: the spring is near the cap.
+                if (kt * norm(hs.tangential[k]) > 0.5 * c.friction * kn * (R - norm(d))) ++sliding;
+            }
+        for (System* s : {&batched, &scalar})
+            for (std::size_t i = 0; i < s->store.size(); ++i) s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
+    }
+    EXPECT_GT(contacts, 20000u);
+    EXPECT_GT(sliding, 1000u);   // the sliding branch of both paths was exercised
+    EXPECT_GT(released, 1000u);  // contacts ended and their history was zeroed
+    set_threads(1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, BatchKernel, ::testing::Values(1, 2));
