@@ -14,6 +14,20 @@
 ///    normals within merge_angle (facets of a tessellated concave smooth surface, which would
 ///    otherwise double the force at every edge).
 /// See docs/walls.md for the argument and the limits.
+///
+/// Comparison with LIGGGHTS 3.8 (`fix wall/gran ... mesh`, issue 7, measured on the reference
+/// "screw" meshes). LIGGGHTS takes the closest point on every neighbour triangle, with each
+/// non-coplanar shared edge "active" for one of its two triangles only and each corner for one
+/// triangle, and skips a triangle only when a *coplanar* neighbour (|n_a·n_b| > 1 - 1e-5) is in
+/// contact already. So, unlike here: (a) at a shallow concave crease (barrel facets, 5.6°) both
+/// face contacts act (up to twice the force; rule 3 keeps the deeper one); (b) over a facet near a
+/// convex edge (shaft facets, 11.25°; blade-face facets) the face contact AND an edge contact of
+/// the neighbour that owns the edge act (rule 2 drops the latter: the edge point is not a local
+/// minimum of the distance). Same settled state, same pose: LIGGGHTS 1288 wall contacts against
+/// 1173 here, every one of the 115 extra being (a) or (b); the summed elastic normal wall force
+/// is 2.4 % (barrel) and 8.7 % (screw) larger in LIGGGHTS, and more at deep overlaps, where a
+/// sphere reaches several neighbouring facets. tests/walls/screw_mesh_edges_test.cpp pins (a)
+/// and (b) to the exact-distance force.
 
 #include <cstdint>
 #include <span>
