@@ -124,6 +124,9 @@ if(SCREWDEM_BUILD_TESTS)
   set_tests_properties(verify_chung_ooi_cli PROPERTIES LABELS verification)
   add_test(NAME plot_profile_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_profile --self-test)
   set_tests_properties(plot_profile_self_test PROPERTIES LABELS unit)
+  add_test(NAME janssen_compare_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/janssen_compare
+           --self-test --screwdem $<TARGET_FILE:screwdem>)
+  set_tests_properties(janssen_compare_self_test PROPERTIES LABELS unit)
 endif()
 
 if(SCREWDEM_BUILD_BENCH)

@@ -13,6 +13,7 @@
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/run.hpp"
+#include "screwdem/sim/wall_time_estimate.hpp"
 #include "screwdem/theory/theory_cli.hpp"
 
 namespace screwdem::app {
@@ -59,9 +60,13 @@ int main(int argc, char** argv) {
     run->add_option("--max-wall-seconds", max_wall, "stop cleanly with a checkpoint after this wall time");
     run->add_flag("--quiet", quiet, "no progress bar, only plain log lines");
 
-    auto* check = cli.add_subcommand("check", "Validate a case and print derived quantities (no run)");
+    auto* check = cli.add_subcommand("check", "Validate a case, print derived quantities and estimate the wall time of its run (short timed trial)");
     check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     check->add_option("--set", sets, "override a case key (repeatable)");
+    check->add_option("--threads", threads, "threads the run would use, for the wall-time estimate (default as run)")
+        ->check(CLI::NonNegativeNumber);
+    bool no_estimate = false;
+    check->add_flag("--no-estimate", no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
 
     std::string part, out_file;
     auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
@@ -70,8 +75,8 @@ int main(int argc, char** argv) {
     mesh->add_option("--out", out_file, "output file (.stl, .off, .obj)")->required();
 
     std::string which;
-    auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|plane-shear|janssen-fit [--set k=v]... [--out FILE.csv]");
-    theory->add_option("model", which, "plug-flow, couette, plane-shear or janssen-fit")->required();
+    auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit [--set k=v]... [--out FILE.csv]");
+    theory->add_option("model", which, "plug-flow, couette, couette-unsteady, plane-shear or janssen-fit")->required();
     theory->add_option("--set", sets, "model parameter key=value in SI units (repeatable)");
     theory->add_option("--out", out_file, "write the profiles as CSV");
 
@@ -87,6 +92,11 @@ int main(int argc, char** argv) {
         const scene::Scene sc = scene::load_case(case_path, sets);
         if (*check) {
             sim::check_case(sc, std::cout);
+            if (!no_estimate) {
+                sim::EstimateOptions eo;
+                eo.threads = threads;
+                sim::print_wall_time_estimate(sim::estimate_wall_time(sc, eo), std::cout);
+            }
             return 0;
         }
         sim::RunOptions opt;
