@@ -171,7 +171,11 @@ void apply_settings(Settings& s, const std::string& part,
                     const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where) {
     if (s.keys.empty())
         throw InputError(where, "part", "unknown mesh part '" + part + "'", "use one of screw, barrel, hopper");
-    for (const auto& [key, value] : sets) {
+    for (const auto& kv : sets) {
+        // Named references, not a structured binding: lambdas may capture these (clang < 16 cannot
+        // capture structured bindings).
+        const std::string& key = kv.first;
+        const std::string& value = kv.second;
         auto it = std::find_if(s.keys.begin(), s.keys.end(), [&](const Key& k) { return k.name == key; });
         if (it == s.keys.end()) {
             const Key* best = nullptr;
