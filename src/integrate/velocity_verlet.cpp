@@ -1,5 +1,8 @@
 #include "screwdem/integrate/velocity_verlet.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace screwdem::integrate {
 
 // Loops are written over raw pointers with a fixed trip count so the compiler vectorises them and
@@ -44,7 +47,7 @@ void drift(particles::ParticleStore& p, double dt) {
 namespace {
 
 template <bool Gravity, bool Rotation, bool Drift>
-void fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity) {
+double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* x = p.position.data();
     Vec3* v = p.velocity.data();
@@ -54,32 +57,37 @@ void fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3& g
     const double* im = p.inverse_mass.data();
     const double* ii = p.inverse_inertia.data();
     const Vec3 dv_g = gravity * half_dt;
-#pragma omp parallel for schedule(static) if (n >= 8192)
+    double max_v2 = 0.0;  // max is independent of the order: same for every thread count
+    int not_finite = 0;
+#pragma omp parallel for schedule(static) if (n >= 8192) reduction(max : max_v2) reduction(| : not_finite)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         if constexpr (Gravity) v[i] += f[i] * (im[i] * half_dt) + dv_g;
         else v[i] += f[i] * (im[i] * half_dt);
         if constexpr (Rotation) w[i] += t[i] * (ii[i] * half_dt);
-        if constexpr (Drift) x[i] += v[i] * dt;
+        if constexpr (Drift) {
+            x[i] += v[i] * dt;
+            const double v2 = norm2(v[i]);
+            max_v2 = v2 > max_v2 ? v2 : max_v2;
+            not_finite |= !(v2 == v2);
+        }
     }
+    if (not_finite) return std::numeric_limits<double>::infinity();
+    return std::sqrt(max_v2);
 }
 
 template <bool Drift>
-void fused_dispatch(particles::ParticleStore& p, double half_dt, double dt, const Vec3& g, bool with_gravity,
-                    bool with_rotation) {
-    if (with_gravity) {
-        if (with_rotation) fused<true, true, Drift>(p, half_dt, dt, g);
-        else fused<true, false, Drift>(p, half_dt, dt, g);
-    } else {
-        if (with_rotation) fused<false, true, Drift>(p, half_dt, dt, g);
-        else fused<false, false, Drift>(p, half_dt, dt, g);
-    }
+double fused_dispatch(particles::ParticleStore& p, double half_dt, double dt, const Vec3& g, bool with_gravity,
+                      bool with_rotation) {
+    if (with_gravity) return with_rotation ? fused<true, true, Drift>(p, half_dt, dt, g)
+                                           : fused<true, false, Drift>(p, half_dt, dt, g);
+    return with_rotation ? fused<false, true, Drift>(p, half_dt, dt, g) : fused<false, false, Drift>(p, half_dt, dt, g);
 }
 
 }  // namespace
 
-void kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
-                bool with_rotation) {
-    fused_dispatch<true>(p, half_dt, dt, gravity, with_gravity, with_rotation);
+double kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
+                  bool with_rotation) {
+    return fused_dispatch<true>(p, half_dt, dt, gravity, with_gravity, with_rotation);
 }
 
 void kick(particles::ParticleStore& p, double half_dt, const Vec3& gravity, bool with_gravity, bool with_rotation) {

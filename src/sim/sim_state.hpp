@@ -46,6 +46,10 @@ struct SimState {
     bool has_box_walls = false;
     walls::WallSet<walls::MeshContactHistory> meshes;  ///< triangle-mesh walls ([[mesh]])
     double skin = 0.0;                  ///< Verlet skin [m]
+    /// Σ max|v| Δt since the last neighbour build [m]: an upper bound of every particle's
+    /// displacement; while 2 × this (+ the wall motion) stays below the skin no rebuild is possible
+    /// and the exact displacement check is skipped.
+    double displacement_bound = 0.0;
     bool sampling = false;              ///< this step's forces feed the wall stress bins
     bool record_contacts = false;       ///< this step's force stage records every contact (CG)
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step

@@ -285,6 +285,7 @@ void rebuild(SimState& s, bool allow_sort) {
         for (auto& x : s.store.position) x = s.box.wrap(x);
     s.list = {};
     s.neighbours->build(s.store, s.list);
+    s.displacement_bound = 0.0;
     s.meshes.rebuild(s.store, s.skin, s.step);
     s.dynamics->after_rebuild(s, old_list, old_ids);
 }
@@ -295,7 +296,8 @@ void Simulation::step() {
     Impl& s = *impl_;
     const double half = 0.5 * s.dt;
     const bool rotation = s.dynamics->exerts_torque();
-    integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity, rotation);
+    s.displacement_bound +=
+        s.dt * integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity, rotation);
     s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
     ++s.step;
     if (s.meshes.size() > 0) s.meshes.move_to(s.time);
@@ -314,7 +316,12 @@ void Simulation::step() {
             slots_changed |= k > 0;
         }
     const double wall_move = s.meshes.size() > 0 ? s.meshes.max_displacement_since_build() : 0.0;
-    if (slots_changed || s.neighbours->needs_rebuild(s.store, wall_move)) rebuild(s, true);
+    // δ1 + max(δ2, δ_wall) <= B + max(B, δ_wall) with B the displacement bound: below the skin the
+    // exact test (a pass over all particles) cannot ask for a rebuild, so it is skipped. The factor
+    // covers rounding (|Σ v dt| can exceed Σ |v| dt by an ulp).
+    const double B = s.displacement_bound * (1.0 + 1e-9);
+    const bool may_need = B + std::max(B, wall_move) > s.skin;
+    if (slots_changed || (may_need && s.neighbours->needs_rebuild(s.store, wall_move))) rebuild(s, true);
 
     s.sampling = s.want_energy;  // sampling steps also feed the wall stress bins
     s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats);
@@ -546,6 +553,7 @@ void Simulation::restore(const io::Checkpoint& c) {
     }
     s.list = {};
     s.neighbours->build(s.store, s.list);
+    s.displacement_bound = 0.0;
     if (s.meshes.size() > 0) {
         s.meshes.move_to(s.time);
         s.meshes.rebuild(s.store, s.skin, s.step);

@@ -26,9 +26,11 @@ void drift(particles::ParticleStore& p, double dt);
 /// The first half of a step in one pass over the particles: half kick of translation (with
 /// gravity when `with_gravity`), of rotation when `with_rotation`, then the drift. Same arithmetic
 /// as kick_translation + kick_rotation + drift (bit-identical), one memory pass instead of three.
-/// The choice of loop is made once per call, outside the particle loop.
-void kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
-                bool with_rotation);
+/// The choice of loop is made once per call, outside the particle loop. Returns the largest speed
+/// |v| used in the drift [m/s] (+∞ if a velocity is not finite): max |v| dt bounds every
+/// particle's displacement, which lets the neighbour search skip its exact check (simulation.cpp).
+double kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
+                  bool with_rotation);
 /// The closing half kick in one pass (translation with gravity when asked, rotation when asked).
 void kick(particles::ParticleStore& p, double half_dt, const Vec3& gravity, bool with_gravity, bool with_rotation);
 
