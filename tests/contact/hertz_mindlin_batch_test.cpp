@@ -7,14 +7,12 @@
 #include <cmath>
 #include <random>
 
-#ifdef SCREWDEM_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "screwdem/contact/pair_forces.hpp"
+#include "force_test_support.hpp"
 
 using namespace screwdem;
 using namespace screwdem::contact;
+using screwdem::contact::test::set_threads;
 
 namespace {
 
@@ -49,25 +47,10 @@ System make_system(unsigned seed) {
     ab.friction = 0.3;
     bb.friction = 0.2;
     s.table = InteractionTable({a, b}, {aa, ab, bb});
-    s.list.offset.assign(1, 0);
-    const int n = static_cast<int>(s.store.size());
-    for (int i = 0; i < n; ++i) {
-        for (int j = i + 1; j < n; ++j) {
-            const Vec3 d = s.box.minimum_image(s.store.position[i], s.store.position[j]);
-            if (norm(d) < s.store.radius[i] + s.store.radius[j] + 1e-3) s.list.partner.push_back(j);
-        }
-        s.list.offset.push_back(static_cast<std::uint32_t>(s.list.partner.size()));
-    }
+    s.list = test::brute_force_half_list(s.store, s.box, 1e-3);
     return s;
 }
 
-void set_threads(int t) {
-#ifdef SCREWDEM_HAVE_OPENMP
-    omp_set_num_threads(t);
-#else
-    (void)t;
-#endif
-}
 
 double max_abs(const std::vector<Vec3>& a) {
     double m = 0;

@@ -6,15 +6,13 @@
 #include <cmath>
 #include <random>
 
-#ifdef SCREWDEM_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "screwdem/contact/pair_forces.hpp"
+#include "force_test_support.hpp"
 #include "screwdem/contact/wall_forces.hpp"
 
 using namespace screwdem;
 using namespace screwdem::contact;
+using screwdem::contact::test::set_threads;
 
 namespace {
 
@@ -53,24 +51,10 @@ System make_system(int n, unsigned seed) {
     aa.rolling_friction = ab.rolling_friction = bb.rolling_friction = 0.05;
     s.table = InteractionTable({a, b}, {aa, ab, bb});
     // Brute-force half list, skin 0.2 mm.
-    s.list.offset.assign(1, 0);
-    for (int i = 0; i < n; ++i) {
-        for (int j = i + 1; j < n; ++j) {
-            const Vec3 d = s.box.minimum_image(s.store.position[i], s.store.position[j]);
-            if (norm(d) < s.store.radius[i] + s.store.radius[j] + 2e-4) s.list.partner.push_back(j);
-        }
-        s.list.offset.push_back(static_cast<std::uint32_t>(s.list.partner.size()));
-    }
+    s.list = test::brute_force_half_list(s.store, s.box, 2e-4);
     return s;
 }
 
-void set_threads(int t) {
-#ifdef SCREWDEM_HAVE_OPENMP
-    omp_set_num_threads(t);
-#else
-    (void)t;
-#endif
-}
 
 LawParams params() {
     LawParams p;

@@ -474,3 +474,44 @@ flow_planes = [0.013, 0.049]
     }
     std::filesystem::remove_all(dir);
 }
+
+TEST(Simulation, NeighbourListRebuildsWhenTwoDisplacementsReachTheSkin) {
+    // Non-touching particles all moving at v along a periodic x axis, no gravity, no contacts: every
+    // particle moves v t since the build, so the Verlet criterion δ1 + δ2 > skin asks for a rebuild
+    // every ceil(skin / (2 v dt)) steps (the simulation may skip the exact check only while a bound
+    // proves it cannot fire; skipping too much would show here as too few rebuilds).
+    const double v = 0.5, dt = 1e-5, skin = 2e-4;
+    const std::string text = R"(
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [0.05, 0.02, 0.02]
+boundary = ["periodic", "periodic", "periodic"]
+gravity = [0.0, 0.0, 0.0]
+)" + soft_glass + R"([[interactions]]
+a = "glass"
+b = "glass"
+[[insertion]]
+kind = "fill"
+method = "lattice"
+material = "glass"
+size = { kind = "monodisperse", radius = 0.001 }
+region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.05, 0.02, 0.02] }
+count = 100
+velocity = [0.5, 0.0, 0.0]
+[neighbour]
+skin = 0.0002
+[time]
+dt = 1e-5
+end_time = 1.0
+)";
+    sim::Simulation s(scene::load_case_from_string(text, "stream.toml"), 1);
+    const std::size_t before = s.rebuild_count();
+    const int steps = 1000;
+    s.advance(steps);
+    // 2 v n dt reaches the skin at n = skin / (2 v dt) = 20 steps; whether n = 20 or 21 fires depends
+    // on rounding at equality, so between steps/21 and steps/20 rebuilds.
+    const double n_skin = skin / (2 * v * dt);
+    const std::size_t rebuilds = s.rebuild_count() - before;
+    EXPECT_GE(rebuilds, static_cast<std::size_t>(steps / (n_skin + 1)));
+    EXPECT_LE(rebuilds, static_cast<std::size_t>(steps / n_skin));
+}

@@ -105,12 +105,47 @@ struct PeriodicShift {
     [[gnu::always_inline]] Vec3 apply(Vec3 d) const { return {wrap(d.x, 0), wrap(d.y, 1), wrap(d.z, 2)}; }
 };
 
+/// The ContactState of the touching pair (i, j) with separation d (minimum image) and |d|² = dist2,
+/// and 1/min(R_i, R_j) for the statistics. One square root (the distance) and one division: with
+/// P = R_i R_j, S = R_i + R_j, M = 1/m_i + 1/m_j and q = 1/(P S M |d|),
+///   1/|d| = P S M q,   R* = P/S = P² M |d| q,   m* = 1/M = P S |d| q,   1/min(R) = max(R) S M |d| q,
+/// instead of four divisions (the divider is the scarce unit of the pair loop).
+template <class Law>
+[[gnu::always_inline]] inline ContactState pair_contact_state(const particles::ParticleStore& s, std::uint32_t i,
+                                                              std::uint32_t j, const Vec3& d, double dist2,
+                                                              const Vec3& vi, double& inv_min_radius) {
+    const double ri = s.radius[i], rj = s.radius[j];
+    const double rsum = ri + rj;
+    const double dist = std::sqrt(dist2);
+    const double P = ri * rj;
+    const double M = s.inverse_mass[i] + s.inverse_mass[j];
+    const double q = 1.0 / (P * rsum * M * dist);
+    ContactState cs;
+    cs.distance = dist;
+    cs.normal = d * (P * rsum * M * q);
+    cs.overlap = rsum - dist;
+    cs.relative_velocity = vi - s.velocity[j];
+    if constexpr (Law::exerts_torque) {
+        cs.omega_i = s.angular_velocity[i];
+        cs.omega_j = s.angular_velocity[j];
+    }
+    cs.radius_i = ri;
+    cs.radius_j = rj;
+    const double dq = dist * q;
+    cs.effective_radius = P * P * M * dq;
+    cs.effective_mass = P * rsum * dq;
+    inv_min_radius = std::max(ri, rj) * rsum * M * dq;
+    if constexpr (Law::needs_rolling_inertia) {
+        const double ai = s.inertia[i] + s.mass[i] * ri * ri;
+        const double aj = s.inertia[j] + s.mass[j] * rj * rj;
+        cs.rolling_inertia = 1.0 / (1.0 / ai + 1.0 / aj);
+    }
+    return cs;
+}
+
 /// Pairs of slots [i_begin, i_end): the hot loop.
 ///
-/// Per touching pair it takes one square root (the distance) and one division: with P = R_i R_j,
-/// S = R_i + R_j, M = 1/m_i + 1/m_j and q = 1/(P S M |d|),
-///   1/|d| = P S M q,   R* = P/S = P² M |d| q,   m* = 1/M = P S |d| q,   1/min(R) = max(R) S M |d| q,
-/// instead of four divisions (the divider is the scarce unit of this loop). Statistics accumulate
+/// Per touching pair one square root and one division (pair_contact_state). Statistics accumulate
 /// in registers and are written once per range.
 template <class Law, bool WantEnergy, bool Periodic>
 void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
@@ -118,9 +153,7 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
                 std::uint32_t i_begin, std::uint32_t i_end, Vec3* force, Vec3* torque, ContactStats& st) {
     const Vec3* x = s.position.data();
     const Vec3* v = s.velocity.data();
-    const Vec3* w = s.angular_velocity.data();
     const double* rad = s.radius.data();
-    const double* inv_m = s.inverse_mass.data();
     const std::uint32_t* mat = s.material.data();
     const std::uint32_t* off = list.offset.data();
     const std::uint32_t* partner = list.partner.data();
@@ -133,7 +166,6 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
         const Vec3 xi = x[i];
         const Vec3 vi = v[i];
         const double ri = rad[i];
-        const double inv_mi = inv_m[i];
         const std::uint32_t mi = mat[i];
         Vec3 fi, ti;
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
@@ -148,29 +180,8 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
                 if constexpr (Law::needs_rolling_history) hr[k] = Vec3{};
                 continue;
             }
-            const double dist = std::sqrt(dist2);
-            const double P = ri * rj;
-            const double M = inv_mi + inv_m[j];
-            const double q = 1.0 / (P * rsum * M * dist);
-            ContactState cs;
-            cs.distance = dist;
-            cs.normal = d * (P * rsum * M * q);
-            cs.overlap = rsum - dist;
-            cs.relative_velocity = vi - v[j];
-            if constexpr (Law::exerts_torque) {
-                cs.omega_i = w[i];
-                cs.omega_j = w[j];
-            }
-            cs.radius_i = ri;
-            cs.radius_j = rj;
-            const double dq = dist * q;
-            cs.effective_radius = P * P * M * dq;
-            cs.effective_mass = P * rsum * dq;
-            if constexpr (Law::needs_rolling_inertia) {
-                const double ai = s.inertia[i] + s.mass[i] * ri * ri;
-                const double aj = s.inertia[j] + s.mass[j] * rj * rj;
-                cs.rolling_inertia = 1.0 / (1.0 / ai + 1.0 / aj);
-            }
+            double inv_min_radius;
+            const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, vi, inv_min_radius);
             const ContactResult r = Law::template evaluate<WantEnergy>(
                 cs, table.pair(mi, mat[j]), p, Law::needs_tangential_history ? ht + k : nullptr,
                 Law::needs_rolling_history ? hr + k : nullptr);
@@ -182,7 +193,7 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
             }
             ++contacts;
             max_overlap = std::max(max_overlap, cs.overlap);
-            max_ratio = std::max(max_ratio, cs.overlap * (std::max(ri, rj) * rsum * M * dq));
+            max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
             if constexpr (WantEnergy) {
                 energy += r.energy;
                 if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force});
@@ -269,17 +280,8 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
             }
             if (mi != m0 || mat[j] != m0) {
                 // Another material pair: the composed law, as in pair_range.
-                ContactState cs;
-                cs.distance = std::sqrt(dist2);
-                cs.normal = d * (1.0 / cs.distance);
-                cs.overlap = rsum - cs.distance;
-                cs.relative_velocity = v[i] - v[j];
-                cs.omega_i = w[i];
-                cs.omega_j = w[j];
-                cs.radius_i = ri;
-                cs.radius_j = rj;
-                cs.effective_radius = ri * rj / rsum;
-                cs.effective_mass = 1.0 / (inv_m[i] + inv_m[j]);
+                double inv_min_radius;
+                const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, v[i], inv_min_radius);
                 const ContactResult r = Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
                 force[i] += r.force;
                 force[j] -= r.force;
@@ -287,7 +289,7 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
                 torque[j] += r.torque_j;
                 ++contacts;
                 max_overlap = std::max(max_overlap, cs.overlap);
-                max_ratio = std::max(max_ratio, cs.overlap / std::min(ri, rj));
+                max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
                 continue;
             }
             b.dx[nb] = d.x;
