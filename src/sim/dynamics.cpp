@@ -36,10 +36,6 @@ template <class Law>
 class LawDynamics final : public Dynamics {
 public:
     contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats) override {
-        const std::size_t n = s.store.size();
-        for (std::size_t i = 0; i < n; ++i) s.store.force[i] = Vec3{};
-        if constexpr (Law::exerts_torque)
-            for (std::size_t i = 0; i < n; ++i) s.store.torque[i] = Vec3{};
         std::vector<contact::RecordedContact>* record = nullptr;
         if (s.record_contacts) {
             s.recorded.clear();
@@ -47,7 +43,8 @@ public:
             want_energy = true;
         }
         contact::ContactStats st = contact::compute_pair_forces<Law>(s.store, s.list, pair_history_, s.table, s.box,
-                                                                     s.params, scratch_, want_energy, record);
+                                                                     s.params, scratch_, want_energy, record,
+                                                                     /*zero_first=*/true);
         wall_stats = {};
         if (s.has_box_walls) {
             wall_stats = contact::compute_box_wall_forces<Law>(s.store, s.box, s.wall_material, wall_history_,

@@ -1,11 +1,13 @@
 // The vectorised Hertz–Mindlin batch kernel against the composed law it replaces in the pair
 // loop: same forces, torques and tangential history to rounding, over many steps in which contacts
-// start, stick, slide and end, with two materials (pairs of the batch's material go through the
-// batch, the others through the composed law) and with one and two threads.
+// start, stick, slide and end, with one material (the branch-free uniform path) and two materials
+// (pairs of the batch's material go through the batch, the others through the composed law), with
+// one and two threads; and two threads (halo buffers, zeroing inside the ranges) against one.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "screwdem/contact/pair_forces.hpp"
 #include "force_test_support.hpp"
@@ -23,7 +25,7 @@ struct System {
     InteractionTable table;
 };
 
-System make_system(unsigned seed) {
+System make_system(unsigned seed, bool one_material = false) {
     System s;
     s.box.lo = {0, 0, 0};
     s.box.hi = {0.02, 0.02, 0.02};
@@ -34,7 +36,7 @@ System make_system(unsigned seed) {
         const Vec3 x{0.02 * U(g), 0.02 * U(g), 0.02 * U(g)};
         const Vec3 v{U(g) - 0.5, U(g) - 0.5, U(g) - 0.5};
         const Vec3 w{400 * (U(g) - 0.5), 400 * (U(g) - 0.5), 400 * (U(g) - 0.5)};
-        s.store.add(k, x, v, w, 1e-3 * (1 + U(g)), 2500, k % 3 == 2 ? 1 : 0);
+        s.store.add(k, x, v, w, 1e-3 * (1 + U(g)), 2500, !one_material && k % 3 == 2 ? 1 : 0);
     }
     scene::MaterialSpec a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
     scene::InteractionSpec aa, ab, bb;
@@ -66,12 +68,12 @@ double max_diff(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 
 }  // namespace
 
-class BatchKernel : public ::testing::TestWithParam<int> {};
+class BatchKernel : public ::testing::TestWithParam<std::tuple<int, bool>> {};
 
 TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
     using Law = detail::BatchedHertzMindlinLaw;
-    set_threads(GetParam());
-    System batched = make_system(11);
+    set_threads(std::get<0>(GetParam()));
+    System batched = make_system(11, std::get<1>(GetParam()));
     System scalar = batched;
     PairHistory hb, hs;
     hb.prepare<Law>(batched.list.pair_count());
@@ -124,4 +126,54 @@ TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
     set_threads(1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Threads, BatchKernel, ::testing::Values(1, 2));
+INSTANTIATE_TEST_SUITE_P(ThreadsAndMaterials, BatchKernel,
+                         ::testing::Combine(::testing::Values(1, 2), ::testing::Bool()));
+
+// Two threads split the slots into two ranges; a range writes partners above its end into a halo
+// buffer that the other range adds after the barrier, and zeroes its own slots first
+// (zero_first). Against one thread and the scalar composed law (no halo, explicit zeroing), over
+// steps in which contacts start and end; the slots are in random order, so about half of range 0's
+// partners are in range 1 and the halo carries a large share of the forces.
+TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
+    using Law = detail::BatchedHertzMindlinLaw;
+    for (const bool one_material : {true, false}) {
+        System two = make_system(5, one_material);
+        System one = two;
+        PairHistory h2, h1;
+        h2.prepare<Law>(two.list.pair_count());
+        h1.prepare<Law>(one.list.pair_count());
+        ForceScratch s2, s1;
+        LawParams p;
+        p.dt = 2e-6;
+        std::size_t contacts = 0;
+        for (int step = 0; step < 30; ++step) {
+            for (std::size_t i = 0; i < two.store.size(); ++i)  // stale values zero_first must clear
+                two.store.force[i] = two.store.torque[i] = Vec3{1.0, -2.0, 3.0};
+            one.store.clear_forces();
+            set_threads(2);
+            use_batched_kernel = true;
+            const ContactStats a = compute_pair_forces<Law>(two.store, two.list, h2, two.table, two.box, p, s2,
+                                                            false, nullptr, /*zero_first=*/true);
+            set_threads(1);
+            use_batched_kernel = false;
+            const ContactStats b = compute_pair_forces<Law>(one.store, one.list, h1, one.table, one.box, p, s1);
+            use_batched_kernel = true;
+            ASSERT_EQ(a.contacts, b.contacts);
+            const double fscale = max_abs(one.store.force), tscale = max_abs(one.store.torque);
+            EXPECT_LE(max_diff(two.store.force, one.store.force), 1e-12 * fscale) << "step " << step;
+            EXPECT_LE(max_diff(two.store.torque, one.store.torque), 1e-12 * tscale) << "step " << step;
+            EXPECT_LE(max_diff(h2.tangential, h1.tangential), 1e-12 * max_abs(h1.tangential)) << "step " << step;
+            contacts += b.contacts;
+            for (System* s : {&two, &one})
+                for (std::size_t i = 0; i < s->store.size(); ++i)
+                    s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
+        }
+        EXPECT_GT(contacts, 10000u);
+        // The halo buffers are left zero for the next evaluation.
+        for (std::size_t c = 0; c < s2.force.size(); ++c) {
+            EXPECT_EQ(max_abs(s2.force[c]), 0.0);
+            EXPECT_EQ(max_abs(s2.torque[c]), 0.0);
+        }
+    }
+    set_threads(1);
+}

@@ -2,9 +2,12 @@
 /// \file
 /// Particle-particle force loop over the half neighbour list, templated on the composed law
 /// (HOOMD's generic loop with an inlined evaluator). Threads split the particles into ranges of
-/// equal pair count; thread 0 writes straight into the store, threads t >= 1 into their own
-/// buffers, which are then added in thread order: results are bit-identical for a given thread
-/// count (issue 7), and one thread has no buffers and no extra pass.
+/// equal pair count. The half list holds each pair under its smaller slot (partner j > i), so a
+/// range writes only to its own slots and to slots above it; a thread writes its own slots in the
+/// store directly and the few partners above its range (the next range's first cell layers, since
+/// slots are cell ordered) into a halo buffer, which the owning thread adds in thread order after
+/// one barrier. Results are bit-identical for a given thread count (issue 7); no pass over all
+/// particles is added, and one thread has no buffers at all.
 
 #include <algorithm>
 #include <cstdint>
@@ -64,21 +67,60 @@ struct ContactStats {
     }
 };
 
-/// Per-thread force/torque buffers, kept between steps (zero between uses).
+/// Halo buffers of the thread ranges, kept between steps (zero between uses): force[c] and
+/// torque[c] receive what range c adds to partners above its end, indexed by slot (only the
+/// slots [end of c, halo_end[c]) are ever touched).
 struct ForceScratch {
-    std::vector<std::vector<Vec3>> force;   ///< force[t] for threads t >= 1
-    std::vector<std::vector<Vec3>> torque;  ///< torque[t] for threads t >= 1 (when the law has torque)
-    std::vector<ContactStats> stats;        ///< per-thread statistics
+    std::vector<std::vector<Vec3>> force;   ///< force[c] for ranges c < last
+    std::vector<std::vector<Vec3>> torque;  ///< torque[c] for ranges c < last (when the law has torque)
+    std::vector<std::uint32_t> halo_end;    ///< 1 + largest slot range c wrote to its halo
+    std::vector<ContactStats> stats;        ///< per-range statistics
 
-    /// Makes room for `threads` threads and n particles (buffers zero).
-    void prepare(int threads, std::size_t n, bool with_torque) {
-        force.resize(threads);
-        torque.resize(threads);
-        stats.assign(threads, {});
-        for (int t = 1; t < threads; ++t) {
-            if (force[t].size() != n) force[t].assign(n, Vec3{});
-            if (with_torque && torque[t].size() != n) torque[t].assign(n, Vec3{});
+    /// Makes room for `ranges` ranges and n particles (buffers zero).
+    void prepare(int ranges, std::size_t n, bool with_torque) {
+        force.resize(ranges);
+        torque.resize(ranges);
+        halo_end.assign(ranges, 0);
+        stats.assign(ranges, {});
+        for (int c = 0; c + 1 < ranges; ++c) {
+            if (force[c].size() != n) force[c].assign(n, Vec3{});
+            if (with_torque && torque[c].size() != n) torque[c].assign(n, Vec3{});
         }
+    }
+};
+
+/// Where a range's forces go: its own slots (below own_end) straight into the store, partners at
+/// or above own_end into the halo buffers (ForceScratch). One thread: own_end = n, no halo.
+struct ForceTarget {
+    Vec3* force = nullptr;        ///< the store's forces
+    Vec3* torque = nullptr;       ///< the store's torques (null when the law has none)
+    Vec3* halo_force = nullptr;   ///< halo of this range (null with one range)
+    Vec3* halo_torque = nullptr;
+    std::uint32_t own_end = 0;    ///< first slot not owned by this range
+    std::uint32_t halo_end = 0;   ///< 1 + largest slot written to the halo
+    bool one_material = false;    ///< every particle has the same material
+
+    /// Subtracts f from partner j's force and adds t to its torque (Newton's third law). The halo
+    /// branch is rare (a range's last cell layers) and never taken with one range.
+    [[gnu::always_inline]] void partner(std::uint32_t j, const Vec3& f, const Vec3& t) {
+        if (j >= own_end) [[unlikely]] {
+            to_halo(j, f, t);
+            return;
+        }
+        force[j] -= f;
+        torque[j] += t;  // called only by laws with torque
+    }
+    [[gnu::always_inline]] void partner(std::uint32_t j, const Vec3& f) {
+        if (j >= own_end) [[unlikely]] {
+            to_halo(j, f, Vec3{});
+            return;
+        }
+        force[j] -= f;
+    }
+    [[gnu::noinline]] void to_halo(std::uint32_t j, const Vec3& f, const Vec3& t) {
+        halo_force[j] -= f;
+        if (halo_torque) halo_torque[j] += t;
+        halo_end = std::max(halo_end, j + 1);
     }
 };
 
@@ -150,7 +192,10 @@ template <class Law>
 template <class Law, bool WantEnergy, bool Periodic>
 void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                 const InteractionTable& table, const domain::Box& box, const LawParams& p,
-                std::uint32_t i_begin, std::uint32_t i_end, Vec3* force, Vec3* torque, ContactStats& st) {
+                std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target, ContactStats& st) {
+    ForceTarget out = target;  // a local copy: its pointers stay in registers
+    Vec3* force = out.force;
+    Vec3* torque = out.torque;
     const Vec3* x = s.position.data();
     const Vec3* v = s.velocity.data();
     const double* rad = s.radius.data();
@@ -186,10 +231,11 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
                 cs, table.pair(mi, mat[j]), p, Law::needs_tangential_history ? ht + k : nullptr,
                 Law::needs_rolling_history ? hr + k : nullptr);
             fi += r.force;
-            force[j] -= r.force;
             if constexpr (Law::exerts_torque) {
                 ti += r.torque_i;
-                torque[j] += r.torque_j;
+                out.partner(j, r.force, r.torque_j);
+            } else {
+                out.partner(j, r.force);
             }
             ++contacts;
             max_overlap = std::max(max_overlap, cs.overlap);
@@ -202,6 +248,7 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
         force[i] += fi;
         if constexpr (Law::exerts_torque) torque[i] += ti;
     }
+    target.halo_end = out.halo_end;
     st.contacts += contacts;
     st.max_overlap = max_overlap;
     st.max_overlap_ratio = max_ratio;
@@ -211,15 +258,140 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
 /// The law the batch kernel implements (hertz_mindlin_batch.hpp).
 using BatchedHertzMindlinLaw = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, NoRolling, NoCohesion>;
 
+/// The batch kernel's constants for one material pair.
+inline HertzMindlinConstants batch_constants(const PairCoefficients& c0, const LawParams& p) {
+    HertzMindlinConstants hc;
+    hc.youngs_eff = c0.youngs_eff;
+    hc.shear_eff = c0.shear_eff;
+    hc.normal_damping = c0.hertz_normal_damping;
+    hc.tangential_damping = c0.hertz_tangential_damping;
+    hc.friction = c0.friction;
+    hc.dt = p.dt;
+    hc.half_overlap_lever = p.half_overlap_lever;
+    hc.tangential_damping_on = p.tangential_damping;
+    hc.clamp_normal_force = p.clamp_normal_force;
+    return hc;
+}
+
+/// Adds the batch's results to the particles (in batch order) and writes back its histories.
+template <bool Halo>
+[[gnu::always_inline]] inline void scatter_batch(const HertzMindlinBatch& b, int nb, ForceTarget& out, Vec3* ht,
+                                                 double& max_overlap, double& max_ratio) {
+    Vec3* force = out.force;
+    Vec3* torque = out.torque;
+    for (int q = 0; q < nb; ++q) {
+        const std::uint32_t i = b.i[q], j = b.j[q];
+        const Vec3 f{b.fx[q], b.fy[q], b.fz[q]};
+        force[i] += f;
+        torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
+        if constexpr (Halo) {
+            out.partner(j, f, Vec3{b.tjx[q], b.tjy[q], b.tjz[q]});
+        } else {  // one range: every partner is owned (no compare in the hottest loop)
+            force[j] -= f;
+            torque[j] += Vec3{b.tjx[q], b.tjy[q], b.tjz[q]};
+        }
+        ht[b.k[q]] = Vec3{b.hx[q], b.hy[q], b.hz[q]};
+        max_overlap = std::max(max_overlap, b.overlap[q]);
+        max_ratio = std::max(max_ratio, b.overlap_ratio[q]);
+    }
+}
+
+/// pair_range_batched when every particle has the same material (the common case, and the
+/// reference benchmarks): no material test, and no branch on "touching" either. Every candidate
+/// pair is written into the next batch slot and the slot is kept only if the pair touches
+/// (nb += touching), its history is copied into the slot and zeroed in the list (a touching pair
+/// gets its new value back from the batch): on a dense bed about a fifth of the candidates are
+/// apart, in no pattern a branch predictor can learn. Velocities are gathered only for the kept
+/// pairs, in a separate loop of independent loads before the kernel.
+template <bool Periodic, bool Halo>
+void pair_range_batched_uniform(const particles::ParticleStore& s, const neighbour::NeighbourList& list,
+                                PairHistory& h, const InteractionTable& table, const domain::Box& box,
+                                const LawParams& p, std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target,
+                                ContactStats& st) {
+    ForceTarget out = target;  // a local copy: its pointers stay in registers
+    if (i_begin >= i_end) return;
+    const Vec3* x = s.position.data();
+    const Vec3* v = s.velocity.data();
+    const Vec3* w = s.angular_velocity.data();
+    const double* rad = s.radius.data();
+    const double* inv_m = s.inverse_mass.data();
+    const std::uint32_t* off = list.offset.data();
+    const std::uint32_t* partner = list.partner.data();
+    Vec3* ht = h.tangential.data();
+    const PeriodicShift shift(box);
+    const std::uint32_t m0 = s.material[i_begin];
+    const HertzMindlinConstants hc = batch_constants(table.pair(m0, m0), p);
+    HertzMindlinBatch b;
+    int nb = 0;
+    std::size_t contacts = 0;
+    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
+    auto flush = [&] {
+        for (int q = 0; q < nb; ++q) {
+            const std::uint32_t i = b.i[q], j = b.j[q];
+            b.inv_mass_sum[q] = inv_m[i] + inv_m[j];
+            const Vec3 vr = v[i] - v[j];
+            b.vx[q] = vr.x;
+            b.vy[q] = vr.y;
+            b.vz[q] = vr.z;
+            b.wix[q] = w[i].x;
+            b.wiy[q] = w[i].y;
+            b.wiz[q] = w[i].z;
+            b.wjx[q] = w[j].x;
+            b.wjy[q] = w[j].y;
+            b.wjz[q] = w[j].z;
+        }
+        evaluate_hertz_mindlin_batch(b, nb, hc);
+        scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
+        contacts += static_cast<std::size_t>(nb);
+        nb = 0;
+    };
+    for (std::uint32_t i = i_begin; i < i_end; ++i) {
+        const Vec3 xi = x[i];
+        const double ri = rad[i];
+        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+            const std::uint32_t j = partner[k];
+            Vec3 d = xi - x[j];
+            if constexpr (Periodic) d = shift.apply(d);
+            const double rj = rad[j];
+            const double rsum = ri + rj;
+            const double dist2 = norm2(d);
+            b.dx[nb] = d.x;
+            b.dy[nb] = d.y;
+            b.dz[nb] = d.z;
+            b.dist2[nb] = dist2;
+            b.ri[nb] = ri;
+            b.rj[nb] = rj;
+            const Vec3 hk = ht[k];
+            b.hx[nb] = hk.x;
+            b.hy[nb] = hk.y;
+            b.hz[nb] = hk.z;
+            ht[k] = Vec3{};
+            b.i[nb] = i;
+            b.j[nb] = j;
+            b.k[nb] = k;
+            nb += dist2 < rsum * rsum;
+            if (nb == HertzMindlinBatch::capacity) flush();
+        }
+    }
+    if (nb > 0) flush();
+    target.halo_end = out.halo_end;
+    st.contacts += contacts;
+    st.max_overlap = max_overlap;
+    st.max_overlap_ratio = max_ratio;
+}
+
 /// pair_range for BatchedHertzMindlinLaw without energies: touching pairs whose two particles have
 /// the material of slot i_begin are gathered into a batch and evaluated vectorised; pairs of other
 /// materials take the composed law one by one. Forces are scattered in batch order, so the result
 /// equals the scalar loop's to rounding (not bit for bit) and is deterministic for a thread count.
-template <bool Periodic>
+template <bool Periodic, bool Halo>
 void pair_range_batched(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                         const InteractionTable& table, const domain::Box& box, const LawParams& p,
-                        std::uint32_t i_begin, std::uint32_t i_end, Vec3* force, Vec3* torque, ContactStats& st) {
+                        std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target, ContactStats& st) {
+    ForceTarget out = target;  // a local copy: its pointers stay in registers
     using Law = BatchedHertzMindlinLaw;
+    Vec3* force = out.force;
+    Vec3* torque = out.torque;
     if (i_begin >= i_end) return;
     const Vec3* x = s.position.data();
     const Vec3* v = s.velocity.data();
@@ -232,34 +404,14 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
     Vec3* ht = h.tangential.data();
     const PeriodicShift shift(box);
     const std::uint32_t m0 = mat[i_begin];
-    const PairCoefficients& c0 = table.pair(m0, m0);
-    HertzMindlinConstants hc;
-    hc.youngs_eff = c0.youngs_eff;
-    hc.shear_eff = c0.shear_eff;
-    hc.normal_damping = c0.hertz_normal_damping;
-    hc.tangential_damping = c0.hertz_tangential_damping;
-    hc.friction = c0.friction;
-    hc.dt = p.dt;
-    hc.half_overlap_lever = p.half_overlap_lever;
-    hc.tangential_damping_on = p.tangential_damping;
-    hc.clamp_normal_force = p.clamp_normal_force;
+    const HertzMindlinConstants hc = batch_constants(table.pair(m0, m0), p);
     HertzMindlinBatch b;
     int nb = 0;
     std::size_t contacts = 0;
     double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
     auto flush = [&] {
         evaluate_hertz_mindlin_batch(b, nb, hc);
-        for (int q = 0; q < nb; ++q) {
-            const std::uint32_t i = b.i[q], j = b.j[q];
-            const Vec3 f{b.fx[q], b.fy[q], b.fz[q]};
-            force[i] += f;
-            force[j] -= f;
-            torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
-            torque[j] += Vec3{b.tjx[q], b.tjy[q], b.tjz[q]};
-            ht[b.k[q]] = Vec3{b.hx[q], b.hy[q], b.hz[q]};
-            max_overlap = std::max(max_overlap, b.overlap[q]);
-            max_ratio = std::max(max_ratio, b.overlap_ratio[q]);
-        }
+        scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
         contacts += static_cast<std::size_t>(nb);
         nb = 0;
     };
@@ -284,9 +436,8 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
                 const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, v[i], inv_min_radius);
                 const ContactResult r = Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
                 force[i] += r.force;
-                force[j] -= r.force;
                 torque[i] += r.torque_i;
-                torque[j] += r.torque_j;
+                out.partner(j, r.force, r.torque_j);
                 ++contacts;
                 max_overlap = std::max(max_overlap, cs.overlap);
                 max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
@@ -319,6 +470,7 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
         }
     }
     if (nb > 0) flush();
+    target.halo_end = out.halo_end;
     st.contacts += contacts;
     st.max_overlap = max_overlap;
     st.max_overlap_ratio = max_ratio;
@@ -327,92 +479,128 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
 template <class Law, bool WantEnergy>
 void pair_range_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                     const InteractionTable& table, const domain::Box& box, const LawParams& p,
-                    std::uint32_t b, std::uint32_t e, Vec3* f, Vec3* t, ContactStats& st) {
+                    std::uint32_t b, std::uint32_t e, ForceTarget& f, ContactStats& st) {
     if constexpr (std::is_same_v<Law, BatchedHertzMindlinLaw> && !WantEnergy) {
         if (use_batched_kernel) {
-            if (box.any_periodic())
-                pair_range_batched<true>(s, list, h, table, box, p, b, e, f, t, st);
-            else
-                pair_range_batched<false>(s, list, h, table, box, p, b, e, f, t, st);
+            const bool halo = f.halo_force != nullptr;
+            if (f.one_material) {
+                if (box.any_periodic())
+                    halo ? pair_range_batched_uniform<true, true>(s, list, h, table, box, p, b, e, f, st)
+                         : pair_range_batched_uniform<true, false>(s, list, h, table, box, p, b, e, f, st);
+                else
+                    halo ? pair_range_batched_uniform<false, true>(s, list, h, table, box, p, b, e, f, st)
+                         : pair_range_batched_uniform<false, false>(s, list, h, table, box, p, b, e, f, st);
+            } else if (box.any_periodic()) {
+                halo ? pair_range_batched<true, true>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched<true, false>(s, list, h, table, box, p, b, e, f, st);
+            } else {
+                halo ? pair_range_batched<false, true>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched<false, false>(s, list, h, table, box, p, b, e, f, st);
+            }
             return;
         }
     }
     if (box.any_periodic())
-        pair_range<Law, WantEnergy, true>(s, list, h, table, box, p, b, e, f, t, st);
+        pair_range<Law, WantEnergy, true>(s, list, h, table, box, p, b, e, f, st);
     else
-        pair_range<Law, WantEnergy, false>(s, list, h, table, box, p, b, e, f, t, st);
+        pair_range<Law, WantEnergy, false>(s, list, h, table, box, p, b, e, f, st);
 }
 
 }  // namespace detail
 
 /// Adds the contact forces (and torques, if the law has any) of all touching pairs of `list` to
-/// store.force / store.torque, updates the history (zeroing pairs not touching) and returns the
-/// statistics (elastic energy only when want_energy). `history` must have been prepared for this
-/// list and law. Uses all OpenMP threads (omp_get_max_threads()) from parallel_min_particles particles on.
+/// store.force / store.torque (or, with zero_first, sets them to those: the zeroing then happens
+/// inside the threads' own ranges instead of a separate pass), updates the history (zeroing pairs
+/// not touching) and returns the statistics (elastic energy only when want_energy). `history` must
+/// have been prepared for this list and law. Uses all OpenMP threads (omp_get_max_threads()) from
+/// parallel_min_particles particles on.
 template <class Law>
 ContactStats compute_pair_forces(particles::ParticleStore& store, const neighbour::NeighbourList& list,
                                  PairHistory& history, const InteractionTable& table, const domain::Box& box,
                                  const LawParams& p, ForceScratch& scratch, bool want_energy = false,
-                                 std::vector<RecordedContact>* record = nullptr) {
+                                 std::vector<RecordedContact>* record = nullptr, bool zero_first = false) {
     const std::uint32_t n = static_cast<std::uint32_t>(store.size());
     ContactStats total;
     if ((Law::needs_tangential_history && history.tangential.size() != list.pair_count()) ||
         (Law::needs_rolling_history && history.rolling.size() != list.pair_count()))
         throw std::logic_error("compute_pair_forces: PairHistory not prepared for this list and law");
     if (n == 0) return total;
-#ifdef SCREWDEM_HAVE_OPENMP
-    const int threads = std::min<int>(omp_get_max_threads(), static_cast<int>(n));
-#else
-    const int threads = 1;
-#endif
-    auto run = [&](std::uint32_t b, std::uint32_t e, Vec3* f, Vec3* t, ContactStats& st) {
-        if (want_energy)
-            detail::pair_range_any<Law, true>(store, list, history, table, box, p, b, e, f, t, st);
-        else
-            detail::pair_range_any<Law, false>(store, list, history, table, box, p, b, e, f, t, st);
+    Vec3* force = store.force.data();
+    Vec3* torque = Law::exerts_torque ? store.torque.data() : nullptr;
+    const std::uint32_t m0 = store.material[0];
+    const bool one_material = std::all_of(store.material.begin(), store.material.end(),
+                                          [m0](std::uint32_t m) { return m == m0; });
+    auto zero = [&](std::uint32_t b, std::uint32_t e) {
+        if (!zero_first) return;
+        std::fill(force + b, force + e, Vec3{});
+        if (torque) std::fill(torque + b, torque + e, Vec3{});
     };
-    if (threads <= 1 || n < parallel_min_particles) {
+    auto run = [&](std::uint32_t b, std::uint32_t e, ForceTarget& out, ContactStats& st) {
+        if (want_energy)
+            detail::pair_range_any<Law, true>(store, list, history, table, box, p, b, e, out, st);
+        else
+            detail::pair_range_any<Law, false>(store, list, history, table, box, p, b, e, out, st);
+    };
+#ifdef SCREWDEM_HAVE_OPENMP
+    const int ranges = std::min<int>(omp_get_max_threads(), static_cast<int>(n));
+#else
+    const int ranges = 1;
+#endif
+    if (ranges <= 1 || n < parallel_min_particles) {
+        zero(0, n);
+        ForceTarget out{force, torque, nullptr, nullptr, n, 0, one_material};
         total.record = want_energy ? record : nullptr;
-        run(0, n, store.force.data(), store.torque.data(), total);
+        run(0, n, out, total);
         total.record = nullptr;
         return total;
     }
 #ifdef SCREWDEM_HAVE_OPENMP
-    scratch.prepare(threads, n, Law::exerts_torque);
-    // Ranges of equal pair count: thread t starts at the first slot whose offset reaches t P / T.
-    std::vector<std::uint32_t> bounds(threads + 1, n);
+    scratch.prepare(ranges, n, Law::exerts_torque);
+    // Ranges of equal pair count: range c starts at the first slot whose offset reaches c P / C.
+    std::vector<std::uint32_t> bounds(ranges + 1, n);
     bounds[0] = 0;
     const std::uint64_t pairs = list.pair_count();
-    for (int t = 1; t < threads; ++t) {
-        const std::uint64_t target = pairs * static_cast<std::uint64_t>(t) / threads;
-        bounds[t] = static_cast<std::uint32_t>(
+    for (int c = 1; c < ranges; ++c) {
+        const std::uint64_t target = pairs * static_cast<std::uint64_t>(c) / ranges;
+        bounds[c] = static_cast<std::uint32_t>(
             std::lower_bound(list.offset.begin(), list.offset.begin() + n, target) - list.offset.begin());
     }
-    std::vector<std::vector<RecordedContact>> per_thread(want_energy && record ? threads : 0);
-    for (std::size_t t = 0; t < per_thread.size(); ++t) scratch.stats[t].record = &per_thread[t];
-#pragma omp parallel num_threads(threads)
+    std::vector<std::vector<RecordedContact>> per_range(want_energy && record ? ranges : 0);
+    for (std::size_t c = 0; c < per_range.size(); ++c) scratch.stats[c].record = &per_range[c];
+#pragma omp parallel num_threads(ranges)
     {
         const int nt = omp_get_num_threads();
         const int me = omp_get_thread_num();
-        Vec3* f = me == 0 ? store.force.data() : scratch.force[me].data();
-        Vec3* tq = me == 0 ? store.torque.data() : (Law::exerts_torque ? scratch.torque[me].data() : nullptr);
-        for (int chunk = me; chunk < threads; chunk += nt)
-            run(bounds[chunk], bounds[chunk + 1], f, tq, scratch.stats[me]);
-    }
-    // Deterministic reduction: for every particle, add thread buffers in thread order.
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::int64_t k = 0; k < static_cast<std::int64_t>(n); ++k) {
-        for (int t = 1; t < threads; ++t) {
-            store.force[k] += scratch.force[t][k];
-            scratch.force[t][k] = Vec3{};
-            if constexpr (Law::exerts_torque) {
-                store.torque[k] += scratch.torque[t][k];
-                scratch.torque[t][k] = Vec3{};
-            }
+        for (int c = me; c < ranges; c += nt) {
+            zero(bounds[c], bounds[c + 1]);
+            const bool last = c + 1 == ranges;
+            ForceTarget out{force, torque, last ? nullptr : scratch.force[c].data(),
+                            last || !torque ? nullptr : scratch.torque[c].data(), bounds[c + 1], 0,
+                            one_material};
+            run(bounds[c], bounds[c + 1], out, scratch.stats[c]);
+            scratch.halo_end[c] = out.halo_end;
         }
+#pragma omp barrier
+        // Each range adds the halos of the ranges below it, in range order (deterministic), and
+        // leaves the buffers zero.
+        for (int c = me; c < ranges; c += nt)
+            for (int h = 0; h < c; ++h) {
+                const std::uint32_t b = std::max(bounds[c], bounds[h + 1]);
+                const std::uint32_t e = std::min(bounds[c + 1], scratch.halo_end[h]);
+                Vec3* hf = scratch.force[h].data();
+                Vec3* ht = torque ? scratch.torque[h].data() : nullptr;
+                for (std::uint32_t j = b; j < e; ++j) {
+                    force[j] += hf[j];
+                    hf[j] = Vec3{};
+                    if (ht) {
+                        torque[j] += ht[j];
+                        ht[j] = Vec3{};
+                    }
+                }
+            }
     }
-    for (int t = 0; t < threads; ++t) total.merge(scratch.stats[t]);
-    for (auto& v : per_thread) record->insert(record->end(), v.begin(), v.end());  // thread order: deterministic
+    for (int c = 0; c < ranges; ++c) total.merge(scratch.stats[c]);
+    for (auto& v : per_range) record->insert(record->end(), v.begin(), v.end());  // range order: deterministic
     for (auto& st : scratch.stats) st.record = nullptr;
 #else
     (void)scratch;
