@@ -18,6 +18,45 @@ struct PairKeyHash {
 
 }  // namespace
 
+namespace {
+
+bool ascending_rows(const neighbour::NeighbourList& list) {
+    const std::size_t n = list.offset.empty() ? 0 : list.offset.size() - 1;
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::uint32_t k = list.offset[i] + 1; k < list.offset[i + 1]; ++k)
+            if (list.partner[k] <= list.partner[k - 1]) return false;
+    return true;
+}
+
+/// The common rebuild (same particles in the same slots: no sort, insertion or removal since the
+/// last one): a pair keeps its row (the smaller slot), so each new row is merged with the old row
+/// of the same slot, both ascending. O(pairs), no hashing, rows in parallel (each row writes only
+/// its own entries: the result does not depend on the thread count).
+void transfer_same_slots(const neighbour::NeighbourList& old_list, const neighbour::NeighbourList& new_list,
+                         PairHistory& history) {
+    const bool has_t = !history.tangential.empty();
+    const bool has_r = !history.rolling.empty();
+    std::vector<Vec3> t(has_t ? new_list.pair_count() : 0), r(has_r ? new_list.pair_count() : 0);
+    const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
+#pragma omp parallel for schedule(static) if (n >= 4096)
+    for (std::int64_t i = 0; i < n; ++i) {
+        std::uint32_t ko = old_list.offset[i];
+        const std::uint32_t ko_end = old_list.offset[i + 1];
+        for (std::uint32_t k = new_list.offset[i]; k < new_list.offset[i + 1]; ++k) {
+            const std::uint32_t j = new_list.partner[k];
+            while (ko < ko_end && old_list.partner[ko] < j) ++ko;
+            if (ko == ko_end) break;
+            if (old_list.partner[ko] != j) continue;
+            if (has_t) t[k] = history.tangential[ko];
+            if (has_r) r[k] = history.rolling[ko];
+        }
+    }
+    history.tangential.swap(t);
+    history.rolling.swap(r);
+}
+
+}  // namespace
+
 void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
                            const neighbour::NeighbourList& new_list, const std::vector<std::uint64_t>& new_ids,
                            PairHistory& history) {
@@ -25,6 +64,11 @@ void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::
     const bool has_r = !history.rolling.empty();
     const std::size_t new_pairs = new_list.pair_count();
     if (!has_t && !has_r) return;
+    if (old_ids == new_ids && !new_list.offset.empty() && old_list.offset.size() == new_list.offset.size() &&
+        ascending_rows(old_list) && ascending_rows(new_list)) {
+        transfer_same_slots(old_list, new_list, history);
+        return;
+    }
     // Only pairs with non-zero history need to be carried over (touching ones).
     std::unordered_map<PairKey, std::uint32_t, PairKeyHash> where;
     const std::size_t n_old = old_list.offset.empty() ? 0 : old_list.offset.size() - 1;

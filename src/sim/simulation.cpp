@@ -263,6 +263,9 @@ Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make
     s.next_sort_step = scene.neighbour.sort_every;
     s.dynamics = make_dynamics(s);
 
+    // Imported or generated packings come in any slot order; sort them once before the first
+    // build so that the first sort_every steps run in cell order too (no history to carry yet).
+    if (scene.neighbour.sort_every > 0 && s.store.size() > 0) s.store.permute(s.neighbours->cell_order(s.store));
     for (auto& x : s.store.position) x = s.box.wrap(x);
     s.neighbours->build(s.store, s.list);
     s.meshes.rebuild(s.store, s.skin, s.step);

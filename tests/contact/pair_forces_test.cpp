@@ -212,3 +212,47 @@ TEST(PairHistoryTransfer, FollowsIdsAndFlipsSignWithSlotOrder) {
     EXPECT_EQ(h.tangential[0], (Vec3{0, -2, 0}));
     EXPECT_EQ(h.tangential[1], (Vec3{-1, 0, 0}));
 }
+
+// The usual rebuild keeps every particle in its slot (no sort, insertion or removal in between):
+// history is then moved by merging each new row with the old row of the same slot. Against a
+// direct search of the old list: pairs present in both keep their tangential and rolling values,
+// new pairs start at zero, pairs that left are dropped; lists of 600 particles before and after
+// a random move, so rows gain and lose partners.
+TEST(PairHistoryTransfer, SameSlotsMergeRowsAndMatchADirectSearch) {
+    System s = make_system(600, 21);
+    const neighbour::NeighbourList old_list = s.list;
+    PairHistory h;
+    h.prepare(old_list.pair_count(), true, true);
+    std::mt19937_64 g(4);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (std::size_t k = 0; k < h.tangential.size(); ++k) {
+        h.tangential[k] = {U(g), U(g), U(g)};
+        h.rolling[k] = {U(g), U(g), U(g)};
+    }
+    const PairHistory before = h;
+    for (auto& x : s.store.position) x += Vec3{U(g), U(g), U(g)} * 6e-4;
+    const neighbour::NeighbourList new_list = test::brute_force_half_list(s.store, s.box, 2e-4);
+    transfer_pair_history(old_list, s.store.id, new_list, s.store.id, h);
+    ASSERT_EQ(h.tangential.size(), new_list.pair_count());
+    ASSERT_EQ(h.rolling.size(), new_list.pair_count());
+    std::size_t kept = 0, fresh = 0;
+    for (std::size_t i = 0; i + 1 < new_list.offset.size(); ++i)
+        for (std::uint32_t k = new_list.offset[i]; k < new_list.offset[i + 1]; ++k) {
+            const std::uint32_t j = new_list.partner[k];
+            Vec3 t, r;
+            bool found = false;
+            for (std::uint32_t q = old_list.offset[i]; q < old_list.offset[i + 1]; ++q)
+                if (old_list.partner[q] == j) {
+                    t = before.tangential[q];
+                    r = before.rolling[q];
+                    found = true;
+                }
+            kept += found;
+            fresh += !found;
+            EXPECT_EQ(h.tangential[k], t) << "pair " << i << "-" << j;
+            EXPECT_EQ(h.rolling[k], r) << "pair " << i << "-" << j;
+        }
+    EXPECT_GT(kept, 500u);   // most pairs survive the move
+    EXPECT_GT(fresh, 50u);   // and some are new
+    EXPECT_LT(kept, old_list.pair_count());  // and some old ones left
+}

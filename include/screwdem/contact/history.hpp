@@ -34,7 +34,9 @@ struct PairHistory {
 /// Moves history across a neighbour-list rebuild. Pairs are matched by the stable ids of their
 /// particles (old_ids[slot] at the old build, new_ids[slot] now); a pair whose slot order flipped
 /// gets its history negated (ξ and M_k are quantities of "i relative to j"). Pairs new to the
-/// list start at zero. O(P) with a hash map.
+/// list start at zero. When the slots hold the same ids as at the old build (the usual rebuild:
+/// no sort, insertion or removal in between) rows are merged slot by slot, in parallel; otherwise
+/// O(P) with a hash map.
 void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
                            const neighbour::NeighbourList& new_list, const std::vector<std::uint64_t>& new_ids,
                            PairHistory& history);
