@@ -21,21 +21,27 @@ namespace {
 }  // namespace
 
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
+    write_file_atomically(path, std::span<const std::string_view>(&content, 1), durable);
+}
+
+void write_file_atomically(const std::string& path, std::span<const std::string_view> pieces, bool durable) {
     const std::string tmp = path + ".tmp." + std::to_string(::getpid());
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) fail("cannot create", tmp);
-    std::size_t done = 0;
-    while (done < content.size()) {
-        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            const int e = errno;
-            ::close(fd);
-            ::unlink(tmp.c_str());
-            errno = e;
-            fail("cannot write", tmp);
+    for (const std::string_view content : pieces) {
+        std::size_t done = 0;
+        while (done < content.size()) {
+            const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+            if (n < 0) {
+                if (errno == EINTR) continue;
+                const int e = errno;
+                ::close(fd);
+                ::unlink(tmp.c_str());
+                errno = e;
+                fail("cannot write", tmp);
+            }
+            done += static_cast<std::size_t>(n);
         }
-        done += static_cast<std::size_t>(n);
     }
     // fsync so that a machine crash after the rename cannot leave an empty file under the new name;
     // a killed process alone would not need it (the page cache survives the process).
@@ -52,12 +58,26 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
 }
 
 std::string read_whole_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw InputError({path, 0, 0}, "", "cannot open file", "check the path and permissions");
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    // Read straight into a string of the file's size (no stream buffer copy: a checkpoint of 10^6
+    // particles is hundreds of MB).
+    const std::streamoff size = in.tellg();
+    std::string bytes;
+    if (size > 0) {
+        bytes.resize(static_cast<std::size_t>(size));
+        in.seekg(0);
+        in.read(bytes.data(), size);
+        if (in.gcount() != size) throw InputError({path, 0, 0}, "", "read error (file shorter than its size)", "check the file system");
+    } else {
+        std::ostringstream ss;  // size unknown (a pipe or special file): read to the end
+        in.clear();
+        in.seekg(0);
+        ss << in.rdbuf();
+        bytes = ss.str();
+    }
     if (in.bad()) throw InputError({path, 0, 0}, "", "read error", "check the file system");
-    return ss.str();
+    return bytes;
 }
 
 }  // namespace screwdem::io

@@ -1,6 +1,8 @@
 #include "screwdem/io/checkpoint.hpp"
 
+#include <cstdint>
 #include <cstring>
+#include <string_view>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -16,28 +18,57 @@ constexpr char magic[8] = {'S', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 constexpr std::uint32_t endian_probe = 0x01020304u;
 constexpr std::size_t header_size = 8 + 4 + 4 + 8;
 
-/// Appends raw bytes of trivially copyable values (native byte order, recorded by the probe).
+/// Collects the payload as a sequence of pieces: arrays as views into the checkpoint's own vectors
+/// (not copied: the payload of 10^6 particles is hundreds of MB), scalars and strings in a small
+/// owned buffer. Values are raw native bytes (the byte order is recorded by the probe).
 class Writer {
 public:
     template <class T>
     void put(const T& v) {
         static_assert(std::is_trivially_copyable_v<T>);
-        const auto* p = reinterpret_cast<const char*>(&v);
-        buf_.append(p, sizeof(T));
+        own(reinterpret_cast<const char*>(&v), sizeof(T));
     }
     template <class T>
     void put_array(const std::vector<T>& v) {
         static_assert(std::is_trivially_copyable_v<T>);
-        if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+        if (!v.empty()) pieces_.push_back({reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T), false});
+        size_ += v.size() * sizeof(T);
     }
     void put_string(const std::string& s) {
         put<std::uint64_t>(s.size());
-        buf_ += s;
+        own(s.data(), s.size());
     }
-    std::string& buffer() { return buf_; }
+    void put_raw(const char* p, std::size_t n) { own(p, n); }
+    /// Total bytes so far.
+    std::size_t size() const { return size_; }
+    /// The pieces in order (valid while this Writer and the written vectors live, unchanged).
+    std::vector<std::string_view> views() const {
+        std::vector<std::string_view> v;
+        v.reserve(pieces_.size());
+        for (const Piece& p : pieces_)
+            v.emplace_back(p.owned ? owned_.data() + reinterpret_cast<std::uintptr_t>(p.data) : p.data, p.size);
+        return v;
+    }
 
 private:
-    std::string buf_;
+    struct Piece {
+        const char* data;  ///< pointer, or offset into owned_ when owned
+        std::size_t size;
+        bool owned;
+    };
+    void own(const char* p, std::size_t n) {
+        // Consecutive owned bytes extend the last owned piece.
+        if (!pieces_.empty() && pieces_.back().owned &&
+            reinterpret_cast<std::uintptr_t>(pieces_.back().data) + pieces_.back().size == owned_.size())
+            pieces_.back().size += n;
+        else
+            pieces_.push_back({reinterpret_cast<const char*>(static_cast<std::uintptr_t>(owned_.size())), n, true});
+        owned_.append(p, n);
+        size_ += n;
+    }
+    std::vector<Piece> pieces_;
+    std::string owned_;
+    std::size_t size_ = 0;
 };
 
 /// Bounds-checked reader; every failure names the section being read.
@@ -90,7 +121,7 @@ void check_size(const std::vector<T>& v, std::size_t n, const char* name) {
                                     " entries, expected " + std::to_string(n));
 }
 
-std::string encode_payload(const Checkpoint& c) {
+void encode_payload(const Checkpoint& c, Writer& w) {
     const auto& p = c.particles;
     const std::size_t n = p.size();
     check_size(p.velocity, n, "velocity");
@@ -111,7 +142,6 @@ std::string encode_payload(const Checkpoint& c) {
     check_size(wh.wall_index, wh.particle_id.size(), "wall_history.wall_index");
     check_size(wh.values, wh.particle_id.size() * wh.values_per_record, "wall_history.values");
 
-    Writer w;
     w.put(c.time);
     w.put(c.step);
     w.put(c.next_id);
@@ -141,13 +171,13 @@ std::string encode_payload(const Checkpoint& c) {
         w.put_string(k);
         w.put(v);
     }
-    return std::move(w.buffer());
 }
 
 }  // namespace
 
-std::uint64_t fnv1a64(const void* data, std::size_t size) {
-    std::uint64_t h = 14695981039346656037ull;
+namespace {
+
+std::uint64_t fnv1a64_update(std::uint64_t h, const void* data, std::size_t size) {
     const auto* b = static_cast<const unsigned char*>(data);
     for (std::size_t i = 0; i < size; ++i) {
         h ^= b[i];
@@ -156,16 +186,31 @@ std::uint64_t fnv1a64(const void* data, std::size_t size) {
     return h;
 }
 
+constexpr std::uint64_t fnv1a64_basis = 14695981039346656037ull;
+
+}  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t size) { return fnv1a64_update(fnv1a64_basis, data, size); }
+
 void write_checkpoint(const std::string& path, const Checkpoint& c) {
-    const std::string payload = encode_payload(c);
-    Writer file;
-    file.buffer().append(magic, sizeof magic);
-    file.put(checkpoint_format_version);
-    file.put(endian_probe);
-    file.put<std::uint64_t>(payload.size());
-    file.buffer() += payload;
-    file.put(fnv1a64(payload.data(), payload.size()));
-    write_file_atomically(path, file.buffer());
+    // Header, payload, checksum written piece by piece: besides the Checkpoint itself the memory
+    // needed is a few kB, however many particles (the payload is never assembled).
+    Writer payload;
+    encode_payload(c, payload);
+    const std::vector<std::string_view> body = payload.views();
+    std::uint64_t sum = fnv1a64_basis;
+    for (const std::string_view v : body) sum = fnv1a64_update(sum, v.data(), v.size());
+    Writer head;
+    head.put_raw(magic, sizeof magic);
+    head.put(checkpoint_format_version);
+    head.put(endian_probe);
+    head.put<std::uint64_t>(payload.size());
+    Writer tail;
+    tail.put(sum);
+    std::vector<std::string_view> pieces = head.views();
+    pieces.insert(pieces.end(), body.begin(), body.end());
+    for (const std::string_view v : tail.views()) pieces.push_back(v);
+    write_file_atomically(path, pieces);
 }
 
 Checkpoint read_checkpoint(const std::string& path) {

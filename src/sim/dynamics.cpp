@@ -104,6 +104,16 @@ public:
             if constexpr (Law::needs_rolling_history) v.insert(v.end(), {r[k].x, r[k].y, r[k].z});
         };
         const auto& ids = s.store.id;
+        const std::size_t pairs = s.list.pair_count();  // exact sizes: no growth slack at 10^6 particles
+        c.pair_history.id_a.reserve(pairs);
+        c.pair_history.id_b.reserve(pairs);
+        c.pair_history.values.reserve(per * pairs);
+        if (s.has_box_walls) {
+            const std::size_t records = contact::WallHistory::faces * s.store.size();
+            c.wall_history.particle_id.reserve(records);
+            c.wall_history.wall_index.reserve(records);
+            c.wall_history.values.reserve(per * records);
+        }
         for (std::size_t i = 0; i + 1 < s.list.offset.size(); ++i)
             for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
                 c.pair_history.id_a.push_back(ids[i]);

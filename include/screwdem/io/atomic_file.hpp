@@ -5,6 +5,7 @@
 /// rename(2) within one file system is atomic, so a reader (or a run killed at any moment) sees
 /// either the complete old file or the complete new one, never a partial file.
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -15,6 +16,8 @@ namespace screwdem::io {
 /// guarantee covers a killed process only (the page cache outlives it) and costs no disk sync.
 /// Throws std::runtime_error naming the path and the system error when any step fails.
 void write_file_atomically(const std::string& path, std::string_view content, bool durable = true);
+/// The same for content given as consecutive pieces (written in order, never joined in memory).
+void write_file_atomically(const std::string& path, std::span<const std::string_view> pieces, bool durable = true);
 
 /// Reads a whole file into a string; throws screwdem::InputError naming the file when it cannot
 /// be opened or read.
