@@ -345,11 +345,17 @@ void pair_range_batched_uniform(const particles::ParticleStore& s, const neighbo
         contacts += static_cast<std::size_t>(nb);
         nb = 0;
     };
+    constexpr std::uint32_t prefetch_distance = 16;
+    const std::uint32_t last_pair = off[i_end] > 0 ? off[i_end] - 1 : 0;
     for (std::uint32_t i = i_begin; i < i_end; ++i) {
         const Vec3 xi = x[i];
         const double ri = rad[i];
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = partner[k];
+            // Position and radius of the partner a few pairs ahead (large beds: outside the cache).
+            const std::uint32_t ahead = partner[std::min(k + prefetch_distance, last_pair)];
+            __builtin_prefetch(x + ahead);
+            __builtin_prefetch(rad + ahead);
             Vec3 d = xi - x[j];
             if constexpr (Periodic) d = shift.apply(d);
             const double rj = rad[j];
@@ -369,6 +375,12 @@ void pair_range_batched_uniform(const particles::ParticleStore& s, const neighbo
             b.i[nb] = i;
             b.j[nb] = j;
             b.k[nb] = k;
+            // The flush reads v, ω of j and updates its force and torque; on large beds these
+            // lines are outside the core's cache, so ask for them now, a batch ahead.
+            __builtin_prefetch(v + j);
+            __builtin_prefetch(w + j);
+            __builtin_prefetch(out.force + j, 1);
+            __builtin_prefetch(out.torque + j, 1);
             nb += dist2 < rsum * rsum;
             if (nb == HertzMindlinBatch::capacity) flush();
         }
