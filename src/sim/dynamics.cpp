@@ -2,6 +2,10 @@
 
 #include <unordered_map>
 
+#ifdef SCREWDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 #include "screwdem/contact/effects.hpp"
 #include "screwdem/contact/history.hpp"
 #include "screwdem/contact/wall_forces.hpp"
@@ -66,7 +70,7 @@ public:
                 };
                 ms = s.meshes.evaluate(s.store, recording, s.step, s.sampling);
             } else {
-                ms = s.meshes.evaluate(s.store, law, s.step, s.sampling);
+                ms = s.meshes.evaluate(s.store, law, s.step, s.sampling, mesh_threads(s.store.size()));
             }
             wall_stats.contacts += ms.contacts;
             wall_stats.max_overlap_ratio = std::max(wall_stats.max_overlap_ratio, ms.max_relative_overlap);
@@ -188,6 +192,16 @@ public:
     }
 
 private:
+    /// Threads for the mesh contacts (not on recording steps: the recording law appends to one list).
+    static int mesh_threads(std::size_t n) {
+#ifdef SCREWDEM_HAVE_OPENMP
+        return n >= contact::parallel_min_particles ? omp_get_max_threads() : 1;
+#else
+        (void)n;
+        return 1;
+#endif
+    }
+
     /// Box walls: only particles within a skin of a wall face are visited between rebuilds.
     void refresh_wall_candidates(const SimState& s) {
         wall_candidates_.clear();

@@ -1,6 +1,7 @@
 // WallSet: two meshes (a fixed floor and a rotating paddle) through the set give the same forces
 // as evaluating each mesh alone, the loads series records what the meshes felt, and Newton's
-// third law holds for the set as a whole.
+// third law holds for the set as a whole; two threads give the same particle forces and history
+// bit for bit as one.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -66,6 +67,80 @@ TEST(WallSet, SetEqualsSumOfSingleMeshesAndBalancesForces) {
     EXPECT_EQ(set.max_displacement_since_build(), set[1].wall.max_displacement_since_build());
     // Paddle corner farthest from the axis: ρ = sqrt(0.03² + 0.005²); turned by 3 × 0.05 rad.
     EXPECT_NEAR(set.max_displacement_since_build(), 2 * std::sqrt(0.03 * 0.03 + 0.005 * 0.005) * std::sin(0.075), 1e-15);
+}
+
+// A law with history (a tangential-like spring ξ += v_rel dt) to follow through the threads.
+struct SpringWallLaw {
+    const particles::ParticleStore* p;
+    double k, kt, dt;
+    Vec3 operator()(std::size_t slot, const Vec3&, const Vec3& n, double delta, const Vec3& wall_velocity, Vec3& h,
+                    WallMaterialPair) const {
+        h += (p->velocity[slot] - wall_velocity) * dt;
+        return n * (k * delta) - h * kt;
+    }
+};
+
+// The parallel path (narrow phase and laws over particle ranges, history lookup serial in slot
+// order) against the serial one over 40 steps of moving particles and a turning paddle: every
+// particle's force and torque bit-identical, histories identical, mesh loads equal to rounding.
+TEST(WallSet, TwoThreadsEqualOneThreadBitForBit) {
+    WallMotion spin;
+    spin.axis_point = {0.05, 0.05, 0.0};
+    spin.angular_velocity = 3.0;
+    const auto floor_mesh = irregular_square(0.1, 0.0, 200, 8);
+    const auto paddle_mesh = box({0.02, 0.045, 0.0}, {0.08, 0.055, 0.02});
+    WallSet<Vec3> one, two;
+    for (WallSet<Vec3>* s : {&one, &two}) {
+        s->add(MeshWall(floor_mesh, 1), 0.012);
+        s->add(MeshWall(paddle_mesh, 1, spin), 0.012);
+    }
+    particles::ParticleStore p1;
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0.01, 0.09), uz(0.002, 0.012), uv(-0.2, 0.2);
+    for (std::uint64_t i = 0; i < 1500; ++i)
+        p1.add(i, {u(rng), u(rng), uz(rng)}, {uv(rng), uv(rng), uv(rng)}, {}, 0.003, 2500.0, 0);
+    particles::ParticleStore p2 = p1;
+    const double dt = 1e-4;
+    const SpringWallLaw law1{&p1, 1e4, 2e3, dt}, law2{&p2, 1e4, 2e3, dt};
+    std::size_t contacts = 0;
+    for (std::uint64_t step = 0; step < 40; ++step) {
+        for (WallSet<Vec3>* s : {&one, &two}) {
+            s->move_to(static_cast<double>(step) * dt);
+            if (step % 10 == 0) s->rebuild(s == &one ? p1 : p2, 0.002, step);
+        }
+        p1.clear_forces();
+        p2.clear_forces();
+        SpringWallLaw l1 = law1, l2 = law2;
+        const auto a = one.evaluate(p1, l1, step, false, 1);
+        const auto b = two.evaluate(p2, l2, step, false, 2);
+        ASSERT_EQ(a.contacts, b.contacts);
+        ASSERT_EQ(a.max_relative_overlap, b.max_relative_overlap);
+        contacts += a.contacts;
+        for (std::size_t i = 0; i < p1.size(); ++i) {
+            ASSERT_EQ(p1.force[i], p2.force[i]) << "particle " << i << " step " << step;
+            ASSERT_EQ(p1.torque[i], p2.torque[i]) << "particle " << i << " step " << step;
+        }
+        for (std::size_t w = 0; w < one.size(); ++w) {
+            const WallLoads& la = one[w].wall.loads();
+            const WallLoads& lb = two[w].wall.loads();
+            EXPECT_LT(norm(la.force - lb.force), 1e-12 * (1.0 + norm(la.force)));
+            EXPECT_LT(norm(la.torque - lb.torque), 1e-12 * (1.0 + norm(la.torque)));
+        }
+        for (std::size_t i = 0; i < p1.size(); ++i) {
+            p1.position[i] += p1.velocity[i] * dt;
+            p2.position[i] += p2.velocity[i] * dt;
+        }
+    }
+    EXPECT_GT(contacts, 4000u);
+    for (std::size_t w = 0; w < one.size(); ++w)
+        for (std::uint64_t id = 0; id < p1.size(); ++id) {
+            const auto ea = one[w].history.entries(id), eb = two[w].history.entries(id);
+            ASSERT_EQ(ea.size(), eb.size());
+            for (std::size_t k = 0; k < ea.size(); ++k) {
+                EXPECT_EQ(ea[k].value, eb[k].value);
+                EXPECT_EQ(ea[k].triangle, eb[k].triangle);
+            }
+        }
 }
 
 }  // namespace

@@ -20,6 +20,10 @@
 #include "screwdem/walls/wall_history.hpp"
 #include "screwdem/walls/wall_output.hpp"
 
+#ifdef SCREWDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 namespace screwdem::walls {
 
 /// Material indices of one particle–wall contact.
@@ -47,50 +51,156 @@ struct WallScratch {
     std::vector<History*> history;      ///< their history
 };
 
+namespace detail {
+
+/// Applies one contact's law result to the particle and the mesh loads; returns δ.
+template <class History, class Law>
+[[gnu::always_inline]] inline double apply_wall_contact(const MeshWall& mesh, const WallContact& wc, std::size_t i,
+                                                        particles::ParticleStore& p, History& h, Law& law,
+                                                        WallLoads& loads, WallStressBins* stress) {
+    const RigidPose& pose = mesh.pose();
+    const Vec3 x = p.position[i];
+    const double radius = p.radius[i];
+    const Vec3 c = pose.to_world(wc.point);
+    const Vec3 normal = pose.direction_to_world(wc.normal);
+    const double delta = radius - wc.distance;
+    const auto result = law(i, c, normal, delta, mesh.velocity_at(c), h, WallMaterialPair{p.material[i], mesh.material()});
+    Vec3 f, t;
+    if constexpr (std::same_as<std::decay_t<decltype(result)>, WallForce>) {
+        f = result.force;
+        t = result.torque;
+    } else {
+        f = result;
+        t = cross(c - x, f);
+    }
+    p.force[i] += f;
+    p.torque[i] += t;
+    loads.force -= f;
+    loads.torque -= cross(x - mesh.axis_point(), f) + t;
+    if (stress) stress->add(wc.point, wc.normal, pose.direction_to_body(f));
+    return delta;
+}
+
+/// Contacts found for a range of particles (the narrow phase of one thread), in slot order.
+template <class History>
+struct FoundContacts {
+    std::vector<std::uint32_t> slot;      ///< particle of each group
+    std::vector<std::uint32_t> end;       ///< end of each group in `contacts`
+    std::vector<WallContact> contacts;    ///< the contacts, grouped by particle
+    std::vector<History*> history;        ///< history of each contact (after acquire)
+    std::vector<WallContact> scratch;     ///< find_contacts output of one particle
+    WallLoads loads;
+    WallContactStats stats;
+};
+
+}  // namespace detail
+
 /// Evaluates all contacts of `mesh` at its current pose and adds the forces to particles and mesh.
 /// `step` must increase by one per time step (history bookkeeping); `stress` (may be null) is
-/// accumulated on sampling steps.
+/// accumulated on sampling steps. With `threads` > 1 (and no stress bins, and a law that is safe
+/// to call concurrently for different particles) the narrow phase and the laws run in parallel
+/// over particle ranges; the history lookups between them stay serial, in slot order. Each
+/// particle's forces are summed in the same order either way (bit-identical particle results);
+/// the mesh loads are summed per range and added in range order (deterministic for a thread
+/// count, equal to the serial sum to rounding).
 template <class History, class Law>
 WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& candidates,
                                         particles::ParticleStore& p, WallContactHistory<History>& history,
                                         Law& law, std::uint64_t step, WallStressBins* stress = nullptr,
-                                        const ContactMergeOptions& merge = {}) {
-    thread_local WallScratch<History> scratch;
+                                        const ContactMergeOptions& merge = {}, int threads = 1) {
     WallContactStats stats;
     const RigidPose& pose = mesh.pose();
-    const Vec3 axis_point = mesh.axis_point();
     WallLoads& loads = mesh.loads();
     const std::size_t n = std::min(p.size(), candidates.offset.empty() ? 0 : candidates.offset.size() - 1);
+#ifdef SCREWDEM_HAVE_OPENMP
+    if (threads > 1 && stress == nullptr) {
+        // Per-range buffers kept between steps. Bound to a plain reference: inside the parallel
+        // region every thread must see the calling thread's buffers, not its own thread_local copy.
+        thread_local std::vector<detail::FoundContacts<History>> found_storage;
+        std::vector<detail::FoundContacts<History>>& found = found_storage;
+        found.resize(static_cast<std::size_t>(threads));
+        // Ranges of equal candidate count (the narrow phase's work), contiguous in slot order.
+        std::vector<std::size_t> bounds(threads + 1, n);
+        bounds[0] = 0;
+        const std::uint64_t total = candidates.offset[n];
+        for (int t = 1; t < threads; ++t)
+            bounds[t] = static_cast<std::size_t>(
+                std::lower_bound(candidates.offset.begin(), candidates.offset.begin() + n, total * t / threads) -
+                candidates.offset.begin());
+#pragma omp parallel num_threads(threads)
+        {
+            const int nt = omp_get_num_threads();
+            for (int r = omp_get_thread_num(); r < threads; r += nt) {
+                detail::FoundContacts<History>& fc = found[r];
+                fc.slot.clear();
+                fc.end.clear();
+                fc.contacts.clear();
+                for (std::size_t i = bounds[r]; i < bounds[r + 1]; ++i) {
+                    const auto cand = candidates.of(i);
+                    if (cand.empty()) continue;
+                    find_contacts(mesh, pose.to_body(p.position[i]), p.radius[i], cand, fc.scratch, merge);
+                    if (fc.scratch.empty()) continue;
+                    fc.slot.push_back(static_cast<std::uint32_t>(i));
+                    fc.contacts.insert(fc.contacts.end(), fc.scratch.begin(), fc.scratch.end());
+                    fc.end.push_back(static_cast<std::uint32_t>(fc.contacts.size()));
+                }
+            }
+#pragma omp barrier
+#pragma omp single
+            {
+                // History lookup (a shared map): serial, in slot order.
+                std::vector<History*> h;
+                for (auto& fc : found) {
+                    fc.history.resize(fc.contacts.size());
+                    std::uint32_t begin = 0;
+                    for (std::size_t g = 0; g < fc.slot.size(); ++g) {
+                        const std::span<const WallContact> group(fc.contacts.data() + begin, fc.end[g] - begin);
+                        history.acquire(p.id[fc.slot[g]], group, step, h, &mesh.triangles());
+                        std::copy(h.begin(), h.end(), fc.history.begin() + begin);
+                        begin = fc.end[g];
+                    }
+                }
+            }  // implicit barrier
+            for (int r = omp_get_thread_num(); r < threads; r += nt) {
+                detail::FoundContacts<History>& fc = found[r];
+                fc.loads = {};
+                fc.stats = {};
+                std::uint32_t begin = 0;
+                for (std::size_t g = 0; g < fc.slot.size(); ++g) {
+                    const std::size_t i = fc.slot[g];
+                    for (std::uint32_t k = begin; k < fc.end[g]; ++k) {
+                        const double delta =
+                            detail::apply_wall_contact(mesh, fc.contacts[k], i, p, *fc.history[k], law, fc.loads, nullptr);
+                        ++fc.stats.contacts;
+                        fc.stats.max_relative_overlap = std::max(fc.stats.max_relative_overlap, delta / p.radius[i]);
+                    }
+                    begin = fc.end[g];
+                }
+            }
+        }
+        for (const auto& fc : found) {
+            loads.force += fc.loads.force;
+            loads.torque += fc.loads.torque;
+            stats.contacts += fc.stats.contacts;
+            stats.max_relative_overlap = std::max(stats.max_relative_overlap, fc.stats.max_relative_overlap);
+        }
+        return stats;
+    }
+#else
+    (void)threads;
+#endif
+    thread_local WallScratch<History> scratch;
     for (std::size_t i = 0; i < n; ++i) {
         const auto cand = candidates.of(i);
         if (cand.empty()) continue;
-        const Vec3 x = p.position[i];
-        const double radius = p.radius[i];
-        find_contacts(mesh, pose.to_body(x), radius, cand, scratch.contacts, merge);
+        find_contacts(mesh, pose.to_body(p.position[i]), p.radius[i], cand, scratch.contacts, merge);
         if (scratch.contacts.empty()) continue;
         history.acquire(p.id[i], scratch.contacts, step, scratch.history, &mesh.triangles());
         for (std::size_t k = 0; k < scratch.contacts.size(); ++k) {
-            const WallContact& wc = scratch.contacts[k];
-            const Vec3 c = pose.to_world(wc.point);
-            const Vec3 normal = pose.direction_to_world(wc.normal);
-            const double delta = radius - wc.distance;
-            const auto result = law(i, c, normal, delta, mesh.velocity_at(c), *scratch.history[k],
-                                    WallMaterialPair{p.material[i], mesh.material()});
-            Vec3 f, t;
-            if constexpr (std::same_as<std::decay_t<decltype(result)>, WallForce>) {
-                f = result.force;
-                t = result.torque;
-            } else {
-                f = result;
-                t = cross(c - x, f);
-            }
-            p.force[i] += f;
-            p.torque[i] += t;
-            loads.force -= f;
-            loads.torque -= cross(x - axis_point, f) + t;
-            if (stress) stress->add(wc.point, wc.normal, pose.direction_to_body(f));
+            const double delta = detail::apply_wall_contact(mesh, scratch.contacts[k], i, p, *scratch.history[k], law,
+                                                            loads, stress);
             ++stats.contacts;
-            stats.max_relative_overlap = std::max(stats.max_relative_overlap, delta / radius);
+            stats.max_relative_overlap = std::max(stats.max_relative_overlap, delta / p.radius[i]);
         }
     }
     return stats;

@@ -64,14 +64,17 @@ public:
         }
     }
     /// Clears the wall loads and adds all particle–wall forces. On sampling steps the stress bins
-    /// accumulate and close one sample. Returns the summed statistics.
+    /// accumulate and close one sample. `threads` > 1: see evaluate_wall_contacts (the law must be
+    /// safe to call concurrently for different particles). Returns the summed statistics.
     template <class Law>
-    WallContactStats evaluate(particles::ParticleStore& p, Law& law, std::uint64_t step, bool sampling = false) {
+    WallContactStats evaluate(particles::ParticleStore& p, Law& law, std::uint64_t step, bool sampling = false,
+                              int threads = 1) {
         WallContactStats total;
         for (auto& s : walls_) {
             s.wall.clear_loads();
             WallStressBins* bins = sampling && s.stress ? &*s.stress : nullptr;
-            const WallContactStats st = evaluate_wall_contacts(s.wall, s.candidates, p, s.history, law, step, bins);
+            const WallContactStats st =
+                evaluate_wall_contacts(s.wall, s.candidates, p, s.history, law, step, bins, {}, threads);
             if (bins) bins->finish_sample();
             total.contacts += st.contacts;
             total.max_relative_overlap = std::max(total.max_relative_overlap, st.max_relative_overlap);
