@@ -296,6 +296,26 @@ template <bool Halo>
     }
 }
 
+/// Fills the batch's velocity inputs (1/m_i + 1/m_j, v_i − v_j, ω_i, ω_j) of pairs [0, nb) from
+/// their slots: one loop of independent loads, run only for the kept (touching) pairs.
+[[gnu::always_inline]] inline void gather_batch_velocities(HertzMindlinBatch& b, int nb, const Vec3* v, const Vec3* w,
+                                                           const double* inv_m) {
+    for (int q = 0; q < nb; ++q) {
+        const std::uint32_t i = b.i[q], j = b.j[q];
+        b.inv_mass_sum[q] = inv_m[i] + inv_m[j];
+        const Vec3 vr = v[i] - v[j];
+        b.vx[q] = vr.x;
+        b.vy[q] = vr.y;
+        b.vz[q] = vr.z;
+        b.wix[q] = w[i].x;
+        b.wiy[q] = w[i].y;
+        b.wiz[q] = w[i].z;
+        b.wjx[q] = w[j].x;
+        b.wjy[q] = w[j].y;
+        b.wjz[q] = w[j].z;
+    }
+}
+
 /// pair_range_batched when every particle has the same material (the common case, and the
 /// reference benchmarks): no material test, and no branch on "touching" either. Every candidate
 /// pair is written into the next batch slot and the slot is kept only if the pair touches
@@ -326,20 +346,7 @@ void pair_range_batched_uniform(const particles::ParticleStore& s, const neighbo
     std::size_t contacts = 0;
     double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
     auto flush = [&] {
-        for (int q = 0; q < nb; ++q) {
-            const std::uint32_t i = b.i[q], j = b.j[q];
-            b.inv_mass_sum[q] = inv_m[i] + inv_m[j];
-            const Vec3 vr = v[i] - v[j];
-            b.vx[q] = vr.x;
-            b.vy[q] = vr.y;
-            b.vz[q] = vr.z;
-            b.wix[q] = w[i].x;
-            b.wiy[q] = w[i].y;
-            b.wiz[q] = w[i].z;
-            b.wjx[q] = w[j].x;
-            b.wjy[q] = w[j].y;
-            b.wjz[q] = w[j].z;
-        }
+        gather_batch_velocities(b, nb, v, w, inv_m);
         evaluate_hertz_mindlin_batch(b, nb, hc);
         scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
         contacts += static_cast<std::size_t>(nb);
@@ -422,6 +429,7 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
     std::size_t contacts = 0;
     double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
     auto flush = [&] {
+        gather_batch_velocities(b, nb, v, w, inv_m);
         evaluate_hertz_mindlin_batch(b, nb, hc);
         scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
         contacts += static_cast<std::size_t>(nb);
@@ -461,17 +469,6 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
             b.dist2[nb] = dist2;
             b.ri[nb] = ri;
             b.rj[nb] = rj;
-            b.inv_mass_sum[nb] = inv_m[i] + inv_m[j];
-            const Vec3 vr = v[i] - v[j];
-            b.vx[nb] = vr.x;
-            b.vy[nb] = vr.y;
-            b.vz[nb] = vr.z;
-            b.wix[nb] = w[i].x;
-            b.wiy[nb] = w[i].y;
-            b.wiz[nb] = w[i].z;
-            b.wjx[nb] = w[j].x;
-            b.wjy[nb] = w[j].y;
-            b.wjz[nb] = w[j].z;
             b.hx[nb] = ht[k].x;
             b.hy[nb] = ht[k].y;
             b.hz[nb] = ht[k].z;
