@@ -46,14 +46,14 @@ void drift(particles::ParticleStore& p, double dt) {
 
 namespace {
 
-template <bool Gravity, bool Rotation, bool Drift>
+template <bool Gravity, bool Rotation, bool Drift, bool Clear = false>
 double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* x = p.position.data();
     Vec3* v = p.velocity.data();
     Vec3* w = p.angular_velocity.data();
-    const Vec3* f = p.force.data();
-    const Vec3* t = p.torque.data();
+    Vec3* f = p.force.data();
+    Vec3* t = p.torque.data();
     const double* im = p.inverse_mass.data();
     const double* ii = p.inverse_inertia.data();
     const Vec3 dv_g = gravity * half_dt;
@@ -64,6 +64,10 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
         if constexpr (Gravity) v[i] += f[i] * (im[i] * half_dt) + dv_g;
         else v[i] += f[i] * (im[i] * half_dt);
         if constexpr (Rotation) w[i] += t[i] * (ii[i] * half_dt);
+        if constexpr (Clear) {  // used: the next force evaluation starts from zero
+            f[i] = Vec3{};
+            if constexpr (Rotation) t[i] = Vec3{};
+        }
         if constexpr (Drift) {
             x[i] += v[i] * dt;
             const double v2 = norm2(v[i]);
@@ -75,19 +79,21 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
     return std::sqrt(max_v2);
 }
 
-template <bool Drift>
+template <bool Drift, bool Clear = false>
 double fused_dispatch(particles::ParticleStore& p, double half_dt, double dt, const Vec3& g, bool with_gravity,
                       bool with_rotation) {
-    if (with_gravity) return with_rotation ? fused<true, true, Drift>(p, half_dt, dt, g)
-                                           : fused<true, false, Drift>(p, half_dt, dt, g);
-    return with_rotation ? fused<false, true, Drift>(p, half_dt, dt, g) : fused<false, false, Drift>(p, half_dt, dt, g);
+    if (with_gravity) return with_rotation ? fused<true, true, Drift, Clear>(p, half_dt, dt, g)
+                                           : fused<true, false, Drift, Clear>(p, half_dt, dt, g);
+    return with_rotation ? fused<false, true, Drift, Clear>(p, half_dt, dt, g)
+                         : fused<false, false, Drift, Clear>(p, half_dt, dt, g);
 }
 
 }  // namespace
 
 double kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
-                  bool with_rotation) {
-    return fused_dispatch<true>(p, half_dt, dt, gravity, with_gravity, with_rotation);
+                  bool with_rotation, bool clear_forces) {
+    return clear_forces ? fused_dispatch<true, true>(p, half_dt, dt, gravity, with_gravity, with_rotation)
+                        : fused_dispatch<true>(p, half_dt, dt, gravity, with_gravity, with_rotation);
 }
 
 void kick(particles::ParticleStore& p, double half_dt, const Vec3& gravity, bool with_gravity, bool with_rotation) {

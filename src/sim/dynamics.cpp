@@ -39,7 +39,8 @@ void remap_per_particle(std::vector<Vec3>& h, std::size_t per, const std::vector
 template <class Law>
 class LawDynamics final : public Dynamics {
 public:
-    contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats) override {
+    contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats,
+                                 bool forces_cleared) override {
         std::vector<contact::RecordedContact>* record = nullptr;
         if (s.record_contacts) {
             s.recorded.clear();
@@ -48,7 +49,7 @@ public:
         }
         contact::ContactStats st = contact::compute_pair_forces<Law>(s.store, s.list, pair_history_, s.table, s.box,
                                                                      s.params, scratch_, want_energy, record,
-                                                                     /*zero_first=*/true);
+                                                                     /*zero_first=*/!forces_cleared);
         wall_stats = {};
         if (s.has_box_walls) {
             wall_stats = contact::compute_box_wall_forces<Law>(s.store, s.box, s.wall_material, wall_history_,

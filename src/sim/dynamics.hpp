@@ -19,8 +19,10 @@ struct SimState;
 class Dynamics {
 public:
     virtual ~Dynamics() = default;
-    /// Clears forces and adds all contact forces; returns the statistics of pairs and walls.
-    virtual contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats) = 0;
+    /// Clears forces (unless `forces_cleared`: the caller zeroed forces and torques already) and
+    /// adds all contact forces; returns the statistics of pairs and walls.
+    virtual contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats,
+                                         bool forces_cleared = false) = 0;
     /// Moves history from the old list (ids by old slot) to the freshly built s.list.
     virtual void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list,
                                const std::vector<std::uint64_t>& old_ids) = 0;

@@ -299,8 +299,9 @@ void Simulation::step() {
     Impl& s = *impl_;
     const double half = 0.5 * s.dt;
     const bool rotation = s.dynamics->exerts_torque();
-    s.displacement_bound +=
-        s.dt * integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity, rotation);
+    // The forces are used for the last time here: the same pass zeroes them for this step's sum.
+    s.displacement_bound += s.dt * integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity,
+                                                         rotation, /*clear_forces=*/true);
     s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
     ++s.step;
     if (s.meshes.size() > 0) s.meshes.move_to(s.time);
@@ -327,7 +328,7 @@ void Simulation::step() {
     if (slots_changed || (may_need && s.neighbours->needs_rebuild(s.store, wall_move))) rebuild(s, true);
 
     s.sampling = s.want_energy;  // sampling steps also feed the wall stress bins
-    s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats);
+    s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats, /*forces_cleared=*/true);
     s.want_energy = false;
     s.record_contacts = false;
     s.sampling = false;

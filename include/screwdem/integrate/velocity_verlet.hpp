@@ -29,8 +29,11 @@ void drift(particles::ParticleStore& p, double dt);
 /// The choice of loop is made once per call, outside the particle loop. Returns the largest speed
 /// |v| used in the drift [m/s] (+∞ if a velocity is not finite): max |v| dt bounds every
 /// particle's displacement, which lets the neighbour search skip its exact check (simulation.cpp).
+/// With `clear_forces` the forces (and, with rotation, the torques) are set to zero once used, in
+/// the same pass: the next force evaluation then needs no zeroing pass of its own (one stream
+/// over 48 B per particle less per step, which counts once the state is out of the cache).
 double kick_drift(particles::ParticleStore& p, double half_dt, double dt, const Vec3& gravity, bool with_gravity,
-                  bool with_rotation);
+                  bool with_rotation, bool clear_forces = false);
 /// The closing half kick in one pass (translation with gravity when asked, rotation when asked).
 void kick(particles::ParticleStore& p, double half_dt, const Vec3& gravity, bool with_gravity, bool with_rotation);
 
