@@ -20,6 +20,8 @@ namespace {
 void remap_per_particle(std::vector<Vec3>& h, std::size_t per, const std::vector<std::uint64_t>& old_ids,
                         const std::vector<std::uint64_t>& new_ids) {
     if (h.empty() && new_ids.empty()) return;
+    // The usual rebuild: same particles in the same slots, nothing to move (no copy of the array).
+    if (old_ids == new_ids && h.size() == per * new_ids.size()) return;
     std::vector<Vec3> out(per * new_ids.size());
     if (!h.empty() && old_ids != new_ids) {
         std::unordered_map<std::uint64_t, std::size_t> old_slot;
