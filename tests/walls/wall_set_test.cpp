@@ -16,15 +16,23 @@ namespace {
 
 using namespace testing;
 
+// The scene of these tests: a fixed irregular floor and a paddle turning at 3 rad/s about a
+// vertical axis through the floor's centre.
+struct FloorAndPaddle {
+    WallMotion spin{{0.05, 0.05, 0.0}, {0.0, 0.0, 1.0}, 3.0};
+    TriangleMesh floor_mesh = irregular_square(0.1, 0.0, 200, 8);
+    TriangleMesh paddle_mesh = box({0.02, 0.045, 0.0}, {0.08, 0.055, 0.02});
+    void add_to(WallSet<Vec3>& set) const {
+        set.add(MeshWall(floor_mesh, 1), 0.012);
+        set.add(MeshWall(paddle_mesh, 1, spin), 0.012);
+    }
+};
+
 TEST(WallSet, SetEqualsSumOfSingleMeshesAndBalancesForces) {
-    WallMotion spin;
-    spin.axis_point = {0.05, 0.05, 0.0};
-    spin.angular_velocity = 3.0;
-    const auto floor_mesh = irregular_square(0.1, 0.0, 200, 8);
-    const auto paddle_mesh = box({0.02, 0.045, 0.0}, {0.08, 0.055, 0.02});
+    const FloorAndPaddle scene;
+    const WallMotion& spin = scene.spin;
     WallSet<Vec3> set;
-    set.add(MeshWall(floor_mesh, 1), 0.012);
-    set.add(MeshWall(paddle_mesh, 1, spin), 0.012);
+    scene.add_to(set);
     set.move_to(0.2);
 
     particles::ParticleStore p;
@@ -41,7 +49,7 @@ TEST(WallSet, SetEqualsSumOfSingleMeshesAndBalancesForces) {
     // Each mesh alone, by hand.
     std::vector<Vec3> f_sum(p.size());
     for (std::size_t w = 0; w < set.size(); ++w) {
-        MeshWall alone(w == 0 ? floor_mesh : paddle_mesh, 1, w == 0 ? WallMotion{} : spin);
+        MeshWall alone(w == 0 ? scene.floor_mesh : scene.paddle_mesh, 1, w == 0 ? WallMotion{} : spin);
         alone.move_to(0.2);
         TriangleGrid grid;
         grid.build(alone, 0.05);
@@ -84,16 +92,10 @@ struct SpringWallLaw {
 // order) against the serial one over 40 steps of moving particles and a turning paddle: every
 // particle's force and torque bit-identical, histories identical, mesh loads equal to rounding.
 TEST(WallSet, TwoThreadsEqualOneThreadBitForBit) {
-    WallMotion spin;
-    spin.axis_point = {0.05, 0.05, 0.0};
-    spin.angular_velocity = 3.0;
-    const auto floor_mesh = irregular_square(0.1, 0.0, 200, 8);
-    const auto paddle_mesh = box({0.02, 0.045, 0.0}, {0.08, 0.055, 0.02});
+    const FloorAndPaddle scene;
     WallSet<Vec3> one, two;
-    for (WallSet<Vec3>* s : {&one, &two}) {
-        s->add(MeshWall(floor_mesh, 1), 0.012);
-        s->add(MeshWall(paddle_mesh, 1, spin), 0.012);
-    }
+    scene.add_to(one);
+    scene.add_to(two);
     particles::ParticleStore p1;
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> u(0.01, 0.09), uz(0.002, 0.012), uv(-0.2, 0.2);

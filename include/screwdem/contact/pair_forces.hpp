@@ -316,101 +316,25 @@ template <bool Halo>
     }
 }
 
-/// pair_range_batched when every particle has the same material (the common case, and the
-/// reference benchmarks): no material test, and no branch on "touching" either. Every candidate
-/// pair is written into the next batch slot and the slot is kept only if the pair touches
-/// (nb += touching), its history is copied into the slot and zeroed in the list (a touching pair
-/// gets its new value back from the batch): on a dense bed about a fifth of the candidates are
-/// apart, in no pattern a branch predictor can learn. Velocities are gathered only for the kept
-/// pairs, in a separate loop of independent loads before the kernel.
-template <bool Periodic, bool Halo>
-void pair_range_batched_uniform(const particles::ParticleStore& s, const neighbour::NeighbourList& list,
-                                PairHistory& h, const InteractionTable& table, const domain::Box& box,
-                                const LawParams& p, std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target,
-                                ContactStats& st) {
-    ForceTarget out = target;  // a local copy: its pointers stay in registers
-    if (i_begin >= i_end) return;
-    const Vec3* x = s.position.data();
-    const Vec3* v = s.velocity.data();
-    const Vec3* w = s.angular_velocity.data();
-    const double* rad = s.radius.data();
-    const double* inv_m = s.inverse_mass.data();
-    const std::uint32_t* off = list.offset.data();
-    const std::uint32_t* partner = list.partner.data();
-    Vec3* ht = h.tangential.data();
-    const PeriodicShift shift(box);
-    const std::uint32_t m0 = s.material[i_begin];
-    const HertzMindlinConstants hc = batch_constants(table.pair(m0, m0), p);
-    HertzMindlinBatch b;
-    int nb = 0;
-    std::size_t contacts = 0;
-    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
-    auto flush = [&] {
-        gather_batch_velocities(b, nb, v, w, inv_m);
-        evaluate_hertz_mindlin_batch(b, nb, hc);
-        scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
-        contacts += static_cast<std::size_t>(nb);
-        nb = 0;
-    };
-    constexpr std::uint32_t prefetch_distance = 16;
-    const std::uint32_t last_pair = off[i_end] > 0 ? off[i_end] - 1 : 0;
-    for (std::uint32_t i = i_begin; i < i_end; ++i) {
-        const Vec3 xi = x[i];
-        const double ri = rad[i];
-        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-            const std::uint32_t j = partner[k];
-            // Position and radius of the partner a few pairs ahead (large beds: outside the cache).
-            const std::uint32_t ahead = partner[std::min(k + prefetch_distance, last_pair)];
-            __builtin_prefetch(x + ahead);
-            __builtin_prefetch(rad + ahead);
-            Vec3 d = xi - x[j];
-            if constexpr (Periodic) d = shift.apply(d);
-            const double rj = rad[j];
-            const double rsum = ri + rj;
-            const double dist2 = norm2(d);
-            b.dx[nb] = d.x;
-            b.dy[nb] = d.y;
-            b.dz[nb] = d.z;
-            b.dist2[nb] = dist2;
-            b.ri[nb] = ri;
-            b.rj[nb] = rj;
-            const Vec3 hk = ht[k];
-            b.hx[nb] = hk.x;
-            b.hy[nb] = hk.y;
-            b.hz[nb] = hk.z;
-            ht[k] = Vec3{};
-            b.i[nb] = i;
-            b.j[nb] = j;
-            b.k[nb] = k;
-            // The flush reads v, ω of j and updates its force and torque; on large beds these
-            // lines are outside the core's cache, so ask for them now, a batch ahead.
-            __builtin_prefetch(v + j);
-            __builtin_prefetch(w + j);
-            __builtin_prefetch(out.force + j, 1);
-            __builtin_prefetch(out.torque + j, 1);
-            nb += dist2 < rsum * rsum;
-            if (nb == HertzMindlinBatch::capacity) flush();
-        }
-    }
-    if (nb > 0) flush();
-    target.halo_end = out.halo_end;
-    st.contacts += contacts;
-    st.max_overlap = max_overlap;
-    st.max_overlap_ratio = max_ratio;
-}
-
 /// pair_range for BatchedHertzMindlinLaw without energies: touching pairs whose two particles have
 /// the material of slot i_begin are gathered into a batch and evaluated vectorised; pairs of other
 /// materials take the composed law one by one. Forces are scattered in batch order, so the result
 /// equals the scalar loop's to rounding (not bit for bit) and is deterministic for a thread count.
-template <bool Periodic, bool Halo>
+///
+/// OneMaterial (every particle has the same material: the common case, and the reference
+/// benchmarks): no material test, and no branch on "touching" either. Every candidate pair is
+/// written into the next batch slot and the slot is kept only if the pair touches
+/// (nb += touching); on a dense bed about a fifth of the candidates are apart, in no pattern a
+/// branch predictor can learn (removing the branch: 1.30x on the box). In both variants a slot's
+/// history is copied in and zeroed in the list (a touching pair gets its new value back from the
+/// batch), and velocities are gathered only for the kept pairs, in a loop of independent loads
+/// before the kernel.
+template <bool Periodic, bool Halo, bool OneMaterial>
 void pair_range_batched(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                         const InteractionTable& table, const domain::Box& box, const LawParams& p,
                         std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target, ContactStats& st) {
-    ForceTarget out = target;  // a local copy: its pointers stay in registers
     using Law = BatchedHertzMindlinLaw;
-    Vec3* force = out.force;
-    Vec3* torque = out.torque;
+    ForceTarget out = target;  // a local copy: its pointers stay in registers
     if (i_begin >= i_end) return;
     const Vec3* x = s.position.data();
     const Vec3* v = s.velocity.data();
@@ -435,33 +359,43 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
         contacts += static_cast<std::size_t>(nb);
         nb = 0;
     };
+    constexpr std::uint32_t prefetch_distance = 16;
+    const std::uint32_t last_pair = off[i_end] > 0 ? off[i_end] - 1 : 0;
     for (std::uint32_t i = i_begin; i < i_end; ++i) {
         const Vec3 xi = x[i];
         const double ri = rad[i];
         const std::uint32_t mi = mat[i];
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = partner[k];
+            // Position and radius of the partner a few pairs ahead (large beds: outside the cache).
+            const std::uint32_t ahead = partner[std::min(k + prefetch_distance, last_pair)];
+            __builtin_prefetch(x + ahead);
+            __builtin_prefetch(rad + ahead);
             Vec3 d = xi - x[j];
             if constexpr (Periodic) d = shift.apply(d);
             const double rj = rad[j];
             const double rsum = ri + rj;
             const double dist2 = norm2(d);
-            if (dist2 >= rsum * rsum) {
-                ht[k] = Vec3{};
-                continue;
-            }
-            if (mi != m0 || mat[j] != m0) {
-                // Another material pair: the composed law, as in pair_range.
-                double inv_min_radius;
-                const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, v[i], inv_min_radius);
-                const ContactResult r = Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
-                force[i] += r.force;
-                torque[i] += r.torque_i;
-                out.partner(j, r.force, r.torque_j);
-                ++contacts;
-                max_overlap = std::max(max_overlap, cs.overlap);
-                max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
-                continue;
+            const bool touching = dist2 < rsum * rsum;
+            if constexpr (!OneMaterial) {
+                if (!touching) {
+                    ht[k] = Vec3{};
+                    continue;
+                }
+                if (mi != m0 || mat[j] != m0) {
+                    // Another material pair: the composed law, as in pair_range.
+                    double inv_min_radius;
+                    const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, v[i], inv_min_radius);
+                    const ContactResult r =
+                        Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
+                    out.force[i] += r.force;
+                    out.torque[i] += r.torque_i;
+                    out.partner(j, r.force, r.torque_j);
+                    ++contacts;
+                    max_overlap = std::max(max_overlap, cs.overlap);
+                    max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
+                    continue;
+                }
             }
             b.dx[nb] = d.x;
             b.dy[nb] = d.y;
@@ -469,13 +403,22 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
             b.dist2[nb] = dist2;
             b.ri[nb] = ri;
             b.rj[nb] = rj;
-            b.hx[nb] = ht[k].x;
-            b.hy[nb] = ht[k].y;
-            b.hz[nb] = ht[k].z;
+            const Vec3 hk = ht[k];
+            b.hx[nb] = hk.x;
+            b.hy[nb] = hk.y;
+            b.hz[nb] = hk.z;
+            ht[k] = Vec3{};
             b.i[nb] = i;
             b.j[nb] = j;
             b.k[nb] = k;
-            if (++nb == HertzMindlinBatch::capacity) flush();
+            // The flush reads v, ω of j and updates its force and torque; on large beds these
+            // lines are outside the core's cache, so ask for them now, a batch ahead.
+            __builtin_prefetch(v + j);
+            __builtin_prefetch(w + j);
+            __builtin_prefetch(out.force + j, 1);
+            __builtin_prefetch(out.torque + j, 1);
+            nb += OneMaterial ? static_cast<int>(touching) : 1;
+            if (nb == HertzMindlinBatch::capacity) flush();
         }
     }
     if (nb > 0) flush();
@@ -485,6 +428,17 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
     st.max_overlap_ratio = max_ratio;
 }
 
+/// The pair_range_batched instance for this range: minimum image, halo and material variant.
+template <bool Periodic, bool Halo>
+void pair_range_batched_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
+                            const InteractionTable& table, const domain::Box& box, const LawParams& p,
+                            std::uint32_t b, std::uint32_t e, ForceTarget& f, ContactStats& st) {
+    if (f.one_material)
+        pair_range_batched<Periodic, Halo, true>(s, list, h, table, box, p, b, e, f, st);
+    else
+        pair_range_batched<Periodic, Halo, false>(s, list, h, table, box, p, b, e, f, st);
+}
+
 template <class Law, bool WantEnergy>
 void pair_range_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                     const InteractionTable& table, const domain::Box& box, const LawParams& p,
@@ -492,20 +446,12 @@ void pair_range_any(const particles::ParticleStore& s, const neighbour::Neighbou
     if constexpr (std::is_same_v<Law, BatchedHertzMindlinLaw> && !WantEnergy) {
         if (use_batched_kernel) {
             const bool halo = f.halo_force != nullptr;
-            if (f.one_material) {
-                if (box.any_periodic())
-                    halo ? pair_range_batched_uniform<true, true>(s, list, h, table, box, p, b, e, f, st)
-                         : pair_range_batched_uniform<true, false>(s, list, h, table, box, p, b, e, f, st);
-                else
-                    halo ? pair_range_batched_uniform<false, true>(s, list, h, table, box, p, b, e, f, st)
-                         : pair_range_batched_uniform<false, false>(s, list, h, table, box, p, b, e, f, st);
-            } else if (box.any_periodic()) {
-                halo ? pair_range_batched<true, true>(s, list, h, table, box, p, b, e, f, st)
-                     : pair_range_batched<true, false>(s, list, h, table, box, p, b, e, f, st);
-            } else {
-                halo ? pair_range_batched<false, true>(s, list, h, table, box, p, b, e, f, st)
-                     : pair_range_batched<false, false>(s, list, h, table, box, p, b, e, f, st);
-            }
+            if (box.any_periodic())
+                halo ? pair_range_batched_any<true, true>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched_any<true, false>(s, list, h, table, box, p, b, e, f, st);
+            else
+                halo ? pair_range_batched_any<false, true>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched_any<false, false>(s, list, h, table, box, p, b, e, f, st);
             return;
         }
     }
@@ -536,9 +482,13 @@ ContactStats compute_pair_forces(particles::ParticleStore& store, const neighbou
     if (n == 0) return total;
     Vec3* force = store.force.data();
     Vec3* torque = Law::exerts_torque ? store.torque.data() : nullptr;
-    const std::uint32_t m0 = store.material[0];
-    const bool one_material = std::all_of(store.material.begin(), store.material.end(),
-                                          [m0](std::uint32_t m) { return m == m0; });
+    // Only the batch kernel has a one-material variant; other laws skip the scan.
+    bool one_material = false;
+    if constexpr (std::is_same_v<Law, detail::BatchedHertzMindlinLaw>) {
+        const std::uint32_t m0 = store.material[0];
+        one_material = use_batched_kernel && std::all_of(store.material.begin(), store.material.end(),
+                                                         [m0](std::uint32_t m) { return m == m0; });
+    }
     auto zero = [&](std::uint32_t b, std::uint32_t e) {
         if (!zero_first) return;
         std::fill(force + b, force + e, Vec3{});
