@@ -141,6 +141,14 @@ void encode_payload(const Checkpoint& c, Writer& w) {
     const auto& wh = c.wall_history;
     check_size(wh.wall_index, wh.particle_id.size(), "wall_history.wall_index");
     check_size(wh.values, wh.particle_id.size() * wh.values_per_record, "wall_history.values");
+    const auto& mh = c.mesh_history;
+    const std::size_t nm = mh.particle_id.size();
+    check_size(mh.mesh, nm, "mesh_history.mesh");
+    check_size(mh.triangle, nm, "mesh_history.triangle");
+    check_size(mh.patch, nm, "mesh_history.patch");
+    check_size(mh.stamp, nm, "mesh_history.stamp");
+    check_size(mh.normal, 3 * nm, "mesh_history.normal");
+    check_size(mh.values, nm * mh.values_per_record, "mesh_history.values");
 
     w.put(c.time);
     w.put(c.step);
@@ -161,6 +169,15 @@ void encode_payload(const Checkpoint& c, Writer& w) {
     w.put_array(wh.particle_id);
     w.put_array(wh.wall_index);
     w.put_array(wh.values);
+    w.put(mh.values_per_record);
+    w.put<std::uint64_t>(nm);
+    w.put_array(mh.mesh);
+    w.put_array(mh.particle_id);
+    w.put_array(mh.triangle);
+    w.put_array(mh.patch);
+    w.put_array(mh.stamp);
+    w.put_array(mh.normal);
+    w.put_array(mh.values);
     w.put<std::uint64_t>(c.rng_states.size());
     for (const auto& [k, v] : c.rng_states) {
         w.put_string(k);
@@ -228,8 +245,8 @@ Checkpoint read_checkpoint(const std::string& path) {
     const auto probe = header.get<std::uint32_t>();
     const auto payload_size = header.get<std::uint64_t>();
     if (probe != endian_probe) fail("checkpoint written on a machine with another byte order", no_fix);
-    if (version != checkpoint_format_version)
-        fail("unsupported checkpoint format version " + std::to_string(version) + " (this build reads version " +
+    if (version < 1 || version > checkpoint_format_version)
+        fail("unsupported checkpoint format version " + std::to_string(version) + " (this build reads versions 1 to " +
                  std::to_string(checkpoint_format_version) + ")",
              "restart with the screwdem version that wrote it");
     if (payload_size != bytes.size() - header_size - 8)
@@ -271,6 +288,21 @@ Checkpoint read_checkpoint(const std::string& path) {
     r.get_array(wh.wall_index, nw);
     if (wh.values_per_record != 0 && nw > ~std::uint64_t{0} / wh.values_per_record) r.fail("record count overflows");
     r.get_array(wh.values, nw * wh.values_per_record);
+    if (version >= 2) {
+        r.section("mesh history");
+        auto& mh = c.mesh_history;
+        mh.values_per_record = r.get<std::uint32_t>();
+        const auto nm = r.get<std::uint64_t>();
+        r.get_array(mh.mesh, nm);
+        r.get_array(mh.particle_id, nm);
+        r.get_array(mh.triangle, nm);
+        r.get_array(mh.patch, nm);
+        r.get_array(mh.stamp, nm);
+        if (nm > ~std::uint64_t{0} / 3) r.fail("record count overflows");
+        r.get_array(mh.normal, 3 * nm);
+        if (mh.values_per_record != 0 && nm > ~std::uint64_t{0} / mh.values_per_record) r.fail("record count overflows");
+        r.get_array(mh.values, nm * mh.values_per_record);
+    }
     r.section("rng states");
     const auto nr = r.get<std::uint64_t>();
     for (std::uint64_t i = 0; i < nr; ++i) {

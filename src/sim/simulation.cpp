@@ -293,6 +293,71 @@ void rebuild(SimState& s, bool allow_sort) {
     s.dynamics->after_rebuild(s, old_list, old_ids);
 }
 
+
+using MeshEntry = walls::WallContactHistory<walls::MeshContactHistory>::Entry;
+constexpr std::uint32_t mesh_history_values = 6;  // tangential ξ [m], rolling M_k [N m]
+
+/// Every live mesh-contact entry, particles in increasing id, each particle's entries in list order.
+io::MeshHistory export_mesh_history(const walls::WallSet<walls::MeshContactHistory>& meshes) {
+    io::MeshHistory h;
+    h.values_per_record = mesh_history_values;
+    for (std::size_t m = 0; m < meshes.size(); ++m) {
+        const auto& store = meshes[m].history;
+        for (const std::uint64_t id : store.particle_ids())
+            for (const MeshEntry& e : store.entries(id)) {
+                h.mesh.push_back(static_cast<std::uint32_t>(m));
+                h.particle_id.push_back(id);
+                h.triangle.push_back(e.triangle);
+                h.patch.push_back(e.patch);
+                h.stamp.push_back(e.stamp);
+                h.normal.insert(h.normal.end(), {e.normal.x, e.normal.y, e.normal.z});
+                const Vec3& t = e.value.tangential;
+                const Vec3& r = e.value.rolling;
+                h.values.insert(h.values.end(), {t.x, t.y, t.z, r.x, r.y, r.z});
+            }
+    }
+    return h;
+}
+
+/// Puts the entries back (after the candidate rebuild of restore(), whose purge would drop them).
+/// The case hash does not cover the meshes, so indices are checked against this case's meshes.
+void import_mesh_history(walls::WallSet<walls::MeshContactHistory>& meshes, const io::MeshHistory& h,
+                         const std::string& case_file) {
+    for (std::size_t m = 0; m < meshes.size(); ++m) meshes[m].history.clear();
+    const std::size_t n = h.particle_id.size();
+    if (n == 0) return;
+    const auto refuse = [&](const std::string& what) {
+        throw InputError({case_file}, "--restart", "the checkpoint's mesh contact history " + what,
+                         "restart with the same case file (and the same mesh files) as the original run");
+    };
+    if (h.values_per_record != mesh_history_values)
+        refuse("has " + std::to_string(h.values_per_record) + " values per record, this build expects " +
+               std::to_string(mesh_history_values));
+    std::size_t r = 0;
+    while (r < n) {
+        const std::uint32_t m = h.mesh[r];
+        const std::uint64_t id = h.particle_id[r];
+        if (m >= meshes.size())
+            refuse("names mesh " + std::to_string(m) + " but the case has " + std::to_string(meshes.size()) + " meshes");
+        std::vector<MeshEntry> list;
+        for (; r < n && h.mesh[r] == m && h.particle_id[r] == id; ++r) {
+            if (h.triangle[r] >= meshes[m].wall.triangle_count())
+                refuse("names triangle " + std::to_string(h.triangle[r]) + " of mesh " + std::to_string(m) +
+                       ", which has " + std::to_string(meshes[m].wall.triangle_count()) + " triangles");
+            MeshEntry e;
+            e.triangle = h.triangle[r];
+            e.patch = h.patch[r];
+            e.stamp = h.stamp[r];
+            e.normal = {h.normal[3 * r], h.normal[3 * r + 1], h.normal[3 * r + 2]};
+            const double* v = &h.values[mesh_history_values * r];
+            e.value.tangential = {v[0], v[1], v[2]};
+            e.value.rolling = {v[3], v[4], v[5]};
+            list.push_back(e);
+        }
+        meshes[m].history.restore(id, std::move(list));
+    }
+}
+
 }  // namespace
 
 void Simulation::step() {
@@ -504,6 +569,7 @@ io::Checkpoint Simulation::checkpoint() {
     c.next_id = s.next_id;
     c.particles = s.store;
     s.dynamics->export_history(s, c);
+    c.mesh_history = export_mesh_history(s.meshes);
     c.rng_states["insertion"] = io::rng_state(s.rng);
     c.accumulators["inserted"] = static_cast<double>(s.inserted);
     c.accumulators["next_sort_step"] = static_cast<double>(s.next_sort_step);
@@ -562,6 +628,7 @@ void Simulation::restore(const io::Checkpoint& c) {
         s.meshes.move_to(s.time);
         s.meshes.rebuild(s.store, s.skin, s.step);
     }
+    import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
     s.dynamics->import_history(s, c);
     s.last_stats = {};
 }

@@ -54,6 +54,16 @@ Checkpoint make_checkpoint(std::size_t n) {
         c.wall_history.wall_index.push_back(static_cast<std::uint32_t>(k % 4));
         for (int j = 0; j < 3; ++j) c.wall_history.values.push_back(random_bits(g));
     }
+    c.mesh_history.values_per_record = 6;
+    for (std::size_t k = 0; k < n / 3; ++k) {
+        c.mesh_history.mesh.push_back(static_cast<std::uint32_t>(k % 2));
+        c.mesh_history.particle_id.push_back(1000 + k);
+        c.mesh_history.triangle.push_back(static_cast<std::uint32_t>(17 * k));
+        c.mesh_history.patch.push_back(static_cast<std::uint32_t>(k % 5));
+        c.mesh_history.stamp.push_back(1234567 + k);
+        for (int j = 0; j < 3; ++j) c.mesh_history.normal.push_back(random_bits(g));
+        for (int j = 0; j < 6; ++j) c.mesh_history.values.push_back(random_bits(g));
+    }
     std::mt19937_64 insertion(7);
     for (int i = 0; i < 1000; ++i) insertion();
     c.rng_states["insertion"] = rng_state(insertion);
@@ -121,6 +131,15 @@ TEST(Checkpoint, RoundTripIsBitExact) {
     EXPECT_TRUE(same_bits(c.wall_history.particle_id, r.wall_history.particle_id));
     EXPECT_TRUE(same_bits(c.wall_history.wall_index, r.wall_history.wall_index));
     EXPECT_TRUE(same_bits(c.wall_history.values, r.wall_history.values));
+    ASSERT_EQ(r.mesh_history.values_per_record, 6u);
+    ASSERT_GT(c.mesh_history.particle_id.size(), 0u);
+    EXPECT_TRUE(same_bits(c.mesh_history.mesh, r.mesh_history.mesh));
+    EXPECT_TRUE(same_bits(c.mesh_history.particle_id, r.mesh_history.particle_id));
+    EXPECT_TRUE(same_bits(c.mesh_history.triangle, r.mesh_history.triangle));
+    EXPECT_TRUE(same_bits(c.mesh_history.patch, r.mesh_history.patch));
+    EXPECT_TRUE(same_bits(c.mesh_history.stamp, r.mesh_history.stamp));
+    EXPECT_TRUE(same_bits(c.mesh_history.normal, r.mesh_history.normal));
+    EXPECT_TRUE(same_bits(c.mesh_history.values, r.mesh_history.values));
     EXPECT_EQ(r.accumulators, c.accumulators);
     EXPECT_EQ(r.rng_states, c.rng_states);
 
@@ -181,13 +200,48 @@ TEST(Checkpoint, CorruptTruncatedAndForeignFilesAreInputErrors) {
     std::memcpy(v2.data() + 8, &version, 4);
     const auto future = dir / "future.ckpt";
     write_bytes(future, v2);
-    EXPECT_NE(read_error(future).find("unsupported checkpoint format version 2"), std::string::npos);
+    EXPECT_NE(read_error(future).find("unsupported checkpoint format version " + std::to_string(version)),
+              std::string::npos);
     // Not a checkpoint at all.
     const auto text = dir / "notes.txt";
     write_bytes(text, "this is a text file that is long enough to have a header\n");
     EXPECT_NE(read_error(text).find("not a screwdem checkpoint"), std::string::npos);
     // Missing file.
     EXPECT_NE(read_error(dir / "missing.ckpt").find("cannot open"), std::string::npos);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(Checkpoint, VersionOneFilesWithoutMeshHistoryAreStillRead) {
+    // Build a version-1 file the way version 1 wrote it: the same payload without the mesh-history
+    // section (an empty section is its uint32 K and uint64 count; K is set to a marker to find it).
+    Checkpoint c = make_checkpoint(40);
+    c.mesh_history = {};
+    c.mesh_history.values_per_record = 0xA5C3E1F7u;
+    const auto dir = fresh_dir("ckpt_v1");
+    const auto path = dir / "v2.ckpt";
+    write_checkpoint(path.string(), c);
+    std::string bytes = read_bytes(path);
+    const std::uint32_t marker = 0xA5C3E1F7u;
+    std::string needle(reinterpret_cast<const char*>(&marker), 4);
+    needle.append(8, '\0');
+    const std::size_t at = bytes.find(needle, 24);
+    ASSERT_NE(at, std::string::npos);
+    ASSERT_EQ(bytes.find(needle, at + 1), std::string::npos) << "marker not unique";
+    bytes.erase(at, needle.size());
+    const std::uint32_t v1 = 1;
+    std::memcpy(bytes.data() + 8, &v1, 4);
+    const std::uint64_t payload = bytes.size() - 24 - 8;
+    std::memcpy(bytes.data() + 16, &payload, 8);
+    const std::uint64_t sum = fnv1a64(bytes.data() + 24, payload);
+    std::memcpy(bytes.data() + 24 + payload, &sum, 8);
+    const auto old = dir / "v1.ckpt";
+    write_bytes(old, bytes);
+    const Checkpoint r = read_checkpoint(old.string());
+    EXPECT_TRUE(r.mesh_history.particle_id.empty());
+    EXPECT_EQ(r.mesh_history.values_per_record, 0u);
+    EXPECT_TRUE(same_bits(c.wall_history.values, r.wall_history.values));
+    EXPECT_EQ(r.accumulators, c.accumulators);
+    EXPECT_EQ(r.rng_states, c.rng_states);
     std::filesystem::remove_all(dir);
 }
 

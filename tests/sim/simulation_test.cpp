@@ -95,6 +95,46 @@ TEST(Simulation, RestartIsBitIdenticalWithOneThread) {
     std::filesystem::remove(path);
 }
 
+TEST(Simulation, RestartOfAMeshCaseIsBitIdentical) {
+    // The frictional periodic screw: particles slide on the rotating flights and the barrel, so the
+    // mesh contacts carry tangential springs. The restart must take them over from the checkpoint
+    // (a restart that reset them to zero drifts from the uninterrupted run within a few steps).
+    const auto sc = scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_periodic_frictional.toml");
+    sim::Simulation a(sc, 1);
+    a.advance(1200);  // the fill settles onto shaft and barrel under gravity and the screw turns
+    ASSERT_GT(a.diagnostics().wall_contacts, 20u) << "no mesh contacts: the test would prove nothing";
+    const auto path = (std::filesystem::temp_directory_path() / "screwdem_mesh_restart_test.ckpt").string();
+    io::write_checkpoint(path, a.checkpoint());
+    const io::Checkpoint written = io::read_checkpoint(path);
+    EXPECT_GT(written.mesh_history.particle_id.size(), 20u);
+    a.advance(600);
+
+    sim::Simulation b(sc, 1);
+    b.restore(written);
+    b.advance(600);
+    ASSERT_EQ(a.particles().size(), b.particles().size());
+    const auto sa = state_by_id(a), sb = state_by_id(b);
+    std::size_t differing = 0;
+    for (const auto& [id, st] : sa) {
+        const auto& other = sb.at(id);
+        for (int q = 0; q < 3; ++q)
+            if (st[q].x != other[q].x || st[q].y != other[q].y || st[q].z != other[q].z) ++differing;
+    }
+    EXPECT_EQ(differing, 0u);
+
+    // A checkpoint whose mesh history does not fit this case's meshes is refused by name.
+    io::Checkpoint foreign = written;
+    foreign.mesh_history.triangle.front() = 1u << 30;
+    sim::Simulation c(sc, 1);
+    try {
+        c.restore(foreign);
+        ADD_FAILURE() << "restore accepted a triangle index beyond the mesh";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("triangle 1073741824"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(path);
+}
+
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
     const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
     sim::Simulation one(sc, 1), two_a(sc, 2), two_b(sc, 2);

@@ -33,6 +33,20 @@ struct WallHistory {
     std::vector<double> values;              ///< particle_id.size() × values_per_record
 };
 
+/// Per-contact history of particle–mesh contacts (the entries of walls::WallContactHistory), SoA.
+/// Records of one particle are consecutive and in that particle's list order: the order decides
+/// which entry a new contact takes over, so a restart continues bit for bit only if it is kept.
+struct MeshHistory {
+    std::uint32_t values_per_record = 0;     ///< doubles of the law state per record
+    std::vector<std::uint32_t> mesh;         ///< index of the mesh ([[mesh]] order)
+    std::vector<std::uint64_t> particle_id;  ///< stable particle id
+    std::vector<std::uint32_t> triangle;     ///< triangle owning the contact at its last step
+    std::vector<std::uint32_t> patch;        ///< smooth patch of that triangle
+    std::vector<std::uint64_t> stamp;        ///< 1 + step the entry was last taken
+    std::vector<double> normal;              ///< 3 per record: contact normal then (mesh body frame)
+    std::vector<double> values;              ///< particle_id.size() × values_per_record
+};
+
 /// The state of a run at the end of a step.
 struct Checkpoint {
     double time = 0.0;                ///< simulated time [s]
@@ -40,14 +54,16 @@ struct Checkpoint {
     std::uint64_t next_id = 0;        ///< next stable id to hand out
     particles::ParticleStore particles;  ///< every array, including force and torque of the step
     PairHistory pair_history;         ///< particle–particle contact history
-    WallHistory wall_history;         ///< particle–wall contact history
+    WallHistory wall_history;         ///< particle–wall contact history (box walls)
+    MeshHistory mesh_history;         ///< particle–mesh contact history
     std::map<std::string, std::string> rng_states;  ///< named generator states (see rng_state())
     std::map<std::string, double> accumulators;     ///< named scalar accumulators (mass removed [kg], ...)
     std::string case_hash;            ///< hash of the resolved case; a restart checks it matches
 };
 
-/// Current checkpoint format version written by write_checkpoint.
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+/// Current checkpoint format version written by write_checkpoint. Version 2 added the mesh
+/// history section; version 1 files (without it) are still read, with an empty mesh history.
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 
 /// Writes `c` to `path` atomically (temp + fsync + rename). Throws std::invalid_argument when the
 /// arrays are inconsistent and std::runtime_error when the file cannot be written.

@@ -14,6 +14,7 @@
 ///   3. a fresh (value-initialised) history: the contact is new.
 /// An entry not taken in a step is dead (a broken contact loses its history, as for pairs).
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -91,6 +92,20 @@ public:
     }
     /// Number of particles with entries.
     std::size_t particle_count() const { return map_.size(); }
+    /// Ids of the particles with entries, increasing (a deterministic order for checkpoints).
+    std::vector<std::uint64_t> particle_ids() const {
+        std::vector<std::uint64_t> ids;
+        ids.reserve(map_.size());
+        for (const auto& kv : map_) ids.push_back(kv.first);
+        std::sort(ids.begin(), ids.end());
+        return ids;
+    }
+    /// Replaces the entries of particle `id` (restart from a checkpoint; keep the saved order).
+    void restore(std::uint64_t id, std::vector<Entry> list) {
+        if (list.empty()) map_.erase(id); else map_[id] = std::move(list);
+    }
+    /// Forgets every entry.
+    void clear() { map_.clear(); }
 
 private:
     static constexpr double cos_follow_ = 0.86602540378443865;  // cos 30°
