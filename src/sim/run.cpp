@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -112,15 +113,23 @@ void check_case(const scene::Scene& sc, std::ostream& out) {
 int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, std::ostream& err) {
     fs::create_directories(opt.out_dir);
     fs::create_directories(fs::path(opt.out_dir) / "checkpoints");
-    Simulation sim(sc, opt.threads);
-
-    std::uint64_t start_step = 0;
+    // A restart reads the checkpoint first, so the simulation is set up without importing or
+    // generating the particles it is about to replace; the checkpoint is moved in, not copied.
+    std::string ck;
+    std::optional<io::Checkpoint> restart;
     if (!opt.restart_dir.empty()) {
-        const std::string ck = newest_checkpoint(opt.restart_dir);
+        ck = newest_checkpoint(opt.restart_dir);
         if (ck.empty())
             throw InputError({opt.restart_dir}, "--restart", "no checkpoint found in '" + opt.restart_dir + "/checkpoints'",
                              "restart from the output folder of a run that wrote checkpoints ([output] checkpoint_interval)");
-        sim.restore(io::read_checkpoint(ck));
+        restart = io::read_checkpoint(ck);
+    }
+    Simulation sim = restart ? Simulation(sc, opt.threads, *restart) : Simulation(sc, opt.threads);
+
+    std::uint64_t start_step = 0;
+    if (restart) {
+        sim.restore(std::move(*restart));
+        restart.reset();
         start_step = sim.step_count();
         out << "restarted from " << ck << " at t = " << sim.time() << " s (step " << start_step << ")\n";
     }

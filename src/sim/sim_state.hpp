@@ -46,6 +46,9 @@ struct SimState {
     bool has_box_walls = false;
     walls::WallSet<walls::MeshContactHistory> meshes;  ///< triangle-mesh walls ([[mesh]])
     double skin = 0.0;                  ///< Verlet skin [m]
+    /// Radii of the initial particles and fill size distributions that set dt, the skin and the
+    /// cell size [m]; saved in checkpoints so that a restart needs no re-import to reproduce them.
+    double setup_min_radius = 0.0, setup_max_radius = 0.0, setup_mean_radius = 0.0;
     /// Σ max|v| Δt since the last neighbour build [m]: an upper bound of every particle's
     /// displacement; while 2 × this (+ the wall motion) stays below the skin no rebuild is possible
     /// and the exact displacement check is skipped.

@@ -142,6 +142,17 @@ bool clear_of_meshes(const walls::WallSet<walls::MeshContactHistory>& set, const
 }  // namespace
 
 Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make_unique<Impl>()) {
+    setup(scene, threads, nullptr);
+}
+
+Simulation::Simulation(const scene::Scene& scene, int threads, const io::Checkpoint& restart)
+    : impl_(std::make_unique<Impl>()) {
+    const bool has_radii = restart.accumulators.count("setup.min_radius") && restart.accumulators.count("setup.max_radius") &&
+                           restart.accumulators.count("setup.mean_radius");
+    setup(scene, threads, has_radii ? &restart : nullptr);
+}
+
+void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpoint* restart) {
 #ifdef SCREWDEM_HAVE_OPENMP
     if (threads > 0) omp_set_num_threads(threads);
 #else
@@ -156,22 +167,33 @@ Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make
     for (int a = 0; a < 3; ++a) s.has_box_walls |= s.box.boundary[a] == domain::Boundary::walls;
     if (s.has_box_walls) s.wall_material = s.table.index_of(scene.wall_material, scene.box_where);
 
-    // Particles: imports, then fills (each with its own seed so adding a block does not change others).
-    for (const auto& imp : scene.imports) import_particles(s, imp);
-    double r_min = 1e300, r_max = 0.0, r_mean_sum = 0.0;
-    std::size_t r_mean_n = 0;
-    for (double r : s.store.radius) { r_min = std::min(r_min, r); r_max = std::max(r_max, r); r_mean_sum += r; ++r_mean_n; }
-    for (const auto& ins : scene.insertions) {
-        const SizeSampler sizes(ins.size);
-        r_min = std::min(r_min, smallest_radius(ins.size));
-        r_max = std::max(r_max, sizes.max_radius());
-        r_mean_sum += sizes.mean_radius();
-        ++r_mean_n;
+    // Particles: imports, then fills (each with its own seed so adding a block does not change
+    // others). A restart takes its particles from the checkpoint, and the radii from its record.
+    double r_min = 1e300, r_max = 0.0, r_mean = 0.0;
+    if (restart) {
+        r_min = restart->accumulators.at("setup.min_radius");
+        r_max = restart->accumulators.at("setup.max_radius");
+        r_mean = restart->accumulators.at("setup.mean_radius");
+    } else {
+        for (const auto& imp : scene.imports) import_particles(s, imp);
+        double r_mean_sum = 0.0;
+        std::size_t r_mean_n = 0;
+        for (double r : s.store.radius) { r_min = std::min(r_min, r); r_max = std::max(r_max, r); r_mean_sum += r; ++r_mean_n; }
+        for (const auto& ins : scene.insertions) {
+            const SizeSampler sizes(ins.size);
+            r_min = std::min(r_min, smallest_radius(ins.size));
+            r_max = std::max(r_max, sizes.max_radius());
+            r_mean_sum += sizes.mean_radius();
+            ++r_mean_n;
+        }
+        if (r_mean_n == 0)
+            throw InputError({scene.source_file}, "insertion", "the case has no particles",
+                             "add an [[insertion]] or [[import]] block");
+        r_mean = r_mean_sum / static_cast<double>(r_mean_n);
     }
-    if (r_mean_n == 0)
-        throw InputError({scene.source_file}, "insertion", "the case has no particles",
-                         "add an [[insertion]] or [[import]] block");
-    const double r_mean = r_mean_sum / static_cast<double>(r_mean_n);
+    s.setup_min_radius = r_min;
+    s.setup_max_radius = r_max;
+    s.setup_mean_radius = r_mean;
 
     // Time scales and the time step (Rayleigh time: Li et al. 2005; contact time: Johnson 1985).
     double t_rayleigh = 1e300, t_contact = 1e300;
@@ -238,6 +260,7 @@ Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make
         const std::uint32_t mat = s.table.index_of(ins.material, ins.where);
         const double rho = s.table.materials()[mat].density;
         if (ins.kind == scene::InsertionSpec::Kind::fill) {
+            if (restart) continue;
             std::mt19937_64 rng(ins.seed);
             const auto rep = fill_region(s.store, ins, mat, rho, s.box, clear, s.next_id, rng);
             s.inserted += rep.inserted;
@@ -252,7 +275,8 @@ Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make
     // millisecond and the fork/join of every parallel stage costs more than it saves (measured on
     // the 2-core CI machine; much worse when the machine is shared), so small scenes run serially.
     if (threads <= 0) {
-        const std::size_t expected = s.store.size() + (s.rate_inserters.empty() ? 0 : s.store.size());
+        const std::size_t present = restart ? restart->particles.size() : s.store.size();
+        const std::size_t expected = present + (s.rate_inserters.empty() ? 0 : present);
         omp_set_num_threads(expected < 5000 ? 1 : omp_get_num_procs());
     }
 #endif
@@ -573,6 +597,9 @@ io::Checkpoint Simulation::checkpoint() {
     c.rng_states["insertion"] = io::rng_state(s.rng);
     c.accumulators["inserted"] = static_cast<double>(s.inserted);
     c.accumulators["next_sort_step"] = static_cast<double>(s.next_sort_step);
+    c.accumulators["setup.min_radius"] = s.setup_min_radius;
+    c.accumulators["setup.max_radius"] = s.setup_max_radius;
+    c.accumulators["setup.mean_radius"] = s.setup_mean_radius;
     c.accumulators["removed"] = static_cast<double>(s.remover.removed_count());
     c.accumulators["lost"] = static_cast<double>(s.remover.lost_count());
     auto& rm = const_cast<Remover&>(s.remover).removed_mass_ref();
@@ -590,6 +617,11 @@ io::Checkpoint Simulation::checkpoint() {
 }
 
 void Simulation::restore(const io::Checkpoint& c) {
+    io::Checkpoint copy = c;
+    restore(std::move(copy));
+}
+
+void Simulation::restore(io::Checkpoint&& c) {
     Impl& s = *impl_;
     if (c.case_hash != case_hash())
         throw InputError({s.scene.source_file}, "--restart",
@@ -604,7 +636,7 @@ void Simulation::restore(const io::Checkpoint& c) {
     s.time = c.time;
     s.step = c.step;
     s.next_id = c.next_id;
-    s.store = c.particles;
+    s.store = std::move(c.particles);
     if (auto it = c.rng_states.find("insertion"); it != c.rng_states.end()) io::restore_rng(s.rng, it->second);
     s.inserted = static_cast<std::uint64_t>(acc("inserted"));
     s.next_sort_step = static_cast<std::uint64_t>(acc("next_sort_step"));

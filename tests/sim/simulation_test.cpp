@@ -135,6 +135,51 @@ TEST(Simulation, RestartOfAMeshCaseIsBitIdentical) {
     std::filesystem::remove(path);
 }
 
+TEST(Simulation, RestartSetUpFromTheCheckpointNeedsNoImportFile) {
+    // A bed imported from CSV. The restart set-up takes particles and radii from the checkpoint, so
+    // it must work (and continue bit for bit) after the import file is gone; a checkpoint without
+    // the recorded radii (older files) falls back to reading the import, which is then missing.
+    const auto dir = std::filesystem::temp_directory_path() / "screwdem_restart_import_test";
+    std::filesystem::create_directories(dir);
+    const auto csv = dir / "beads.csv";
+    {
+        std::ofstream out(csv);
+        out << "x,y,z,radius\n";
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 6; ++j)
+                for (int k = 0; k < 4; ++k)
+                    out << 0.0025 + 0.0048 * i << ',' << 0.0028 + 0.0048 * j + 0.0002 * k << ',' << 0.003 + 0.0052 * k
+                        << ',' << (k % 2 ? 0.0019 : 0.0021) << '\n';
+    }
+    std::string text = bed_case();
+    const std::size_t from = text.find("[[insertion]]"), to = text.find("[time]");
+    text.replace(from, to - from, "[[import]]\nfile = \"" + csv.string() + "\"\nmaterial = \"glass\"\n");
+    const auto sc = scene::load_case_from_string(text, (dir / "bed.toml").string());
+    sim::Simulation a(sc, 1);
+    ASSERT_EQ(a.particles().size(), 192u);
+    a.advance(1000);
+    const io::Checkpoint c = a.checkpoint();
+    a.advance(800);
+    std::filesystem::remove(csv);
+
+    sim::Simulation b(sc, 1, c);
+    b.restore(c);
+    EXPECT_EQ(b.dt(), a.dt());
+    b.advance(800);
+    const auto sa = state_by_id(a), sb = state_by_id(b);
+    ASSERT_EQ(sa.size(), sb.size());
+    std::size_t differing = 0;
+    for (const auto& [id, st] : sa)
+        for (int q = 0; q < 3; ++q) differing += !(st[q].x == sb.at(id)[q].x && st[q].z == sb.at(id)[q].z);
+    EXPECT_EQ(differing, 0u);
+    EXPECT_GT(a.diagnostics().contacts, 50u);
+
+    io::Checkpoint old = c;
+    old.accumulators.erase("setup.min_radius");
+    EXPECT_THROW(sim::Simulation(sc, 1, old), InputError);
+    std::filesystem::remove_all(dir);
+}
+
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
     const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
     sim::Simulation one(sc, 1), two_a(sc, 2), two_b(sc, 2);

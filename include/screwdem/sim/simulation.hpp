@@ -59,6 +59,12 @@ public:
     /// uses all cores. Throws InputError for problems of the case (dt above the stability limit,
     /// particles that cannot fit or lie outside the domain, a missing material pair, ...).
     explicit Simulation(const scene::Scene& scene, int threads = 0);
+    /// For a restart: as above, but the particles will come from `restart` (pass the same
+    /// checkpoint to restore() next), so the imports are not read and the fills not generated —
+    /// at 10^6 particles that halves the restart's time to first step and its peak memory. The
+    /// radii that set dt, skin and cell size are those the original run recorded in the checkpoint;
+    /// a checkpoint without them (older files) falls back to reading the imports.
+    Simulation(const scene::Scene& scene, int threads, const io::Checkpoint& restart);
     ~Simulation();
     Simulation(const Simulation&) = delete;
     Simulation& operator=(const Simulation&) = delete;
@@ -119,6 +125,8 @@ public:
     io::Checkpoint checkpoint();
     /// Restores a checkpoint written by the same case (case hash checked).
     void restore(const io::Checkpoint& c);
+    /// As above, taking the particle arrays over instead of copying them.
+    void restore(io::Checkpoint&& c);
     /// Hash of the physics-relevant resolved case (guards restarts).
     std::string case_hash() const;
 
@@ -129,6 +137,7 @@ public:
     struct Impl;
 
 private:
+    void setup(const scene::Scene& scene, int threads, const io::Checkpoint* restart);
     std::unique_ptr<Impl> impl_;
 };
 
