@@ -89,15 +89,8 @@ add_library(screwdem_all INTERFACE)
 target_link_libraries(screwdem_all INTERFACE screwdem_app)
 add_library(screwdem::screwdem ALIAS screwdem_all)
 
-# Global operator new that puts large blocks on transparent huge pages
-# (include/screwdem/memory/huge_pages.hpp). An OBJECT library, so the replacement is linked into each
-# executable for certain rather than only when a static archive happens to be searched first.
-add_library(screwdem_huge_pages OBJECT src/memory/huge_pages.cpp)
-target_include_directories(screwdem_huge_pages PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(screwdem_huge_pages PUBLIC screwdem_options)
-
 add_executable(screwdem src/main.cpp)
-target_link_libraries(screwdem PRIVATE screwdem_app screwdem_huge_pages)
+target_link_libraries(screwdem PRIVATE screwdem_app)
 set_target_properties(screwdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(SCREWDEM_BUILD_TESTS)
@@ -113,7 +106,7 @@ if(SCREWDEM_BUILD_TESTS)
       file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${dir}/*_test.cpp)
       if(test_srcs)
         add_executable(test_${group} ${test_srcs})
-        target_link_libraries(test_${group} PRIVATE screwdem_all screwdem_huge_pages GTest::gtest GTest::gtest_main)
+        target_link_libraries(test_${group} PRIVATE screwdem_all GTest::gtest GTest::gtest_main)
         target_compile_definitions(test_${group} PRIVATE
           SCREWDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SCREWDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
         if(group STREQUAL "verification" OR group STREQUAL "stability")
@@ -142,6 +135,6 @@ if(SCREWDEM_BUILD_BENCH)
   foreach(src IN LISTS bench_srcs)
     get_filename_component(bname ${src} NAME_WE)
     add_executable(bench_${bname} ${src})
-    target_link_libraries(bench_${bname} PRIVATE screwdem_all screwdem_huge_pages benchmark::benchmark)
+    target_link_libraries(bench_${bname} PRIVATE screwdem_all benchmark::benchmark)
   endforeach()
 endif()
