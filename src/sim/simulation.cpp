@@ -612,6 +612,19 @@ io::Checkpoint Simulation::checkpoint() {
         c.accumulators[p + "owed_mass"] = r.owed_mass_ref();
         c.accumulators[p + "pending_radius"] = r.pending_radius();
     }
+    // Wall stress bins are averages over the whole run: their sums go into the checkpoint so that
+    // a restarted run's averages still cover the time before the restart.
+    for (std::size_t k = 0; k < s.meshes.size(); ++k) {
+        const auto& bins = s.meshes[k].stress;
+        if (!bins) continue;
+        const std::string p = "mesh_stress." + std::to_string(k) + ".";
+        c.accumulators[p + "samples"] = static_cast<double>(bins->samples());
+        c.accumulators[p + "bins"] = static_cast<double>(bins->size());
+        for (std::size_t b = 0; b < bins->size(); ++b) {
+            c.accumulators[p + "normal." + std::to_string(b)] = bins->normal_sums()[b];
+            c.accumulators[p + "shear." + std::to_string(b)] = bins->shear_sums()[b];
+        }
+    }
     c.case_hash = case_hash();
     return c;
 }
@@ -637,6 +650,27 @@ void Simulation::restore(io::Checkpoint&& c) {
     s.step = c.step;
     s.next_id = c.next_id;
     s.store = std::move(c.particles);
+    for (std::size_t k = 0; k < s.meshes.size(); ++k) {
+        auto& bins = s.meshes[k].stress;
+        if (!bins) continue;
+        const std::string p = "mesh_stress." + std::to_string(k) + ".";
+        if (!c.accumulators.count(p + "samples")) {
+            std::cerr << "warning: the checkpoint has no wall stress sums for mesh " << k
+                      << " (written without stress bins, or by an older screwdem): its stress averages "
+                         "cover only the time after the restart, t >= " << c.time << " s\n";
+            continue;
+        }
+        std::vector<double> normal(bins->size()), shear(bins->size());
+        for (std::size_t b = 0; b < bins->size(); ++b) {
+            normal[b] = acc(p + "normal." + std::to_string(b));
+            shear[b] = acc(p + "shear." + std::to_string(b));
+        }
+        if (static_cast<std::size_t>(acc(p + "bins")) != bins->size() ||
+            !bins->restore_sums(static_cast<std::uint64_t>(acc(p + "samples")), normal, shear))
+            std::cerr << "warning: the stress binning of mesh " << k << " changed since the checkpoint ("
+                      << acc(p + "bins") << " bins, now " << bins->size()
+                      << "): its stress averages cover only the time after the restart, t >= " << c.time << " s\n";
+    }
     if (auto it = c.rng_states.find("insertion"); it != c.rng_states.end()) io::restore_rng(s.rng, it->second);
     s.inserted = static_cast<std::uint64_t>(acc("inserted"));
     s.next_sort_step = static_cast<std::uint64_t>(acc("next_sort_step"));

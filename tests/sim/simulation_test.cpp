@@ -180,6 +180,41 @@ TEST(Simulation, RestartSetUpFromTheCheckpointNeedsNoImportFile) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(Simulation, WallStressAveragesSurviveARestart) {
+    // The closed barrel bins its normal and shear stress over the whole run. A run restarted from
+    // a checkpoint must end with the same averages as the uninterrupted run (sums and sample count
+    // carried in the checkpoint), not with averages of the part after the restart.
+    const auto sc = scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_closed_barrel.toml",
+                                     {"insertion.0.count=250"});
+    auto sample_steps = [](sim::Simulation& s, int samples) {
+        for (int k = 0; k < samples; ++k) {
+            s.request_energy();  // a sampling step: forces also feed the stress bins
+            s.advance(50);
+        }
+    };
+    sim::Simulation a(sc, 1);
+    std::size_t barrel = 0;
+    while (barrel < 2 && a.mesh_stress(barrel).axial_bins == 0) ++barrel;
+    ASSERT_LT(barrel, 2u) << "the case has no stress bins";
+    sample_steps(a, 8);
+    const io::Checkpoint c = a.checkpoint();
+    sample_steps(a, 8);
+    sim::Simulation b(sc, 1, c);
+    b.restore(c);
+    sample_steps(b, 8);
+    const auto wa = a.mesh_stress(barrel), wb = b.mesh_stress(barrel);
+    EXPECT_EQ(wa.samples, 16u);
+    EXPECT_EQ(wb.samples, wa.samples);
+    ASSERT_EQ(wa.normal_stress.size(), wb.normal_stress.size());
+    double largest = 0.0;
+    for (std::size_t k = 0; k < wa.normal_stress.size(); ++k) {
+        EXPECT_EQ(wa.normal_stress[k], wb.normal_stress[k]) << "bin " << k;
+        EXPECT_EQ(wa.shear_stress[k], wb.shear_stress[k]) << "bin " << k;
+        largest = std::max(largest, std::fabs(wa.normal_stress[k]));
+    }
+    EXPECT_GT(largest, 0.0) << "no stress sampled: the test would prove nothing";
+}
+
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
     const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
     sim::Simulation one(sc, 1), two_a(sc, 2), two_b(sc, 2);

@@ -56,6 +56,19 @@ public:
     std::uint64_t samples() const { return samples_; }
     /// The binning.
     const StressBinning& binning() const { return binning_; }
+    /// Accumulated normal force per bin over the samples [N] (for checkpoints).
+    const std::vector<double>& normal_sums() const { return normal_sum_; }
+    /// Accumulated shear force magnitude per bin over the samples [N] (for checkpoints).
+    const std::vector<double>& shear_sums() const { return shear_sum_; }
+    /// Continues the averages of a checkpointed run; false (nothing changed) when the number of
+    /// bins differs from this binning's.
+    bool restore_sums(std::uint64_t samples, const std::vector<double>& normal, const std::vector<double>& shear) {
+        if (normal.size() != normal_sum_.size() || shear.size() != shear_sum_.size()) return false;
+        samples_ = samples;
+        normal_sum_ = normal;
+        shear_sum_ = shear;
+        return true;
+    }
 
 private:
     double average(double sum, std::size_t b) const {
