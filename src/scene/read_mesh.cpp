@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "screwdem/core/constants.hpp"
 #include "sections.hpp"
 #include "suggest.hpp"
@@ -71,7 +73,7 @@ std::vector<MeshWallSpec> read_meshes(const TableReader& root, const MaterialNam
             "motion", {{"fixed", Motion::fixed}, {"rotate", Motion::rotate}, {"translate", Motion::translate}}, Motion::fixed);
         if (m.motion != Motion::rotate) {
             const std::string fix = "remove it, or set motion = \"rotate\"";
-            for (const char* k : {"axis_point", "axis_direction", "angular_velocity", "rpm"})
+            for (const char* k : {"axis_point", "axis_direction", "angular_velocity", "rpm", "spin_up_time"})
                 r.reject(k, "applies only to motion = \"rotate\"", fix);
         }
         if (m.motion != Motion::translate)
@@ -93,6 +95,9 @@ std::vector<MeshWallSpec> read_meshes(const TableReader& root, const MaterialNam
                 r.fail_here("motion = \"rotate\" needs a speed", "add angular_velocity = <rad/s> or rpm = <rev/min>");
             // ω = 2π n / 60 for n revolutions per minute.
             m.angular_velocity = has_omega ? *r.number("angular_velocity") : *r.number("rpm") * 2.0 * pi / 60.0;
+            m.spin_up_time = r.number("spin_up_time", 0.0);
+            r.check(std::isfinite(m.spin_up_time) && m.spin_up_time >= 0.0, "spin_up_time",
+                    "spin_up_time must be >= 0 s" + got(m.spin_up_time), "e.g. spin_up_time = 0.1 (0: full speed at once)");
         }
         if (m.motion == Motion::translate)
             m.velocity = r.required_vec3("velocity", "velocity = [vx, vy, vz] (m/s)");

@@ -34,7 +34,7 @@ std::vector<Section> make_sections() {
         {"outlet.region", "the region table of [[outlet]]", region_keys},
         {"mesh", "[[mesh]]",
          {"name", "file", "generator", "parameters", "material", "motion", "axis_point", "axis_direction",
-          "angular_velocity", "rpm", "velocity", "start_time", "stress_axial_bins", "stress_angular_bins",
+          "angular_velocity", "rpm", "spin_up_time", "velocity", "start_time", "stress_axial_bins", "stress_angular_bins",
           "stress_axial_min", "stress_axial_max", "stress_axis_point", "stress_axis_direction"}},
         {"cg", "[[cg]]",
          {"name", "grid", "kernel", "width", "x", "y", "z", "r", "theta", "zeta", "phi", "origin", "axis", "reference", "pitch", "follow_mesh", "start",

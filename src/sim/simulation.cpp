@@ -107,6 +107,7 @@ walls::WallMotion motion_of(const scene::MeshWallSpec& spec) {
         m.axis_point = spec.axis_point;
         m.axis_direction = spec.axis_direction;
         m.angular_velocity = spec.angular_velocity;
+        m.spin_up_time = spec.spin_up_time;
     } else if (spec.motion == scene::MeshWallSpec::Motion::translate) {
         m.velocity = spec.velocity;
     }

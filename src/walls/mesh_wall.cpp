@@ -176,6 +176,11 @@ void MeshWall::move_to(double t) {
         const auto& w = motion_.angular_velocity_of_time;
         if (b != a) angle_ += (b - a) / 6.0 * (w(a) + 4.0 * w(0.5 * (a + b)) + w(b));
         omega_now_ = t >= t0 ? w(t) : 0.0;
+    } else if (motion_.spin_up_time > 0.0) {
+        // ω(τ) = Ω τ / T for τ = t - t0 < T, then Ω:  θ(τ) = Ω τ² / (2T), then Ω (τ - T/2).
+        const double T = motion_.spin_up_time, tau = b - t0, W = motion_.angular_velocity;
+        angle_ = tau < T ? W * tau * tau / (2.0 * T) : W * (tau - 0.5 * T);
+        omega_now_ = t >= t0 ? W * std::min(1.0, tau / T) : 0.0;
     } else {
         angle_ = motion_.angular_velocity * (b - t0);
         omega_now_ = t >= t0 ? motion_.angular_velocity : 0.0;

@@ -126,6 +126,13 @@ std::vector<ErrorCase> error_cases() {
          "mesh.0.generator", {"from a file or from a generator, not both"}},
         {"mesh with neither file nor generator", insert_after(17, "[[mesh]]\nmaterial = \"glass\""), 18, 1, "mesh.0",
          {"needs a 'file' or a 'generator'"}},
+        {"spin-up of a mesh that does not rotate",
+         insert_after(17, "[[mesh]]\ngenerator = \"barrel\"\nmaterial = \"glass\"\nspin_up_time = 0.1"), 21, 16,
+         "mesh.0.spin_up_time", {"applies only to motion = \"rotate\""}},
+        {"negative spin-up time",
+         insert_after(17, "[[mesh]]\ngenerator = \"barrel\"\nmaterial = \"glass\"\nmotion = \"rotate\"\nrpm = 60\n"
+                          "spin_up_time = -1"),
+         23, 16, "mesh.0.spin_up_time", {"spin_up_time must be >= 0 s (got -1)"}},
         {"mesh file not found", insert_after(17, "[[mesh]]\nfile = \"no_such.stl\"\nmaterial = \"glass\""), 19, 8,
          "mesh.0.file", {"file 'no_such.stl' not found"}},
         // wall_material becomes line 4, so the minimal case ends at line 18 and [[mesh]] is line 19.

@@ -102,6 +102,39 @@ TEST(MeshWall, TimeDependentAngularVelocityIntegratesExactlyForLinearRamp) {
     EXPECT_NEAR(norm(w.angular_velocity()), 2.6, 1e-15);
 }
 
+TEST(MeshWall, SpinUpRampsOmegaLinearlyAndTheAngleIsItsIntegral) {
+    // ω(τ) = Ω τ / T for τ = t - t0 < T, then Ω: θ = Ω τ² / (2T), then Ω (τ - T/2).
+    WallMotion m;
+    m.axis_direction = {0, 0, 1};
+    m.angular_velocity = 4.0;
+    m.start_time = 0.2;
+    m.spin_up_time = 0.5;
+    MeshWall stepped(box({0, 0, 0}, {1, 1, 1}), 0, m), jumped(box({0, 0, 0}, {1, 1, 1}), 0, m);
+    auto theta = [](double t) {
+        const double tau = std::max(0.0, t - 0.2);
+        return tau < 0.5 ? 4.0 * tau * tau / 1.0 : 4.0 * (tau - 0.25);
+    };
+    for (int s = 1; s <= 1000; ++s) {
+        const double t = 1e-3 * s;
+        stepped.move_to(t);
+        ASSERT_NEAR(stepped.angle(), theta(t), 1e-14) << "t = " << t;
+        ASSERT_NEAR(norm(stepped.angular_velocity()), t < 0.2 ? 0.0 : 4.0 * std::min(1.0, (t - 0.2) / 0.5), 1e-14);
+    }
+    // The pose depends on the time only, not on the steps taken (a restart jumps straight there).
+    jumped.move_to(1.0);
+    EXPECT_EQ(jumped.angle(), stepped.angle());
+    // Mid-ramp, the wall velocity is ω(t) × r: centred difference of a body point's world position.
+    const Vec3 xb{1.0, 0.5, 0.0};
+    const double t = 0.45, h = 1e-6;
+    stepped.move_to(t + h);
+    const Vec3 xp = stepped.pose().to_world(xb);
+    stepped.move_to(t - h);
+    const Vec3 xm = stepped.pose().to_world(xb);
+    stepped.move_to(t);
+    const Vec3 v = stepped.velocity_at(stepped.pose().to_world(xb));
+    EXPECT_LT(norm(v - (xp - xm) / (2 * h)), 1e-7 * norm(v));
+}
+
 TEST(MeshWall, DisplacementBoundEqualsLargestVertexChordForRotation) {
     WallMotion m;
     m.axis_point = {0.5, 0.5, 0.0};

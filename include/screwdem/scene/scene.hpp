@@ -166,6 +166,7 @@ struct MeshWallSpec {
     double angular_velocity = 0.0;    ///< ω [rad/s]
     Vec3 velocity;                    ///< translation velocity [m/s]
     double start_time = 0.0;          ///< motion starts at this time [s]
+    double spin_up_time = 0.0;        ///< rotate: ω ramps linearly from 0 at start_time over this time [s]
     /// Binned wall stress output (stress_axial_bins > 0): bins along and around an axis.
     std::uint32_t stress_axial_bins = 0;
     std::uint32_t stress_angular_bins = 1;

@@ -27,6 +27,10 @@ struct WallMotion {
     std::function<double(double)> angular_velocity_of_time;  ///< ω(t) [rad/s]; overrides the constant
     Vec3 velocity;                   ///< translational velocity v [m/s]
     double start_time = 0.0;         ///< motion begins at this time [s]
+    /// Rotation: ω rises linearly from 0 at start_time to angular_velocity at start_time +
+    /// spin_up_time [s] (0: full speed at once). The angle is the closed-form integral, so the
+    /// pose at any time does not depend on the steps taken to get there (restarts are exact).
+    double spin_up_time = 0.0;
 
     /// True when the wall never moves.
     bool is_fixed() const;
