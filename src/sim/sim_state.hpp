@@ -2,12 +2,14 @@
 // Private to the sim module: the plain state every stage reads and writes.
 
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "screwdem/contact/effects.hpp"
 #include "screwdem/contact/interaction_table.hpp"
 #include "screwdem/domain/box.hpp"
+#include "screwdem/geometry/solid_inside.hpp"
 #include "screwdem/neighbour/neighbour_list.hpp"
 #include "screwdem/neighbour/verlet_neighbours.hpp"
 #include "screwdem/particles/particle_store.hpp"
@@ -45,6 +47,9 @@ struct SimState {
     std::uint32_t wall_material = 0;
     bool has_box_walls = false;
     walls::WallSet<walls::MeshContactHistory> meshes;  ///< triangle-mesh walls ([[mesh]])
+    /// Inside tests of the closed meshes, same order (empty for open surfaces, or when nothing is
+    /// inserted): insertion rejects a bead whose centre is inside a solid part.
+    std::vector<std::optional<geometry::SolidInsideTest>> mesh_solids;
     double skin = 0.0;                  ///< Verlet skin [m]
     /// Radii of the initial particles and fill size distributions that set dt, the skin and the
     /// cell size [m]; saved in checkpoints so that a restart needs no re-import to reproduce them.

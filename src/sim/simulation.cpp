@@ -11,6 +11,7 @@
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/integrate/velocity_verlet.hpp"
+#include "screwdem/geometry/solid_inside.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/geometry/mesh_io.hpp"
 #include "screwdem/geometry/validation.hpp"
@@ -114,9 +115,12 @@ walls::WallMotion motion_of(const scene::MeshWallSpec& spec) {
     return m;
 }
 
-/// True when a sphere (x, r) touches no mesh wall (for insertion). Looks only at the triangles
-/// binned near x, so insertion stays O(attempts) rather than O(attempts × triangles).
-bool clear_of_meshes(const walls::WallSet<walls::MeshContactHistory>& set, const Vec3& x, double r) {
+/// True when a sphere (x, r) touches no mesh wall and its centre is inside no closed mesh (for
+/// insertion). Looks only at the triangles binned near x, so insertion stays O(attempts) rather
+/// than O(attempts × triangles); the inside test (an AABB ray query) runs only for spheres that
+/// touch no surface, the only ones it can still reject.
+bool clear_of_meshes(const walls::WallSet<walls::MeshContactHistory>& set,
+                     const std::vector<std::optional<geometry::SolidInsideTest>>& solids, const Vec3& x, double r) {
     for (std::size_t w = 0; w < set.size(); ++w) {
         const auto& st = set[w];
         const Vec3 xb = st.wall.pose().to_body(x);
@@ -137,6 +141,8 @@ bool clear_of_meshes(const walls::WallSet<walls::MeshContactHistory>& set, const
                     }
                 }
     }
+    for (std::size_t w = 0; w < solids.size(); ++w)
+        if (solids[w] && solids[w]->contains(set[w].wall.pose().to_body(x))) return false;
     return true;
 }
 
@@ -237,8 +243,14 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     const double skin = scene.neighbour.skin > 0 ? scene.neighbour.skin : 0.2 * r_mean;  // 0.1 d
     s.skin = skin;
     for (const auto& m : scene.meshes) {
+        TriangleMesh mesh = mesh_of(m, &std::cerr);
+        // Only insertion needs the inside test; a restart inserts nothing before its first step.
+        const bool inserts = std::any_of(scene.insertions.begin(), scene.insertions.end(), [&](const auto& ins) {
+            return !restart || ins.kind != scene::InsertionSpec::Kind::fill;
+        });
+        s.mesh_solids.push_back(inserts ? geometry::SolidInsideTest::of_closed(mesh) : std::nullopt);
         const std::size_t k = s.meshes.add(
-            walls::MeshWall(mesh_of(m, &std::cerr), s.table.index_of(m.material, m.where), motion_of(m)), 2.0 * (r_max + skin));
+            walls::MeshWall(std::move(mesh), s.table.index_of(m.material, m.where), motion_of(m)), 2.0 * (r_max + skin));
         if (m.stress_axial_bins > 0) {
             walls::StressBinning b;
             b.axis_point = m.stress_axis_point;
@@ -254,7 +266,7 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     }
     const ClearancePredicate clear = s.meshes.size() == 0 ? ClearancePredicate{}
                                                           : ClearancePredicate([&s](const Vec3& x, double r) {
-                                                                return clear_of_meshes(s.meshes, x, r);
+                                                                return clear_of_meshes(s.meshes, s.mesh_solids, x, r);
                                                             });
 
     for (const auto& ins : scene.insertions) {
@@ -403,7 +415,7 @@ void Simulation::step() {
             const ClearancePredicate clear = s.meshes.size() == 0
                                                  ? ClearancePredicate{}
                                                  : ClearancePredicate([&s](const Vec3& x, double r) {
-                                                       return clear_of_meshes(s.meshes, x, r);
+                                                       return clear_of_meshes(s.meshes, s.mesh_solids, x, r);
                                                    });
             const auto k = ins.step(s.store, s.time, s.box, clear, s.next_id, s.rng);
             s.inserted += k;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/geometry/screw.hpp"
 #include "screwdem/io/checkpoint.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/run.hpp"
@@ -213,6 +214,58 @@ TEST(Simulation, WallStressAveragesSurviveARestart) {
         largest = std::max(largest, std::fabs(wa.normal_stress[k]));
     }
     EXPECT_GT(largest, 0.0) << "no stress sampled: the test would prove nothing";
+}
+
+TEST(Simulation, FillNeverPlacesABeadInsideASolidMesh) {
+    // Beads of 0.5 mm radius filled into a cylinder that contains a screw with an 8 mm shaft and
+    // 6 mm thick flights: most of the screw's volume is more than a radius from its surface, so a
+    // bead placed there touches no triangle. None may be created inside (exact test: inside_screw).
+    const std::string text = R"(
+[domain]
+lo = [0.0, -0.03, -0.03]
+hi = [0.17, 0.03, 0.03]
+boundary = ["walls", "walls", "walls"]
+wall_material = "glass"
+gravity = [0.0, 0.0, 0.0]
+)" + soft_glass + R"([[materials]]
+name = "steel"
+youngs_modulus = 5e6
+poisson_ratio = 0.3
+density = 7800.0
+[[interactions]]
+a = "glass"
+b = "glass"
+restitution = 0.5
+friction = 0.0
+[[interactions]]
+a = "glass"
+b = "steel"
+restitution = 0.5
+friction = 0.0
+[[mesh]]
+generator = "screw"
+material = "steel"
+parameters = { flight_thickness = 0.006 }
+[[insertion]]
+kind = "fill"
+material = "glass"
+size = { kind = "monodisperse", radius = 0.0005 }
+region = { kind = "cylinder", axis_point = [0.0, 0.0, 0.0], axis_dir = [1.0, 0.0, 0.0], radius = 0.025, length = 0.168 }
+count = 3000
+seed = 4
+[time]
+rayleigh_fraction = 0.1
+end_time = 0.01
+)";
+    const auto sc = scene::load_case_from_string(text, "solid.toml");
+    sim::Simulation s(sc, 1);
+    geometry::ScrewParams screw;
+    screw.flight_thickness = 0.006;
+    const auto& p = s.particles();
+    ASSERT_EQ(p.size(), 3000u);
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) inside += geometry::inside_screw(screw, p.position[i]);
+    EXPECT_EQ(inside, 0u);
 }
 
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
