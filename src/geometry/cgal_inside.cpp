@@ -25,7 +25,11 @@ std::optional<SolidInsideTest> SolidInsideTest::of_closed(const TriangleMesh& m)
     ValidationOptions vo;
     vo.check_self_intersection = false;
     const ValidationReport r = validate_mesh(m, vo);
-    if (!r.closed() || r.inconsistent_edges > 0 || r.degenerate_faces > 0) return std::nullopt;
+    // Normals point into particle space (screwdem's convention: out of a screw, into a barrel), so
+    // only a positive enclosed volume is a solid; a closed container (negative volume) encloses
+    // the particles' space instead.
+    if (!r.closed() || r.inconsistent_edges > 0 || r.degenerate_faces > 0 || !(r.signed_volume > 0.0))
+        return std::nullopt;
     auto impl = std::make_unique<Impl>();
     std::vector<SurfaceMesh::Vertex_index> v;
     v.reserve(m.vertices.size());

@@ -249,6 +249,9 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
             return !restart || ins.kind != scene::InsertionSpec::Kind::fill;
         });
         s.mesh_solids.push_back(inserts ? geometry::SolidInsideTest::of_closed(mesh) : std::nullopt);
+        if (s.mesh_solids.back())
+            std::cerr << "note: mesh '" << (m.name.empty() ? mesh.name : m.name)
+                      << "' bounds a solid (closed, normals outward): insertion keeps particle centres out of it\n";
         const std::size_t k = s.meshes.add(
             walls::MeshWall(std::move(mesh), s.table.index_of(m.material, m.where), motion_of(m)), 2.0 * (r_max + skin));
         if (m.stress_axial_bins > 0) {

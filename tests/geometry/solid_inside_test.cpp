@@ -37,9 +37,20 @@ TEST(SolidInside, AgreesWithTheExactScrewAwayFromItsSurface) {
     EXPECT_TRUE(test->contains({p.x0 + 0.5 * p.shaft_length, 0.0, 0.0}));  // on the axis
 }
 
-TEST(SolidInside, OpenSurfacesHaveNoInside) {
+TEST(SolidInside, OpenSurfacesAndContainersHaveNoSolidInside) {
     ScrewParams p;
     GeneratedMesh g = generate_screw(p);
     g.mesh.triangles.pop_back();  // a hole: no longer bounds a solid
     EXPECT_FALSE(SolidInsideTest::of_closed(g.mesh).has_value());
+    // A capped barrel is closed but its normals point inwards: its inside is particle space.
+    BarrelParams b;
+    b.closed_start = true;
+    b.closed_end = true;
+    const GeneratedMesh barrel = generate_barrel(b);
+    ASSERT_TRUE(barrel.closed);
+    EXPECT_FALSE(SolidInsideTest::of_closed(barrel.mesh).has_value());
+    // The same screw turned inside out (reversed winding) is a container, not a solid.
+    GeneratedMesh flipped = generate_screw(p);
+    for (auto& t : flipped.mesh.triangles) std::swap(t[1], t[2]);
+    EXPECT_FALSE(SolidInsideTest::of_closed(flipped.mesh).has_value());
 }

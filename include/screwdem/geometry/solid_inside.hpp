@@ -15,8 +15,10 @@ namespace screwdem::geometry {
 /// Inside test of one closed mesh, in the mesh's own frame.
 class SolidInsideTest {
 public:
-    /// The test for `mesh`, or nothing when the mesh does not bound a solid (boundary or
-    /// non-manifold edges, or inconsistent orientation): an open surface has no inside.
+    /// The test for `mesh`, or nothing when the mesh does not bound a solid: boundary or
+    /// non-manifold edges or inconsistent orientation (an open surface has no inside), or normals
+    /// pointing inwards (negative enclosed volume: a closed container such as a capped barrel,
+    /// whose inside is where the particles belong).
     static std::optional<SolidInsideTest> of_closed(const TriangleMesh& mesh);
     ~SolidInsideTest();
     SolidInsideTest(SolidInsideTest&&) noexcept;
