@@ -241,7 +241,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         t.elastic_energy = d.elastic_energy;
         t.contact_count = d.contacts;
         t.max_overlap_ratio = d.max_overlap_ratio;
-        t.particles_present = sim.particles().size();
+        t.particles_present = sim.particle_count();
         double removed_mass = 0;
         for (std::uint32_t k = 0; k < sc.outlets.size(); ++k) removed_mass += sim.remover().removed_mass(k);
         count_crossings();
@@ -294,7 +294,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     auto old_term = std::signal(SIGTERM, on_stop_signal);
 
     out << "screwdem run " << sc.source_file << " -> " << opt.out_dir << "\n"
-        << "  " << sim.particles().size() << " particles, dt = " << dt << " s, " << total_steps << " steps, "
+        << "  " << sim.particle_count() << " particles, dt = " << dt << " s, " << total_steps << " steps, "
         << thread_count() << " thread(s), law: " << sim.law_description() << "\n"
         << "  effects: " << sim.effects().describe() << "\n" << std::flush;
 
@@ -320,7 +320,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             if (cg_step) sim.request_contacts();
             sim.step();
             if (cg_step) cgout.sample(sim);
-            particle_steps += static_cast<double>(sim.particles().size());
+            particle_steps += static_cast<double>(sim.particle_count());
             const double t = sim.time();
             if (series.due(t, dt)) { sample(); series.advance(t, dt); }
             else if (sim.step_count() % 200 == 0) write_removed();
@@ -342,7 +342,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
                     const double psps = particle_steps / std::max(wall, 1e-9);
                     std::ostringstream line;
                     line << std::setprecision(4) << "t = " << t << " / " << end << " s  " << std::setprecision(3)
-                         << 100 * frac << " %  " << sim.particles().size() << " particles  " << psps
+                         << 100 * frac << " %  " << sim.particle_count() << " particles  " << psps
                          << " particle-steps/s  ETA " << human_seconds(eta);
                     if (opt.progress_bar) {
                         const int width = 30, filled = static_cast<int>(frac * width);
@@ -385,7 +385,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     s.set("wall_seconds", wall);
     s.set("particle_steps_per_second", particle_steps / std::max(wall, 1e-9));
     s.set("threads", thread_count());
-    s.set("particles_present", sim.particles().size());
+    s.set("particles_present", sim.particle_count());
     s.set("particles_inserted", sim.inserted_count());
     s.set("particles_removed", sim.remover().removed_count());
     s.set("particles_lost", sim.remover().lost_count());

@@ -58,6 +58,16 @@ struct SimState {
     /// displacement; while 2 × this (+ the wall motion) stays below the skin no rebuild is possible
     /// and the exact displacement check is skipped.
     double displacement_bound = 0.0;
+    /// Leapfrog form of velocity Verlet: the closing half kick of a step is not applied at its end
+    /// but merged into the next step's opening half kick (v_{n+1/2} = v_{n-1/2} + a_n dt: the same
+    /// trajectory to rounding, one pass over all particles fewer per step). While it is pending,
+    /// the store holds v and ω at the half step.
+    bool closing_kick_pending = false;
+    /// The store was brought to the full step for someone to look at (Simulation::particles(),
+    /// diagnostics()); the half-step v and ω are kept here and put back before the next step, so
+    /// looking does not change the trajectory, not even in the last bit.
+    bool observed_at_full_step = false;
+    std::vector<Vec3> half_step_velocity, half_step_angular_velocity;
     bool sampling = false;              ///< this step's forces feed the wall stress bins
     bool record_contacts = false;       ///< this step's force stage records every contact (CG)
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step

@@ -400,12 +400,52 @@ void import_mesh_history(walls::WallSet<walls::MeshContactHistory>& meshes, cons
 
 }  // namespace
 
+namespace {
+
+/// Applies a pending closing half kick. `keep_half_step`: save the half-step v and ω first, so that
+/// step() can put them back and the trajectory stays the one nobody looked at.
+void to_full_step(SimState& s, bool keep_half_step) {
+    if (!s.closing_kick_pending || s.observed_at_full_step) return;
+    if (keep_half_step) {
+        s.half_step_velocity.assign(s.store.velocity.begin(), s.store.velocity.end());
+        s.half_step_angular_velocity.assign(s.store.angular_velocity.begin(), s.store.angular_velocity.end());
+    }
+    integrate::kick(s.store, 0.5 * s.dt, s.scene.gravity, s.effects.gravity, s.dynamics->exerts_torque());
+    if (keep_half_step) {
+        s.observed_at_full_step = true;
+    } else {
+        s.closing_kick_pending = false;
+    }
+}
+
+/// Makes the full-step state the integration state (for changes to the particles and checkpoints).
+void settle_at_full_step(SimState& s) {
+    if (s.observed_at_full_step) {
+        s.observed_at_full_step = false;
+        s.closing_kick_pending = false;
+        std::vector<Vec3>().swap(s.half_step_velocity);
+        std::vector<Vec3>().swap(s.half_step_angular_velocity);
+    }
+    to_full_step(s, false);
+}
+
+}  // namespace
+
 void Simulation::step() {
     Impl& s = *impl_;
     const double half = 0.5 * s.dt;
     const bool rotation = s.dynamics->exerts_torque();
+    if (s.observed_at_full_step) {  // put back the half-step velocities nobody changed
+        std::copy(s.half_step_velocity.begin(), s.half_step_velocity.end(), s.store.velocity.begin());
+        std::copy(s.half_step_angular_velocity.begin(), s.half_step_angular_velocity.end(),
+                  s.store.angular_velocity.begin());
+        s.observed_at_full_step = false;
+    }
+    // Opening half kick, plus last step's closing half kick when it is pending (one kick of dt).
     // The forces are used for the last time here: the same pass zeroes them for this step's sum.
-    s.displacement_bound += s.dt * integrate::kick_drift(s.store, half, s.dt, s.scene.gravity, s.effects.gravity,
+    const double first_kick = s.closing_kick_pending ? s.dt : half;
+    s.closing_kick_pending = false;
+    s.displacement_bound += s.dt * integrate::kick_drift(s.store, first_kick, s.dt, s.scene.gravity, s.effects.gravity,
                                                          rotation, /*clear_forces=*/true);
     s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
     ++s.step;
@@ -438,7 +478,8 @@ void Simulation::step() {
     s.record_contacts = false;
     s.sampling = false;
 
-    integrate::kick(s.store, half, s.scene.gravity, s.effects.gravity, rotation);
+    // The closing half kick waits for the next step's opening kick (see SimState).
+    s.closing_kick_pending = true;
 
     if (s.last_stats.max_overlap_ratio > 0.5 || s.step % 100 == 0) check_health();
 }
@@ -502,8 +543,15 @@ const TimeScales& Simulation::time_scales() const { return impl_->scales; }
 const contact::Effects& Simulation::effects() const { return impl_->effects; }
 std::string Simulation::law_description() const { return impl_->dynamics->describe(); }
 const scene::Scene& Simulation::scene() const { return impl_->scene; }
-const particles::ParticleStore& Simulation::particles() const { return impl_->store; }
-particles::ParticleStore& Simulation::mutable_particles() { return impl_->store; }
+const particles::ParticleStore& Simulation::particles() const {
+    to_full_step(*impl_, true);
+    return impl_->store;
+}
+std::size_t Simulation::particle_count() const { return impl_->store.size(); }
+particles::ParticleStore& Simulation::mutable_particles() {
+    settle_at_full_step(*impl_);
+    return impl_->store;
+}
 void Simulation::invalidate_neighbours() {
     rebuild(*impl_, false);
     impl_->last_stats = impl_->dynamics->forces(*impl_, false, impl_->last_wall_stats);
@@ -561,6 +609,7 @@ std::size_t Simulation::memory_bytes() const {
 }
 
 Diagnostics Simulation::diagnostics() const {
+    to_full_step(*impl_, true);
     const Impl& s = *impl_;
     Diagnostics d;
     for (std::size_t i = 0; i < s.store.size(); ++i) {
@@ -602,6 +651,7 @@ std::string Simulation::case_hash() const {
 
 io::Checkpoint Simulation::checkpoint() {
     Impl& s = *impl_;
+    settle_at_full_step(s);  // the file holds the full-step state, from which a restart continues
     rebuild(s, false);
     io::Checkpoint c;
     c.time = s.time;
@@ -652,6 +702,8 @@ void Simulation::restore(const io::Checkpoint& c) {
 
 void Simulation::restore(io::Checkpoint&& c) {
     Impl& s = *impl_;
+    s.closing_kick_pending = false;
+    s.observed_at_full_step = false;
     if (c.case_hash != case_hash())
         throw InputError({s.scene.source_file}, "--restart",
                          "the checkpoint was written by a case with different physics (case hash " + c.case_hash +

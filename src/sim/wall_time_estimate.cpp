@@ -86,7 +86,7 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
         r.wall_seconds += seconds_since(t0);
         const Diagnostics d = sim.diagnostics();
         // The state at the end of a chunk stands for the whole chunk.
-        chunks.push_back({n, sec, static_cast<double>(sim.particles().size()), static_cast<double>(d.contacts)});
+        chunks.push_back({n, sec, static_cast<double>(sim.particle_count()), static_cast<double>(d.contacts)});
         r.seconds += sec;
         r.steps += n;
         chunk = std::min<std::uint64_t>(chunk * 2, 256);
@@ -110,7 +110,7 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
     r.late_particles = ln / late;
     r.late_contacts = lc / late;
     r.end_time = sim.time();
-    r.end_particles = static_cast<double>(sim.particles().size());
+    r.end_particles = static_cast<double>(sim.particle_count());
     return r;
 }
 
@@ -227,7 +227,7 @@ WallTimeEstimate estimate_wall_time(const scene::Scene& sc, const EstimateOption
     Simulation sim(sc, opt.threads);
     e.threads = threads_in_use();
     const double dt = sim.dt();
-    const double N0 = static_cast<double>(sim.particles().size());
+    const double N0 = static_cast<double>(sim.particle_count());
     const ParticleCountModel model = particle_count_model(sc, N0);
     e.steps = std::round(sc.time.end_time / dt);
 

@@ -268,6 +268,48 @@ end_time = 0.01
     EXPECT_EQ(inside, 0u);
 }
 
+TEST(Simulation, LookingAtTheStateDoesNotChangeTheTrajectory) {
+    // The closing half kick of a step is merged into the next step's opening kick; reading the
+    // particles or diagnostics brings them to the full step without changing the integration.
+    const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
+    sim::Simulation watched(sc, 1), unwatched(sc, 1), settled(sc, 1);
+    double ke_sum = 0.0;
+    for (int k = 0; k < 430; ++k) {  // 3010 steps: the beads have landed and collide
+        watched.advance(7);
+        ke_sum += watched.diagnostics().kinetic_energy + watched.particles().velocity[3].z;
+        unwatched.advance(7);
+        // mutable access makes the full-step state the integration state (the plain
+        // velocity-Verlet path, closing kick applied at the step): equal to rounding only.
+        settled.advance(6);
+        settled.mutable_particles();
+        settled.advance(1);
+    }
+    EXPECT_TRUE(std::isfinite(ke_sum));
+    const auto sw = state_by_id(watched), su = state_by_id(unwatched), ss = state_by_id(settled);
+    std::size_t differing = 0;
+    double worst = 0.0;
+    for (const auto& [id, st] : su) {
+        for (int q = 0; q < 3; ++q)
+            differing += !(st[q].x == sw.at(id)[q].x && st[q].y == sw.at(id)[q].y && st[q].z == sw.at(id)[q].z);
+        worst = std::max(worst, norm(st[0] - ss.at(id)[0]));
+    }
+    EXPECT_EQ(differing, 0u);
+    EXPECT_LT(worst, 1e-9) << worst;  // m, after 3010 steps of a colliding bed: rounding only
+    EXPECT_GT(unwatched.diagnostics().contacts, 50u);
+
+    // What one sees is the full step: a lone bead in free fall has v_z = g t and z = z0 + g t²/2
+    // (velocity Verlet is exact for constant force), not the half-step v = g (t - dt/2).
+    sim::Simulation fall(scene::load_case_from_string(bed_case(1), "bed.toml"), 1);
+    const double z0 = fall.particles().position[0].z;
+    for (int k = 1; k <= 5; ++k) {
+        fall.advance(9);
+        const double t = fall.time();
+        EXPECT_NEAR(fall.particles().velocity[0].z, -9.81 * t, 1e-12) << "t = " << t;
+        EXPECT_NEAR(fall.particles().position[0].z, z0 - 0.5 * 9.81 * t * t, 1e-12) << "t = " << t;
+        EXPECT_NEAR(fall.diagnostics().kinetic_energy, 0.5 * fall.particles().mass[0] * 9.81 * 9.81 * t * t, 1e-15);
+    }
+}
+
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
     const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
     sim::Simulation one(sc, 1), two_a(sc, 2), two_b(sc, 2);

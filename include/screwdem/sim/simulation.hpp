@@ -81,7 +81,13 @@ public:
     const contact::Effects& effects() const;
     std::string law_description() const;      ///< the composed contact law, e.g. "hertz + ..."
     const scene::Scene& scene() const;
+    /// The particles at the current full step. Between steps the integrator keeps v and ω at the
+    /// half step (SimState::closing_kick_pending); the first call after a step brings them to the
+    /// full step — an O(N) pass that does not change the trajectory — so ask for the count with
+    /// particle_count(), not particles().size(), in per-step code.
     const particles::ParticleStore& particles() const;
+    /// Number of particles present (no synchronisation pass).
+    std::size_t particle_count() const;
     /// Mutable access for tests and importers (call invalidate_neighbours() after moving particles).
     particles::ParticleStore& mutable_particles();
     void invalidate_neighbours();
