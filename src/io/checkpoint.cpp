@@ -272,22 +272,25 @@ Checkpoint read_checkpoint(const std::string& path) {
     for (auto* a : {&p.radius, &p.mass, &p.inverse_mass, &p.inertia, &p.inverse_inertia}) r.get_array(*a, n);
     r.get_array(p.material, n);
     r.get_array(p.id, n);
+    // `per` doubles for each of `n` records, the product checked against overflow first.
+    auto get_records = [&r](std::vector<double>& values, std::uint64_t n, std::uint32_t per) {
+        if (per != 0 && n > ~std::uint64_t{0} / per) r.fail("record count overflows");
+        r.get_array(values, n * per);
+    };
     r.section("pair history");
     auto& ph = c.pair_history;
     ph.values_per_record = r.get<std::uint32_t>();
     const auto np = r.get<std::uint64_t>();
     r.get_array(ph.id_a, np);
     r.get_array(ph.id_b, np);
-    if (ph.values_per_record != 0 && np > ~std::uint64_t{0} / ph.values_per_record) r.fail("record count overflows");
-    r.get_array(ph.values, np * ph.values_per_record);
+    get_records(ph.values, np, ph.values_per_record);
     r.section("wall history");
     auto& wh = c.wall_history;
     wh.values_per_record = r.get<std::uint32_t>();
     const auto nw = r.get<std::uint64_t>();
     r.get_array(wh.particle_id, nw);
     r.get_array(wh.wall_index, nw);
-    if (wh.values_per_record != 0 && nw > ~std::uint64_t{0} / wh.values_per_record) r.fail("record count overflows");
-    r.get_array(wh.values, nw * wh.values_per_record);
+    get_records(wh.values, nw, wh.values_per_record);
     if (version >= 2) {
         r.section("mesh history");
         auto& mh = c.mesh_history;
@@ -298,10 +301,8 @@ Checkpoint read_checkpoint(const std::string& path) {
         r.get_array(mh.triangle, nm);
         r.get_array(mh.patch, nm);
         r.get_array(mh.stamp, nm);
-        if (nm > ~std::uint64_t{0} / 3) r.fail("record count overflows");
-        r.get_array(mh.normal, 3 * nm);
-        if (mh.values_per_record != 0 && nm > ~std::uint64_t{0} / mh.values_per_record) r.fail("record count overflows");
-        r.get_array(mh.values, nm * mh.values_per_record);
+        get_records(mh.normal, nm, 3);
+        get_records(mh.values, nm, mh.values_per_record);
     }
     r.section("rng states");
     const auto nr = r.get<std::uint64_t>();

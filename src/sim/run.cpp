@@ -132,6 +132,13 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         restart.reset();
         start_step = sim.step_count();
         out << "restarted from " << ck << " at t = " << sim.time() << " s (step " << start_step << ")\n";
+        if (static_cast<std::uint64_t>(sc.time.end_time / sim.dt() + 0.5) <= start_step) {
+            std::ostringstream what, fix;
+            what << "time.end_time = " << sc.time.end_time << " s is not after the checkpoint (t = " << sim.time()
+                 << " s, step " << start_step << "): there is nothing left to run";
+            fix << "continue to a later time, e.g. --set time.end_time=" << 2.0 * sim.time();
+            throw InputError(sc.time.where, "time.end_time", what.str(), fix.str());
+        }
     }
     const bool resume = !opt.restart_dir.empty() && fs::exists(fs::path(opt.out_dir) / "run.h5") &&
                         fs::equivalent(fs::path(opt.out_dir), fs::path(opt.restart_dir));

@@ -690,6 +690,29 @@ flow_planes = [0.013, 0.049]
     std::filesystem::remove_all(dir);
 }
 
+TEST(Simulation, RestartWithNothingLeftToRunIsRefusedByName) {
+    // A restart whose end_time is not after the checkpoint used to run one step anyway.
+    const auto sc = scene::load_case_from_string(bed_case(100, 0.5, "dt = 2e-5"), "bed.toml", {"time.end_time=0.002"});
+    const auto dir = std::filesystem::temp_directory_path() / "screwdem_restart_nothing_left";
+    std::filesystem::remove_all(dir);
+    sim::RunOptions opt;
+    opt.out_dir = dir.string();
+    opt.threads = 1;
+    std::ostringstream out, err;
+    ASSERT_EQ(sim::run_case(sc, opt, out, err), 0) << err.str();
+    sim::RunOptions again = opt;
+    again.out_dir = (dir / "again").string();
+    again.restart_dir = dir.string();
+    try {
+        sim::run_case(sc, again, out, err);
+        ADD_FAILURE() << "a restart at its end time ran";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "time.end_time");
+        EXPECT_NE(std::string(e.what()).find("nothing left to run"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove_all(dir);
+}
+
 TEST(Simulation, NeighbourListRebuildsWhenTwoDisplacementsReachTheSkin) {
     // Non-touching particles all moving at v along a periodic x axis, no gravity, no contacts: every
     // particle moves v t since the build, so the Verlet criterion δ1 + δ2 > skin asks for a rebuild
