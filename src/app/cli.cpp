@@ -13,6 +13,7 @@
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/run.hpp"
+#include "screwdem/sim/simulation.hpp"
 #include "screwdem/sim/wall_time_estimate.hpp"
 #include "screwdem/theory/theory_cli.hpp"
 
@@ -91,11 +92,13 @@ int main(int argc, char** argv) {
         if (*theory) return theory::run_theory_command(which, split_sets(sets), out_file, std::cout, std::cerr);
         const scene::Scene sc = scene::load_case(case_path, sets);
         if (*check) {
-            sim::check_case(sc, std::cout);
+            // One set-up for the report and the trial runs of the estimate.
+            sim::Simulation simulation(sc, threads);
+            sim::check_case(simulation, sc, std::cout);
             if (!no_estimate) {
                 sim::EstimateOptions eo;
                 eo.threads = threads;
-                sim::print_wall_time_estimate(sim::estimate_wall_time(sc, eo), std::cout);
+                sim::print_wall_time_estimate(sim::estimate_wall_time(simulation, sc, eo), std::cout);
             }
             return 0;
         }

@@ -89,7 +89,11 @@ double rotation_period(const scene::Scene& sc) {
 }  // namespace
 
 void check_case(const scene::Scene& sc, std::ostream& out) {
-    Simulation sim(sc);
+    const Simulation sim(sc);
+    check_case(sim, sc, out);
+}
+
+void check_case(const Simulation& sim, const scene::Scene& sc, std::ostream& out) {
     const auto& ts = sim.time_scales();
     const auto& p = sim.particles();
     const double steps = sc.time.end_time / sim.dt();

@@ -222,9 +222,13 @@ ParticleCountModel particle_count_model(const scene::Scene& sc, double particles
 }
 
 WallTimeEstimate estimate_wall_time(const scene::Scene& sc, const EstimateOptions& opt) {
+    Simulation sim(sc, opt.threads);
+    return estimate_wall_time(sim, sc, opt);
+}
+
+WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt) {
     const auto t_start = Clock::now();
     WallTimeEstimate e;
-    Simulation sim(sc, opt.threads);
     e.threads = threads_in_use();
     const double dt = sim.dt();
     const double N0 = static_cast<double>(sim.particle_count());

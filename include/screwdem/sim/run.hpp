@@ -9,6 +9,8 @@
 
 namespace screwdem::sim {
 
+class Simulation;
+
 /// How a run is carried out (not physics: the physics is all in the Scene).
 struct RunOptions {
     std::string out_dir;      ///< output folder (created); default "runs/<case name>"
@@ -22,6 +24,8 @@ struct RunOptions {
 /// particle count, Rayleigh time, dt/t_R, Hertz contact time, memory estimate, effects that are on.
 /// Throws InputError for problems found only at build time (dt above the stability limit, ...).
 void check_case(const scene::Scene& scene, std::ostream& out);
+/// As above, for a simulation of `scene` already set up (not advanced).
+void check_case(const Simulation& sim, const scene::Scene& scene, std::ostream& out);
 
 /// Runs the case to its end time, writing outputs as it goes. Returns the process exit code:
 /// 0 finished, 1 stopped by a numerical failure (message printed to err).

@@ -32,6 +32,8 @@
 
 namespace screwdem::sim {
 
+class Simulation;
+
 /// Particles present over time as the case's insertions imply: N(t) = N0 + Σ_k r_k·clamp(t − s_k,
 /// 0, e_k − s_k), with r_k = mass rate / mean particle mass of rate insertion k.
 struct ParticleCountModel {
@@ -94,6 +96,9 @@ struct EstimateOptions {
 
 /// Calibrates on this binary and estimates the wall time of `screwdem run` for the scene.
 WallTimeEstimate estimate_wall_time(const scene::Scene& scene, const EstimateOptions& options = {});
+/// As above, on a simulation of `scene` already set up (it is advanced by the trial runs), so a
+/// caller that also reports the set-up (`screwdem check`) builds it once; options.threads unused.
+WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& scene, const EstimateOptions& options = {});
 
 /// Prints the estimate as `key=value` lines plus one line on how it was obtained.
 void print_wall_time_estimate(const WallTimeEstimate& e, std::ostream& out);
