@@ -19,7 +19,13 @@ using namespace testing;
 // The scene of these tests: a fixed irregular floor and a paddle turning at 3 rad/s about a
 // vertical axis through the floor's centre.
 struct FloorAndPaddle {
-    WallMotion spin{{0.05, 0.05, 0.0}, {0.0, 0.0, 1.0}, 3.0};
+    WallMotion spin = [] {
+        WallMotion m;
+        m.axis_point = {0.05, 0.05, 0.0};
+        m.axis_direction = {0.0, 0.0, 1.0};
+        m.angular_velocity = 3.0;
+        return m;
+    }();
     TriangleMesh floor_mesh = irregular_square(0.1, 0.0, 200, 8);
     TriangleMesh paddle_mesh = box({0.02, 0.045, 0.0}, {0.08, 0.055, 0.02});
     void add_to(WallSet<Vec3>& set) const {
