@@ -695,12 +695,14 @@ io::Checkpoint Simulation::checkpoint() {
     return c;
 }
 
-void Simulation::restore(const io::Checkpoint& c) {
-    io::Checkpoint copy = c;
-    restore(std::move(copy));
-}
+void Simulation::restore(const io::Checkpoint& c) { restore_from(c, particles::ParticleStore(c.particles)); }
 
 void Simulation::restore(io::Checkpoint&& c) {
+    particles::ParticleStore p = std::move(c.particles);
+    restore_from(c, std::move(p));
+}
+
+void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&& particles) {
     Impl& s = *impl_;
     s.closing_kick_pending = false;
     s.observed_at_full_step = false;
@@ -717,7 +719,7 @@ void Simulation::restore(io::Checkpoint&& c) {
     s.time = c.time;
     s.step = c.step;
     s.next_id = c.next_id;
-    s.store = std::move(c.particles);
+    s.store = std::move(particles);
     for (std::size_t k = 0; k < s.meshes.size(); ++k) {
         auto& bins = s.meshes[k].stress;
         if (!bins) continue;

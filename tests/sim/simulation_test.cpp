@@ -66,6 +66,20 @@ std::map<std::uint64_t, std::array<Vec3, 3>> state_by_id(const sim::Simulation& 
     return m;
 }
 
+/// Runs `sc` with `screwdem run` semantics (one thread) into a fresh temporary folder `name`,
+/// asserting success; returns the folder.
+std::filesystem::path run_in_fresh_dir(const scene::Scene& sc, const std::string& name) {
+    const auto dir = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(dir);
+    sim::RunOptions opt;
+    opt.out_dir = dir.string();
+    opt.threads = 1;
+    std::ostringstream out, err;
+    const int code = sim::run_case(sc, opt, out, err);
+    EXPECT_EQ(code, 0) << err.str();
+    return dir;
+}
+
 }  // namespace
 
 TEST(Simulation, RestartIsBitIdenticalWithOneThread) {
@@ -668,13 +682,7 @@ timeseries_interval = 0.004
 flow_planes = [0.013, 0.049]
 )";
     const auto sc = scene::load_case_from_string(text, "stream.toml");
-    const auto dir = std::filesystem::temp_directory_path() / "screwdem_plane_flux_test";
-    std::filesystem::remove_all(dir);
-    sim::RunOptions opt;
-    opt.out_dir = dir.string();
-    opt.threads = 1;
-    std::ostringstream out, err;
-    ASSERT_EQ(sim::run_case(sc, opt, out, err), 0) << err.str();
+    const auto dir = run_in_fresh_dir(sc, "screwdem_plane_flux_test");
     std::ifstream in(dir / "summary.json");
     const std::string js((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const double M = 300 * particles::sphere_mass(0.001, 2500.0);
@@ -693,17 +701,13 @@ flow_planes = [0.013, 0.049]
 TEST(Simulation, RestartWithNothingLeftToRunIsRefusedByName) {
     // A restart whose end_time is not after the checkpoint used to run one step anyway.
     const auto sc = scene::load_case_from_string(bed_case(100, 0.5, "dt = 2e-5"), "bed.toml", {"time.end_time=0.002"});
-    const auto dir = std::filesystem::temp_directory_path() / "screwdem_restart_nothing_left";
-    std::filesystem::remove_all(dir);
-    sim::RunOptions opt;
-    opt.out_dir = dir.string();
-    opt.threads = 1;
-    std::ostringstream out, err;
-    ASSERT_EQ(sim::run_case(sc, opt, out, err), 0) << err.str();
-    sim::RunOptions again = opt;
+    const auto dir = run_in_fresh_dir(sc, "screwdem_restart_nothing_left");
+    sim::RunOptions again;
+    again.threads = 1;
     again.out_dir = (dir / "again").string();
     again.restart_dir = dir.string();
     try {
+        std::ostringstream out, err;
         sim::run_case(sc, again, out, err);
         ADD_FAILURE() << "a restart at its end time ran";
     } catch (const InputError& e) {

@@ -144,6 +144,8 @@ public:
 
 private:
     void setup(const scene::Scene& scene, int threads, const io::Checkpoint* restart);
+    /// restore() with the particle arrays given separately (copied or moved out of the checkpoint).
+    void restore_from(const io::Checkpoint& c, particles::ParticleStore&& particles);
     std::unique_ptr<Impl> impl_;
 };
 
