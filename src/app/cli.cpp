@@ -68,6 +68,10 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     bool no_estimate = false;
     check->add_flag("--no-estimate", no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
+    double max_trial_seconds = sim::EstimateOptions{}.max_trial_seconds;
+    check->add_option("--max-trial-seconds", max_trial_seconds,
+                      "most CPU seconds of the estimate's trial (it stops once the case has developed; default 60)")
+        ->check(CLI::PositiveNumber);
 
     std::string part, out_file;
     auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
@@ -98,6 +102,7 @@ int main(int argc, char** argv) {
             if (!no_estimate) {
                 sim::EstimateOptions eo;
                 eo.threads = threads;
+                eo.max_trial_seconds = max_trial_seconds;
                 sim::print_wall_time_estimate(sim::estimate_wall_time(simulation, sc, eo), std::cout);
             }
             return 0;

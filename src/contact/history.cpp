@@ -55,11 +55,49 @@ void transfer_same_slots(const neighbour::NeighbourList& old_list, const neighbo
     history.rolling.swap(r);
 }
 
+/// Slots permuted since the old build (a sort): the pair (i, j) of new row i was in the old row of
+/// the smaller of its old slots, oriented the same way when old_slot[i] < old_slot[j] and reversed
+/// (history negated, as in the hash path) otherwise. Rows are short (a few partners): a linear
+/// scan of the old row needs no order in it. Each new row writes only its own entries.
+void transfer_permuted(const neighbour::NeighbourList& old_list, const neighbour::NeighbourList& new_list,
+                       const std::vector<std::uint32_t>& old_slot, PairHistory& history) {
+    const bool has_t = !history.tangential.empty();
+    const bool has_r = !history.rolling.empty();
+    std::vector<Vec3> t(has_t ? new_list.pair_count() : 0), r(has_r ? new_list.pair_count() : 0);
+    const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
+#pragma omp parallel for schedule(static) if (n >= 4096)
+    for (std::int64_t i = 0; i < n; ++i) {
+        const std::uint32_t oi = old_slot[i];
+        for (std::uint32_t k = new_list.offset[i]; k < new_list.offset[i + 1]; ++k) {
+            const std::uint32_t oj = old_slot[new_list.partner[k]];
+            const bool same_way = oi < oj;
+            const std::uint32_t row = same_way ? oi : oj, partner = same_way ? oj : oi;
+            for (std::uint32_t ko = old_list.offset[row]; ko < old_list.offset[row + 1]; ++ko) {
+                if (old_list.partner[ko] != partner) continue;
+                const double sign = same_way ? 1.0 : -1.0;
+                if (has_t) t[k] = history.tangential[ko] * sign;
+                if (has_r) r[k] = history.rolling[ko] * sign;
+                break;
+            }
+        }
+    }
+    history.tangential.swap(t);
+    history.rolling.swap(r);
+}
+
 }  // namespace
+
+bool slots_permuted(const std::vector<std::uint32_t>& old_slot_of_new, const std::vector<std::uint64_t>& old_ids,
+                    const std::vector<std::uint64_t>& new_ids) {
+    if (old_slot_of_new.size() != new_ids.size() || old_ids.size() != new_ids.size()) return false;
+    for (std::size_t s = 0; s < new_ids.size(); ++s)
+        if (old_slot_of_new[s] >= old_ids.size() || old_ids[old_slot_of_new[s]] != new_ids[s]) return false;
+    return true;
+}
 
 void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
                            const neighbour::NeighbourList& new_list, const std::vector<std::uint64_t>& new_ids,
-                           PairHistory& history) {
+                           PairHistory& history, const std::vector<std::uint32_t>* old_slot_of_new) {
     const bool has_t = !history.tangential.empty();
     const bool has_r = !history.rolling.empty();
     const std::size_t new_pairs = new_list.pair_count();
@@ -67,6 +105,12 @@ void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::
     if (old_ids == new_ids && !new_list.offset.empty() && old_list.offset.size() == new_list.offset.size() &&
         ascending_rows(old_list) && ascending_rows(new_list)) {
         transfer_same_slots(old_list, new_list, history);
+        return;
+    }
+    const std::size_t n_old_slots = old_list.offset.empty() ? 0 : old_list.offset.size() - 1;
+    if (old_slot_of_new && !new_list.offset.empty() && old_slot_of_new->size() == new_list.offset.size() - 1 &&
+        n_old_slots == old_slot_of_new->size() && slots_permuted(*old_slot_of_new, old_ids, new_ids)) {
+        transfer_permuted(old_list, new_list, *old_slot_of_new, history);
         return;
     }
     // Only pairs with non-zero history need to be carried over (touching ones).

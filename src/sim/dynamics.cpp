@@ -1,5 +1,6 @@
 #include "dynamics.hpp"
 
+#include <algorithm>
 #include <unordered_map>
 
 #ifdef SCREWDEM_HAVE_OPENMP
@@ -18,12 +19,16 @@ namespace {
 
 /// Per-particle history (box faces) follows the particle ids when slots change.
 void remap_per_particle(std::vector<Vec3>& h, std::size_t per, const std::vector<std::uint64_t>& old_ids,
-                        const std::vector<std::uint64_t>& new_ids) {
+                        const std::vector<std::uint64_t>& new_ids, const std::vector<std::uint32_t>* old_slot_of_new) {
     if (h.empty() && new_ids.empty()) return;
     // The usual rebuild: same particles in the same slots, nothing to move (no copy of the array).
     if (old_ids == new_ids && h.size() == per * new_ids.size()) return;
     std::vector<Vec3> out(per * new_ids.size());
-    if (!h.empty() && old_ids != new_ids) {
+    if (old_slot_of_new && h.size() == per * old_ids.size() && contact::slots_permuted(*old_slot_of_new, old_ids, new_ids)) {
+        // A sort: slot s holds the particle of old slot (*old_slot_of_new)[s].
+        for (std::size_t s = 0; s < new_ids.size(); ++s)
+            for (std::size_t q = 0; q < per; ++q) out[per * s + q] = h[per * (*old_slot_of_new)[s] + q];
+    } else if (!h.empty() && old_ids != new_ids) {
         std::unordered_map<std::uint64_t, std::size_t> old_slot;
         old_slot.reserve(old_ids.size());
         for (std::size_t s = 0; s < old_ids.size(); ++s) old_slot.emplace(old_ids[s], s);
@@ -49,14 +54,31 @@ public:
             record = &s.recorded;
             want_energy = true;
         }
+        // The box walls are added range by range inside the pair-force region, once each range's
+        // pair forces are complete (one parallel region per step fewer); statistics and records
+        // merge in range order, so results stay bit-identical for a given thread count.
+        const contact::BoxWallPass<Law> box_walls(s.store, s.box, s.wall_material, wall_history_, s.table, s.params,
+                                                  want_energy, s.has_box_walls ? &wall_candidates_ : nullptr);
+        const bool with_box_walls = s.has_box_walls && !box_walls.empty();
+        if (with_box_walls) {
+            box_wall_stats_.assign(static_cast<std::size_t>(max_ranges()), contact::ContactStats{});
+            box_wall_records_.assign(record ? box_wall_stats_.size() : 0, {});
+            for (std::size_t c = 0; c < box_wall_records_.size(); ++c) box_wall_stats_[c].record = &box_wall_records_[c];
+        }
+        auto rows_done = [&](int range, std::uint32_t b, std::uint32_t e) {
+            if (with_box_walls) box_walls.add_slots(b, e, box_wall_stats_[static_cast<std::size_t>(range)]);
+        };
         contact::ContactStats st = contact::compute_pair_forces<Law>(s.store, s.list, pair_history_, s.table, s.box,
                                                                      s.params, scratch_, want_energy, record,
-                                                                     /*zero_first=*/!forces_cleared);
+                                                                     /*zero_first=*/!forces_cleared, rows_done,
+                                                                     with_box_walls ? box_wall_work() : contact::RowWork{});
         wall_stats = {};
-        if (s.has_box_walls) {
-            wall_stats = contact::compute_box_wall_forces<Law>(s.store, s.box, s.wall_material, wall_history_,
-                                                               s.table, s.params, want_energy, record,
-                                                               &wall_candidates_);
+        if (with_box_walls) {
+            for (auto& ws : box_wall_stats_) {
+                ws.record = nullptr;
+                wall_stats.merge(ws);
+            }
+            for (const auto& r : box_wall_records_) record->insert(record->end(), r.begin(), r.end());
             st.merge(wall_stats);
         }
         if (s.meshes.size() > 0) {
@@ -83,15 +105,16 @@ public:
         return st;
     }
 
-    void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list,
-                       const std::vector<std::uint64_t>& old_ids) override {
+    void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
+                       const std::vector<std::uint32_t>* old_slot_of_new) override {
         if constexpr (Law::needs_tangential_history || Law::needs_rolling_history) {
-            contact::transfer_pair_history(old_list, old_ids, s.list, s.store.id, pair_history_);
+            contact::transfer_pair_history(old_list, old_ids, s.list, s.store.id, pair_history_, old_slot_of_new);
             if (s.has_box_walls) {
+                const auto* order = old_slot_of_new;
                 if constexpr (Law::needs_tangential_history)
-                    remap_per_particle(wall_history_.tangential, contact::WallHistory::faces, old_ids, s.store.id);
+                    remap_per_particle(wall_history_.tangential, contact::WallHistory::faces, old_ids, s.store.id, order);
                 if constexpr (Law::needs_rolling_history)
-                    remap_per_particle(wall_history_.rolling, contact::WallHistory::faces, old_ids, s.store.id);
+                    remap_per_particle(wall_history_.rolling, contact::WallHistory::faces, old_ids, s.store.id, order);
             }
         }
         pair_history_.template prepare<Law>(s.list.pair_count());
@@ -195,6 +218,26 @@ public:
     }
 
 private:
+    /// The box walls' share of the work, for the split into ranges (the floor's candidates are the
+    /// bottom cells, all in the first range: without this that range does ~3.5 % more work and the
+    /// other thread waits for it).
+    contact::RowWork box_wall_work() const {
+        return {wall_candidates_.data(), wall_candidates_.size(), box_wall_candidate_weight};
+    }
+    /// Cost of a wall candidate in candidate pairs: perf of cases/bench/box.toml at 2 threads gave
+    /// 345 samples for its 465 floor candidates against 9818 for its ~66,000 candidate pairs
+    /// (0.74 against 0.149 samples each: ≈ 5).
+    static constexpr double box_wall_candidate_weight = 5.0;
+
+    /// Most ranges compute_pair_forces can use (its rows_done numbers them below this).
+    static int max_ranges() {
+#ifdef SCREWDEM_HAVE_OPENMP
+        return std::max(1, omp_get_max_threads());
+#else
+        return 1;
+#endif
+    }
+
     /// Threads for the mesh contacts (not on recording steps: the recording law appends to one list).
     static int mesh_threads(std::size_t n) {
 #ifdef SCREWDEM_HAVE_OPENMP
@@ -214,6 +257,8 @@ private:
     }
 
     std::vector<std::uint32_t> wall_candidates_;
+    std::vector<contact::ContactStats> box_wall_stats_;                ///< per range, this step
+    std::vector<std::vector<contact::RecordedContact>> box_wall_records_;  ///< per range, sampling steps
     contact::PairHistory pair_history_;
     contact::WallHistory wall_history_;
     contact::ForceScratch scratch_;

@@ -24,8 +24,11 @@ public:
     virtual contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats,
                                          bool forces_cleared = false) = 0;
     /// Moves history from the old list (ids by old slot) to the freshly built s.list.
+    /// `old_slot_of_new`: when the slots were only permuted since the old build (a sort), the old
+    /// slot of each particle (lets the transfer skip hashing); null otherwise.
     virtual void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list,
-                               const std::vector<std::uint64_t>& old_ids) = 0;
+                               const std::vector<std::uint64_t>& old_ids,
+                               const std::vector<std::uint32_t>* old_slot_of_new = nullptr) = 0;
     /// Writes contact history into the checkpoint (keyed by stable ids).
     virtual void export_history(const SimState& s, io::Checkpoint& c) const = 0;
     /// Restores contact history for the freshly built s.list from the checkpoint.

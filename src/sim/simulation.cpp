@@ -320,8 +320,12 @@ namespace {
 void rebuild(SimState& s, bool allow_sort) {
     neighbour::NeighbourList old_list = std::move(s.list);
     std::vector<std::uint64_t> old_ids = s.neighbours->ids_at_build();
+    std::vector<std::uint32_t> order;  // old slot of each new slot, when the sort is the only change
+    bool only_permuted = false;
     if (allow_sort && s.scene.neighbour.sort_every > 0 && s.step >= s.next_sort_step) {
-        s.store.permute(s.neighbours->cell_order(s.store));
+        only_permuted = s.store.id == old_ids;  // no insertion or removal since the last build
+        order = s.neighbours->cell_order(s.store);
+        s.store.permute(order);
         s.next_sort_step = s.step + s.scene.neighbour.sort_every;
     }
     if (s.box.any_periodic())
@@ -330,7 +334,7 @@ void rebuild(SimState& s, bool allow_sort) {
     s.neighbours->build(s.store, s.list);
     s.displacement_bound = 0.0;
     s.meshes.rebuild(s.store, s.skin, s.step);
-    s.dynamics->after_rebuild(s, old_list, old_ids);
+    s.dynamics->after_rebuild(s, old_list, old_ids, only_permuted ? &order : nullptr);
 }
 
 

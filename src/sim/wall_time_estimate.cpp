@@ -64,14 +64,19 @@ struct TrialResult {
     double late_contacts = 0.0;
     double end_time = 0.0;           ///< simulated time at the end of the trial [s]
     double end_particles = 0.0;
+    double removal_rate = 0.0;       ///< particles leaving per simulated second over the discharge window [1/s]
+    double removal_window = 0.0;     ///< length of that window [s]
 };
 
+/// `discharge_window`: the removal rate is measured over at least this much simulated time at the
+/// end of the trial (a revolution of the screw: its discharge is periodic), and over the late window.
 TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, double until, std::uint64_t min_steps,
-                        std::uint64_t max_steps) {
+                        std::uint64_t max_steps, double discharge_window = 0.0) {
     sim.step();
     struct Chunk {
         std::uint64_t n;
         double seconds, particles, contacts;
+        double end_time, removed;    // at the end of the chunk
     };
     std::vector<Chunk> chunks;
     TrialResult r;
@@ -86,7 +91,8 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
         r.wall_seconds += seconds_since(t0);
         const Diagnostics d = sim.diagnostics();
         // The state at the end of a chunk stands for the whole chunk.
-        chunks.push_back({n, sec, static_cast<double>(sim.particle_count()), static_cast<double>(d.contacts)});
+        chunks.push_back({n, sec, static_cast<double>(sim.particle_count()), static_cast<double>(d.contacts), sim.time(),
+                          static_cast<double>(sim.remover().removed_count())});
         r.seconds += sec;
         r.steps += n;
         chunk = std::min<std::uint64_t>(chunk * 2, 256);
@@ -100,11 +106,25 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
     r.mean_particles = n_sum / steps;
     r.mean_contacts = c_sum / steps;
     double ln = 0, lc = 0;
-    for (auto it = chunks.rbegin(); it != chunks.rend() && (r.late_seconds < r.seconds / 3 || r.late_steps < 20); ++it) {
+    auto it = chunks.rbegin();
+    for (; it != chunks.rend() && (r.late_seconds < r.seconds / 3 || r.late_steps < 20); ++it) {
         r.late_steps += it->n;
         r.late_seconds += it->seconds;
         ln += static_cast<double>(it->n) * it->particles;
         lc += static_cast<double>(it->n) * it->contacts;
+    }
+    // Removal (outlets, lost particles) over the late window, widened to the discharge window.
+    if (!chunks.empty()) {
+        const Chunk& last = chunks.back();
+        const Chunk* first = it != chunks.rend() ? &*it : nullptr;  // the chunk before the window
+        while (first && last.end_time - first->end_time < discharge_window) {
+            ++it;
+            first = it != chunks.rend() ? &*it : nullptr;
+        }
+        const double t_from = first ? first->end_time : 0.0;
+        const double removed_from = first ? first->removed : 0.0;
+        r.removal_window = last.end_time - t_from;
+        if (r.removal_window > 0) r.removal_rate = (last.removed - removed_from) / r.removal_window;
     }
     const double late = static_cast<double>(std::max<std::uint64_t>(1, r.late_steps));
     r.late_particles = ln / late;
@@ -256,15 +276,27 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     for (const auto& ins : sc.insertions)
         if (ins.kind == scene::InsertionSpec::Kind::rate && ins.start_time < sc.time.end_time)
             t_develop = std::max(t_develop, ins.start_time + t_settle);
+    // The case's own statement of when its flow is steady (output.startup_time, from which the
+    // feed-rate statistics start): the trial's late window then sees the steady discharge.
+    t_develop = std::max(t_develop, sc.output.startup_time);
     t_develop = std::min(t_develop, 0.5 * sc.time.end_time);
+    // Discharge of a screw is periodic in its revolution: its rate is averaged over one at least.
+    double period = 0.0;
+    for (const auto& m : sc.meshes)
+        if (m.motion == scene::MeshWallSpec::Motion::rotate && m.angular_velocity != 0)
+            period = std::max(period, 2.0 * pi / std::fabs(m.angular_velocity));
 
     const auto max_trial = static_cast<std::uint64_t>(std::max(20.0, 0.5 * e.steps));
-    const TrialResult trial = timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, t_develop, 20, max_trial);
+    const TrialResult trial =
+        timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, t_develop, 20, max_trial, period);
     e.trial_steps = trial.steps;
     e.trial_seconds = trial.seconds;
     e.trial_particles = trial.late_particles;
     e.trial_contacts = trial.late_contacts;
     e.trial_end_time = trial.end_time;
+    e.develop_time = t_develop;
+    e.removal_rate = trial.removal_rate;
+    e.removal_window = trial.removal_window;
 
     // Lattice micro-run: the extra cost of a contact on this binary, with the case's law.
     const auto [material, radius] = lattice_particle(sc, sim);
@@ -313,6 +345,8 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     }
     e.settled_contacts_per_particle = c_end;
     e.settle_time = t_settle;
+    // Particles keep leaving at the rate the trial saw last (outlets of a developed feeder; a
+    // draining hopper until it is empty).
     const double shift = trial.end_particles - model.count_at(trial.end_time);
     const double T = e.steps * dt, t0 = trial.end_time;
     const double remaining_steps = std::max(0.0, e.steps - static_cast<double>(trial.steps) - 1.0);
@@ -321,7 +355,7 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     for (int k = 0; k < parts; ++k) {
         const double t = t0 + (k + 0.5) * (T - t0) / parts;
         const double c = t < t_settle && t_settle > t0 ? c_late + (c_end - c_late) * (t - t0) / (t_settle - t0) : c_end;
-        const double n = std::max(0.0, model.count_at(t) + shift);
+        const double n = std::max(0.0, model.count_at(t) + shift - trial.removal_rate * (t - t0));
         ns += n;
         cs += c * n;
     }
@@ -338,7 +372,7 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     e.wall_per_cpu = trial.seconds > 0 ? trial.wall_seconds / trial.seconds : 1.0;
     e.trial_wall_seconds = trial.wall_seconds;
     e.seconds = trial.wall_seconds + rest_cpu * e.wall_per_cpu;
-    if (!sc.outlets.empty()) e.note += "outlets: removal not predicted (an upper bound when much leaves); ";
+    if (trial.end_time < t_develop) e.note += "the trial ended before the case developed (CPU budget): extrapolated from an earlier state; ";
     if (!sc.coarse_graining.empty()) e.note += "[[cg]] sampling not included; ";
     e.calibration_seconds = seconds_since(t_start);
     return e;
@@ -357,6 +391,9 @@ void print_wall_time_estimate(const WallTimeEstimate& e, std::ostream& out) {
       << e.cost.per_particle_step << " s + " << e.contact_steps << " contact-steps x " << e.cost.per_contact_step << " s (CPU)\n";
     s << "  micro-run     static lattices of 512 particles: " << e.lattice_particle_step << " s per particle-step, "
       << e.cost.per_contact_step << " s per contact-step (CPU)\n";
+    if (e.removal_rate > 0)
+        s << "  removal       " << e.removal_rate << " particles/s leaving (over the last " << e.removal_window
+          << " s of the trial), continued to the end\n";
     if (e.settle_time > 0 && e.trial_end_time < e.settle_time)
         s << "  contacts      rising to " << e.settled_contacts_per_particle << " per particle by t = " << e.settle_time
           << " s (fall under gravity)\n";

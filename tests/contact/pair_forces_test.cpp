@@ -3,6 +3,7 @@
 // thread-count independence and bit-identical repeats, and the box walls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -207,10 +208,50 @@ TEST(PairHistoryTransfer, FollowsIdsAndFlipsSignWithSlotOrder) {
     b.offset = {0, 1, 2, 2};
     b.partner = {2, 2};
     const std::vector<std::uint64_t> new_ids{12, 11, 10};
-    transfer_pair_history(a, old_ids, b, new_ids, h);
-    ASSERT_EQ(h.tangential.size(), 2u);
-    EXPECT_EQ(h.tangential[0], (Vec3{0, -2, 0}));
-    EXPECT_EQ(h.tangential[1], (Vec3{-1, 0, 0}));
+    // By ids (hash), by the sort's permutation (new slot s holds old slot order[s]), and with a
+    // wrong permutation (checked against the ids, falls back to the hash): the same history.
+    const std::vector<std::uint32_t> order{2, 1, 0}, wrong{0, 1, 2};
+    for (const std::vector<std::uint32_t>* o : {static_cast<const std::vector<std::uint32_t>*>(nullptr), &order, &wrong}) {
+        PairHistory hh = h;
+        transfer_pair_history(a, old_ids, b, new_ids, hh, o);
+        ASSERT_EQ(hh.tangential.size(), 2u);
+        EXPECT_EQ(hh.tangential[0], (Vec3{0, -2, 0}));
+        EXPECT_EQ(hh.tangential[1], (Vec3{-1, 0, 0}));
+    }
+}
+
+// A cell-order sort permutes the slots: the permutation-aware transfer (rows in parallel, no
+// hashing) must give exactly what matching by ids gives, on 600 particles shuffled and moved.
+TEST(PairHistoryTransfer, SortedSlotsGiveTheSameHistoryAsMatchingByIds) {
+    System s = make_system(600, 22);
+    const neighbour::NeighbourList old_list = s.list;
+    const std::vector<std::uint64_t> old_ids = s.store.id;
+    PairHistory h;
+    h.prepare(old_list.pair_count(), true, true);
+    std::mt19937_64 g(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (std::size_t k = 0; k < h.tangential.size(); ++k) {
+        h.tangential[k] = {U(g), U(g), U(g)};
+        h.rolling[k] = {U(g), U(g), U(g)};
+    }
+    std::vector<std::uint32_t> order(s.store.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::shuffle(order.begin(), order.end(), g);
+    s.store.permute(order);
+    ASSERT_TRUE(slots_permuted(order, old_ids, s.store.id));
+    for (auto& x : s.store.position) x += Vec3{U(g), U(g), U(g)} * 6e-4;
+    const neighbour::NeighbourList new_list = test::brute_force_half_list(s.store, s.box, 2e-4);
+    PairHistory by_ids = h, by_order = h;
+    transfer_pair_history(old_list, old_ids, new_list, s.store.id, by_ids);
+    transfer_pair_history(old_list, old_ids, new_list, s.store.id, by_order, &order);
+    ASSERT_EQ(by_order.tangential.size(), new_list.pair_count());
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < new_list.pair_count(); ++k) {
+        EXPECT_EQ(by_order.tangential[k], by_ids.tangential[k]) << k;
+        EXPECT_EQ(by_order.rolling[k], by_ids.rolling[k]) << k;
+        kept += !(by_ids.tangential[k] == Vec3{});
+    }
+    EXPECT_GT(kept, 500u);  // most pairs carried over (some with flipped sign: the shuffle reorders slots)
 }
 
 // The usual rebuild keeps every particle in its slot (no sort, insertion or removal in between):

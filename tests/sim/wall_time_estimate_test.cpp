@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "screwdem/core/constants.hpp"
+#include "screwdem/scene/load_case.hpp"
+#include "screwdem/sim/simulation.hpp"
 #include "screwdem/sim/wall_time_estimate.hpp"
 
 namespace screwdem::sim {
@@ -63,6 +65,68 @@ TEST(ParticleCount, RateFromMassRateAndMeanParticleMass) {
     EXPECT_NEAR(m.ramps[0].rate, 0.02 / mass, 1e-9 * 0.02 / mass);
     EXPECT_DOUBLE_EQ(m.ramps[0].start, 0.3);
     EXPECT_DOUBLE_EQ(m.initial, 1300.0);
+}
+
+
+/// A steady stream: beads rained in at the top of a tall periodic column fall freely into an outlet
+/// 0.135 m below; after the fall time sqrt(2·0.135/g) = 0.17 s as many leave as enter, so N stays
+/// at rate × fall time (≈ 0.17 × 1900 ≈ 320) instead of growing to 1900 by the end.
+std::string stream_case() {
+    return R"(
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [0.03, 0.03, 0.2]
+boundary = ["periodic", "periodic", "open"]
+gravity = [0.0, 0.0, -9.81]
+[[materials]]
+name = "glass"
+youngs_modulus = 5e6
+poisson_ratio = 0.3
+density = 2500.0
+[[interactions]]
+a = "glass"
+b = "glass"
+restitution = 0.5
+[[insertion]]
+kind = "rate"
+material = "glass"
+size = { kind = "monodisperse", radius = 0.001 }
+region = { kind = "box", lo = [0.0, 0.0, 0.18], hi = [0.03, 0.03, 0.19] }
+mass_rate = 0.02
+seed = 5
+[[outlet]]
+name = "bottom"
+region = { kind = "box", lo = [-1.0, -1.0, -1.0], hi = [1.0, 1.0, 0.05] }
+[time]
+rayleigh_fraction = 0.3
+end_time = 0.8
+)";
+}
+
+TEST(WallTimeEstimate, ParticlesKeepLeavingAtTheRateTheTrialSaw) {
+    const scene::Scene sc = scene::load_case_from_string(stream_case(), "stream.toml");
+    EstimateOptions opt;
+    opt.trial_seconds = 0.01;  // the trial stops once the stream has developed (1.5 fall times)
+    opt.micro_seconds = 0.02;
+    Simulation trial(sc, 1);
+    const WallTimeEstimate e = estimate_wall_time(trial, sc, opt);
+    ASSERT_GT(e.remaining_steps, 1000.0);
+    // Steady: the trial saw as many leave as enter (rate insertion 0.02 kg/s of 1 mm glass beads).
+    const double inflow = 0.02 / (2500.0 * 4.0 / 3.0 * pi * 1e-9);
+    EXPECT_NEAR(e.removal_rate, inflow, 0.1 * inflow);
+
+    // The truth: Σ N over the same steps of the same (deterministic) run.
+    Simulation run(sc, 1);
+    const auto skip = static_cast<std::uint64_t>(std::llround(static_cast<double>(e.trial_steps) + 1.0));
+    run.advance(skip);
+    double actual = 0.0;
+    for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(e.remaining_steps); ++k) {
+        run.step();
+        actual += static_cast<double>(run.particle_count());
+    }
+    EXPECT_NEAR(e.particle_steps, actual, 0.05 * actual);
+    // Without removal the count would grow by the inflow: about 3 × the actual particle-steps.
+    EXPECT_GT(run.remover().removed_count(), 1000u);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 /// particles is added, and one thread has no buffers at all.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -463,23 +464,48 @@ void pair_range_any(const particles::ParticleStore& s, const neighbour::Neighbou
 
 }  // namespace detail
 
+/// Does nothing: the default "rows done" step of compute_pair_forces.
+struct NoRowsDone {
+    void operator()(int, std::uint32_t, std::uint32_t) const {}
+};
+
+/// Work that compute_pair_forces' rows_done adds per slot (the box walls' candidates), so that the
+/// ranges balance pairs and this work together: each of the `count` sorted `slots` costs as much
+/// as `weight` candidate pairs.
+struct RowWork {
+    const std::uint32_t* slots = nullptr;
+    std::size_t count = 0;
+    double weight = 0.0;
+};
+
 /// Adds the contact forces (and torques, if the law has any) of all touching pairs of `list` to
 /// store.force / store.torque (or, with zero_first, sets them to those: the zeroing then happens
 /// inside the threads' own ranges instead of a separate pass), updates the history (zeroing pairs
 /// not touching) and returns the statistics (elastic energy only when want_energy). `history` must
 /// have been prepared for this list and law. Uses all OpenMP threads (omp_get_max_threads()) from
 /// parallel_min_particles particles on.
-template <class Law>
+///
+/// `rows_done(range, b, e)` is called once per range, inside the same parallel region, as soon as
+/// the pair forces on slots [b, e) are complete (own pairs and the halos of the ranges below): a
+/// caller adds per-particle forces there (the box walls) without a parallel region of its own, so a
+/// step has one fork and join fewer. Ranges are numbered 0 .. omp_get_max_threads() − 1 (one range,
+/// 0, on the serial path); it must write only to slots [b, e). `row_work` says how much it adds
+/// where, for the split into ranges.
+template <class Law, class RowsDone = NoRowsDone>
 ContactStats compute_pair_forces(particles::ParticleStore& store, const neighbour::NeighbourList& list,
                                  PairHistory& history, const InteractionTable& table, const domain::Box& box,
                                  const LawParams& p, ForceScratch& scratch, bool want_energy = false,
-                                 std::vector<RecordedContact>* record = nullptr, bool zero_first = false) {
+                                 std::vector<RecordedContact>* record = nullptr, bool zero_first = false,
+                                 RowsDone&& rows_done = {}, const RowWork& row_work = {}) {
     const std::uint32_t n = static_cast<std::uint32_t>(store.size());
     ContactStats total;
     if ((Law::needs_tangential_history && history.tangential.size() != list.pair_count()) ||
         (Law::needs_rolling_history && history.rolling.size() != list.pair_count()))
         throw std::logic_error("compute_pair_forces: PairHistory not prepared for this list and law");
-    if (n == 0) return total;
+    if (n == 0) {
+        rows_done(0, 0u, 0u);
+        return total;
+    }
     Vec3* force = store.force.data();
     Vec3* torque = Law::exerts_torque ? store.torque.data() : nullptr;
     // Only the batch kernel has a one-material variant; other laws skip the scan.
@@ -511,18 +537,32 @@ ContactStats compute_pair_forces(particles::ParticleStore& store, const neighbou
         total.record = want_energy ? record : nullptr;
         run(0, n, out, total);
         total.record = nullptr;
+        rows_done(0, 0u, n);
         return total;
     }
 #ifdef SCREWDEM_HAVE_OPENMP
     scratch.prepare(ranges, n, Law::exerts_torque);
-    // Ranges of equal pair count: range c starts at the first slot whose offset reaches c P / C.
+    // Ranges of equal work: range c starts at the first slot where the work before it (candidate
+    // pairs, plus the rows_done work) reaches c W / C. Depends on the list only: deterministic.
     std::vector<std::uint32_t> bounds(ranges + 1, n);
     bounds[0] = 0;
-    const std::uint64_t pairs = list.pair_count();
+    const std::uint32_t* work_end = row_work.slots + row_work.count;
+    auto work_before = [&](std::uint32_t i) {  // monotone in i
+        const double extra = row_work.count == 0 ? 0.0
+                                                 : static_cast<double>(std::lower_bound(row_work.slots, work_end, i) -
+                                                                       row_work.slots);
+        return static_cast<double>(list.offset[i]) + row_work.weight * extra;
+    };
+    const double work = work_before(n);
     for (int c = 1; c < ranges; ++c) {
-        const std::uint64_t target = pairs * static_cast<std::uint64_t>(c) / ranges;
-        bounds[c] = static_cast<std::uint32_t>(
-            std::lower_bound(list.offset.begin(), list.offset.begin() + n, target) - list.offset.begin());
+        const double target = std::floor(work * c / ranges);  // integer for pairs alone, as before
+        std::uint32_t lo = bounds[c - 1], hi = n;  // first slot with work_before >= target
+        while (lo < hi) {
+            const std::uint32_t mid = lo + (hi - lo) / 2;
+            if (work_before(mid) < target) lo = mid + 1;
+            else hi = mid;
+        }
+        bounds[c] = lo;
     }
     std::vector<std::vector<RecordedContact>> per_range(want_energy && record ? ranges : 0);
     for (std::size_t c = 0; c < per_range.size(); ++c) scratch.stats[c].record = &per_range[c];
@@ -557,6 +597,7 @@ ContactStats compute_pair_forces(particles::ParticleStore& store, const neighbou
                     }
                 }
             }
+        for (int c = me; c < ranges; c += nt) rows_done(c, bounds[c], bounds[c + 1]);
     }
     for (int c = 0; c < ranges; ++c) total.merge(scratch.stats[c]);
     for (auto& v : per_range) record->insert(record->end(), v.begin(), v.end());  // range order: deterministic

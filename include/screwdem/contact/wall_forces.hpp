@@ -5,6 +5,7 @@
 /// point. evaluate_wall_contact() is the per-contact entry point that triangle-mesh walls call;
 /// compute_box_wall_forces() applies it to the box faces of axes with Boundary::walls (at rest).
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -108,39 +109,80 @@ std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store
 /// while the particle was still a candidate was zeroed then; this makes it true for all.
 void zero_far_wall_history(WallHistory& history, const std::vector<std::uint32_t>& candidates, std::size_t n);
 
-/// Adds the forces of the box's plane walls (faces of axes with Boundary::walls, at rest, material
-/// `wall_material`) to every particle, or only to `candidates` (from wall_candidates) when given:
-/// this keeps the cost proportional to the wall area rather than the particle count.
+/// The forces of the box's plane walls (faces of axes with Boundary::walls, at rest, material
+/// `wall_material`) on every particle, or only on `candidates` (sorted slots, from wall_candidates)
+/// when given: this keeps the cost proportional to the wall area rather than the particle count.
+/// Each particle is independent, so a pass can be split over threads without buffers:
+/// add_entries() takes a range of entries (candidates, or slots), add_slots() the entries whose
+/// slots lie in [b, e) (for compute_pair_forces' rows_done, which owns those slots).
 /// `history` must be prepared for store.size() particles.
-/// Each particle is independent, so threads need no buffers; statistics merge in thread order.
+template <class Law>
+class BoxWallPass {
+public:
+    BoxWallPass(particles::ParticleStore& store, const domain::Box& box, std::uint32_t wall_material,
+                WallHistory& history, const InteractionTable& table, const LawParams& p, bool want_energy,
+                const std::vector<std::uint32_t>* candidates)
+        : store_(store), wall_material_(wall_material), history_(history), table_(table), p_(p),
+          want_energy_(want_energy), slots_(candidates ? candidates->data() : nullptr),
+          entries_(candidates ? static_cast<std::int64_t>(candidates->size()) : static_cast<std::int64_t>(store.size())) {
+        for (int a = 0; a < 3; ++a)
+            if (box.boundary[a] == domain::Boundary::walls) {
+                faces_[face_count_++] = {a, 0, box.lo[a]};
+                faces_[face_count_++] = {a, 1, box.hi[a]};
+            }
+        if (empty()) return;
+        const std::size_t need = WallHistory::faces * store.size();
+        if ((Law::needs_tangential_history && history.tangential.size() != need) ||
+            (Law::needs_rolling_history && history.rolling.size() != need))
+            throw std::logic_error("compute_box_wall_forces: WallHistory not prepared for this store and law");
+    }
+
+    /// No wall faces or no particles to visit.
+    bool empty() const { return face_count_ == 0 || entries_ == 0; }
+    std::int64_t entries() const { return entries_; }
+
+    /// Entries [b, e) (indices into the candidates, or slots when there are none).
+    void add_entries(std::int64_t b, std::int64_t e, ContactStats& st) const {
+        if (empty() || b >= e) return;
+        if (want_energy_)
+            detail::wall_range<Law, true>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b, e, st);
+        else
+            detail::wall_range<Law, false>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b, e, st);
+    }
+
+    /// The entries whose slots lie in [b, e).
+    void add_slots(std::uint32_t b, std::uint32_t e, ContactStats& st) const {
+        if (!slots_) return add_entries(b, std::min<std::int64_t>(e, entries_), st);
+        const std::uint32_t* first = std::lower_bound(slots_, slots_ + entries_, b);
+        const std::uint32_t* last = std::lower_bound(first, slots_ + entries_, e);
+        add_entries(first - slots_, last - slots_, st);
+    }
+
+private:
+    particles::ParticleStore& store_;
+    std::array<detail::BoxFace, 6> faces_{};
+    int face_count_ = 0;
+    std::uint32_t wall_material_;
+    WallHistory& history_;
+    const InteractionTable& table_;
+    const LawParams& p_;
+    bool want_energy_;
+    const std::uint32_t* slots_;
+    std::int64_t entries_;
+};
+
+/// Adds the forces of the box's plane walls to the particles (see BoxWallPass) in a parallel
+/// region of its own; statistics merge in thread order.
 template <class Law>
 ContactStats compute_box_wall_forces(particles::ParticleStore& store, const domain::Box& box,
                                      std::uint32_t wall_material, WallHistory& history,
                                      const InteractionTable& table, const LawParams& p,
                                      bool want_energy = false, std::vector<RecordedContact>* record = nullptr,
                                      const std::vector<std::uint32_t>* candidates = nullptr) {
-    std::array<detail::BoxFace, 6> faces{};
-    int face_count = 0;
-    for (int a = 0; a < 3; ++a)
-        if (box.boundary[a] == domain::Boundary::walls) {
-            faces[face_count++] = {a, 0, box.lo[a]};
-            faces[face_count++] = {a, 1, box.hi[a]};
-        }
+    const BoxWallPass<Law> pass(store, box, wall_material, history, table, p, want_energy, candidates);
     ContactStats total;
-    const std::uint32_t* slots = candidates ? candidates->data() : nullptr;
-    const std::int64_t n = candidates ? static_cast<std::int64_t>(candidates->size())
-                                      : static_cast<std::int64_t>(store.size());
-    if (face_count == 0 || n == 0) return total;
-    const std::size_t need = WallHistory::faces * store.size();
-    if ((Law::needs_tangential_history && history.tangential.size() != need) ||
-        (Law::needs_rolling_history && history.rolling.size() != need))
-        throw std::logic_error("compute_box_wall_forces: WallHistory not prepared for this store and law");
-    auto run = [&](std::int64_t b, std::int64_t e, ContactStats& st) {
-        if (want_energy)
-            detail::wall_range<Law, true>(store, faces, face_count, wall_material, history, table, p, slots, b, e, st);
-        else
-            detail::wall_range<Law, false>(store, faces, face_count, wall_material, history, table, p, slots, b, e, st);
-    };
+    if (pass.empty()) return total;
+    const std::int64_t n = pass.entries();
 #ifdef SCREWDEM_HAVE_OPENMP
     const int threads = std::min<int>(omp_get_max_threads(), static_cast<int>(n));
     if (threads > 1 && static_cast<std::size_t>(n) >= parallel_min_particles) {
@@ -151,7 +193,7 @@ ContactStats compute_box_wall_forces(particles::ParticleStore& store, const doma
         {
             const int nt = omp_get_num_threads();
             const int me = omp_get_thread_num();
-            run(n * me / nt, n * (me + 1) / nt, per[me]);
+            pass.add_entries(n * me / nt, n * (me + 1) / nt, per[me]);
         }
         for (const auto& s : per) total.merge(s);
         for (auto& v : rec) record->insert(record->end(), v.begin(), v.end());
@@ -159,7 +201,7 @@ ContactStats compute_box_wall_forces(particles::ParticleStore& store, const doma
     }
 #endif
     total.record = want_energy ? record : nullptr;
-    run(0, n, total);
+    pass.add_entries(0, n, total);
     total.record = nullptr;
     return total;
 }

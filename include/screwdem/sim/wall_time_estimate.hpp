@@ -10,7 +10,8 @@
 ///
 /// How: the case itself is run from its start for a timed trial that lasts until it has developed
 /// (1.5 × the particles' free-fall time under gravity, half a turn of a rotating mesh, the start of
-/// a rate insertion plus that fall time; 1–10 s of CPU time, at most half the run), and the rest
+/// a rate insertion plus that fall time, and the case's output.startup_time — its own statement of
+/// when the flow is steady; 1–60 s of CPU time, at most half the run), and the rest
 /// of the run is extrapolated from the last third of the trial with the cost model
 /// t_step = a·N + b·C (N particles present, C contacts: particle pairs plus walls). b, the extra
 /// cost of a contact, comes from a built-in micro-run on two static periodic lattices of the
@@ -18,7 +19,8 @@
 /// its 6 neighbours, C = 3 N); a, the cost of a particle with everything else the case has (meshes
 /// and their candidate triangles, neighbour rebuilds, insertion, outlets), is what remains of the
 /// late trial: a = (t_late − b·C_late) / N_late. N(t) after the trial follows the case's rate
-/// insertions (shifted by what the trial saw leave; later removal by outlets is not predicted);
+/// insertions, shifted by what the trial saw leave, minus removal at the rate the trial saw over its
+/// last third and at least one revolution of a rotating mesh (a feeder's discharge is periodic);
 /// contacts per particle stay as at the end of the trial, or rise to a settled bed's (2.5 with
 /// friction, 3 without) by the end of the fall when the trial ended sooner. [[cg]] sampling and
 /// output writing are not in the trial.
@@ -78,6 +80,9 @@ struct WallTimeEstimate {
     double trial_particles = 0.0;    ///< mean N in the last third of the trial
     double trial_contacts = 0.0;     ///< mean C in the last third of the trial
     double trial_end_time = 0.0;     ///< simulated time reached by the trial [s]
+    double develop_time = 0.0;       ///< simulated time the trial aimed for (the case developed) [s]
+    double removal_rate = 0.0;       ///< particles leaving per second at the end of the trial [1/s]
+    double removal_window = 0.0;     ///< simulated time over which that rate was measured [s]
     double remaining_steps = 0.0;    ///< steps after the trial
     double settled_contacts_per_particle = 0.0;  ///< c at the end (gravity cases) [-]
     double settle_time = 0.0;        ///< time over which c rises to it [s]
@@ -90,7 +95,7 @@ struct WallTimeEstimate {
 struct EstimateOptions {
     int threads = 0;                 ///< as `screwdem run --threads` (0: its default)
     double trial_seconds = 1.0;      ///< least CPU time of the timed trial of the case [s]
-    double max_trial_seconds = 10.0; ///< most CPU time of the trial [s] (it stops earlier once the case has developed)
+    double max_trial_seconds = 60.0; ///< most CPU time of the trial [s] (it stops earlier once the case has developed)
     double micro_seconds = 0.4;      ///< wall budget of each lattice micro-run [s]
 };
 
