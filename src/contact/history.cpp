@@ -21,68 +21,70 @@ struct PairKeyHash {
 namespace {
 
 bool ascending_rows(const neighbour::NeighbourList& list) {
-    const std::size_t n = list.offset.empty() ? 0 : list.offset.size() - 1;
-    for (std::size_t i = 0; i < n; ++i)
+    const std::int64_t n = list.offset.empty() ? 0 : static_cast<std::int64_t>(list.offset.size() - 1);
+    int descending = 0;  // a pass over the list at every rebuild: in parallel
+#pragma omp parallel for schedule(static) reduction(| : descending) if (n >= 4096)
+    for (std::int64_t i = 0; i < n; ++i)
         for (std::uint32_t k = list.offset[i] + 1; k < list.offset[i + 1]; ++k)
-            if (list.partner[k] <= list.partner[k - 1]) return false;
-    return true;
+            descending |= list.partner[k] <= list.partner[k - 1];
+    return descending == 0;
+}
+
+/// Builds the history of `new_list` row by row, rows in parallel (each row writes only its own
+/// entries: the result does not depend on the thread count). row(i, carry) calls carry(k, ko, sign)
+/// for each entry k of new row i that was entry ko of the old list (sign −1: orientation reversed).
+template <class Row>
+void transfer_by_rows(const neighbour::NeighbourList& new_list, PairHistory& history, Row&& row) {
+    const bool has_t = !history.tangential.empty();
+    const bool has_r = !history.rolling.empty();
+    std::vector<Vec3> t(has_t ? new_list.pair_count() : 0), r(has_r ? new_list.pair_count() : 0);
+    const auto carry = [&](std::uint32_t k, std::uint32_t ko, double sign) {
+        if (has_t) t[k] = history.tangential[ko] * sign;
+        if (has_r) r[k] = history.rolling[ko] * sign;
+    };
+    const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
+#pragma omp parallel for schedule(static) if (n >= 4096)
+    for (std::int64_t i = 0; i < n; ++i) row(static_cast<std::uint32_t>(i), carry);
+    history.tangential.swap(t);
+    history.rolling.swap(r);
 }
 
 /// The common rebuild (same particles in the same slots: no sort, insertion or removal since the
 /// last one): a pair keeps its row (the smaller slot), so each new row is merged with the old row
-/// of the same slot, both ascending. O(pairs), no hashing, rows in parallel (each row writes only
-/// its own entries: the result does not depend on the thread count).
+/// of the same slot, both ascending. O(pairs), no hashing.
 void transfer_same_slots(const neighbour::NeighbourList& old_list, const neighbour::NeighbourList& new_list,
                          PairHistory& history) {
-    const bool has_t = !history.tangential.empty();
-    const bool has_r = !history.rolling.empty();
-    std::vector<Vec3> t(has_t ? new_list.pair_count() : 0), r(has_r ? new_list.pair_count() : 0);
-    const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
-#pragma omp parallel for schedule(static) if (n >= 4096)
-    for (std::int64_t i = 0; i < n; ++i) {
+    transfer_by_rows(new_list, history, [&](std::uint32_t i, const auto& carry) {
         std::uint32_t ko = old_list.offset[i];
         const std::uint32_t ko_end = old_list.offset[i + 1];
         for (std::uint32_t k = new_list.offset[i]; k < new_list.offset[i + 1]; ++k) {
             const std::uint32_t j = new_list.partner[k];
             while (ko < ko_end && old_list.partner[ko] < j) ++ko;
             if (ko == ko_end) break;
-            if (old_list.partner[ko] != j) continue;
-            if (has_t) t[k] = history.tangential[ko];
-            if (has_r) r[k] = history.rolling[ko];
+            if (old_list.partner[ko] == j) carry(k, ko, 1.0);
         }
-    }
-    history.tangential.swap(t);
-    history.rolling.swap(r);
+    });
 }
 
 /// Slots permuted since the old build (a sort): the pair (i, j) of new row i was in the old row of
 /// the smaller of its old slots, oriented the same way when old_slot[i] < old_slot[j] and reversed
 /// (history negated, as in the hash path) otherwise. Rows are short (a few partners): a linear
-/// scan of the old row needs no order in it. Each new row writes only its own entries.
+/// scan of the old row needs no order in it.
 void transfer_permuted(const neighbour::NeighbourList& old_list, const neighbour::NeighbourList& new_list,
                        const std::vector<std::uint32_t>& old_slot, PairHistory& history) {
-    const bool has_t = !history.tangential.empty();
-    const bool has_r = !history.rolling.empty();
-    std::vector<Vec3> t(has_t ? new_list.pair_count() : 0), r(has_r ? new_list.pair_count() : 0);
-    const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
-#pragma omp parallel for schedule(static) if (n >= 4096)
-    for (std::int64_t i = 0; i < n; ++i) {
+    transfer_by_rows(new_list, history, [&](std::uint32_t i, const auto& carry) {
         const std::uint32_t oi = old_slot[i];
         for (std::uint32_t k = new_list.offset[i]; k < new_list.offset[i + 1]; ++k) {
             const std::uint32_t oj = old_slot[new_list.partner[k]];
             const bool same_way = oi < oj;
             const std::uint32_t row = same_way ? oi : oj, partner = same_way ? oj : oi;
-            for (std::uint32_t ko = old_list.offset[row]; ko < old_list.offset[row + 1]; ++ko) {
-                if (old_list.partner[ko] != partner) continue;
-                const double sign = same_way ? 1.0 : -1.0;
-                if (has_t) t[k] = history.tangential[ko] * sign;
-                if (has_r) r[k] = history.rolling[ko] * sign;
-                break;
-            }
+            for (std::uint32_t ko = old_list.offset[row]; ko < old_list.offset[row + 1]; ++ko)
+                if (old_list.partner[ko] == partner) {
+                    carry(k, ko, same_way ? 1.0 : -1.0);
+                    break;
+                }
         }
-    }
-    history.tangential.swap(t);
-    history.rolling.swap(r);
+    });
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "screwdem/contact/wall_forces.hpp"
 
+#include <algorithm>
+
 namespace screwdem::contact {
 
 std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box,
@@ -19,15 +21,22 @@ std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store
 }
 
 void zero_far_wall_history(WallHistory& history, const std::vector<std::uint32_t>& candidates, std::size_t n) {
+    // Blocks of particles in parallel (each finds its first candidate by bisection): this runs at
+    // every rebuild, and alone on the main thread it left the other thread waiting.
     auto zero = [&](std::vector<Vec3>& h) {
         if (h.empty()) return;
-        std::size_t c = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (c < candidates.size() && candidates[c] == i) {
-                ++c;
-                continue;
+        const std::int64_t blocks = static_cast<std::int64_t>((n + 4095) / 4096);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+        for (std::int64_t b = 0; b < blocks; ++b) {
+            const std::size_t lo = static_cast<std::size_t>(b) * 4096, hi = std::min(n, lo + 4096);
+            auto c = std::lower_bound(candidates.begin(), candidates.end(), static_cast<std::uint32_t>(lo));
+            for (std::size_t i = lo; i < hi; ++i) {
+                if (c != candidates.end() && *c == i) {
+                    ++c;
+                    continue;
+                }
+                for (std::size_t q = 0; q < WallHistory::faces; ++q) h[WallHistory::faces * i + q] = Vec3{};
             }
-            for (std::size_t q = 0; q < WallHistory::faces; ++q) h[WallHistory::faces * i + q] = Vec3{};
         }
     };
     zero(history.tangential);
