@@ -135,17 +135,18 @@ TEST(ChungOoi, Test3_LinearSpringDashpotRestitution) {
     const Mat mat{3.8e11, 0.23, 4000};
     for (double e : {0.1, 0.5, 0.9}) {
         Rig r = make_rig(true, mat, mat, e, 0.0);
-        scene::InteractionSpec i;
-        i.a = i.b = "a";
-        i.restitution = e;
-        i.friction = 0;
-        i.normal_stiffness = 1e6;
-        scene::InteractionSpec w = i;
-        w.b = "b";
-        scene::InteractionSpec bb = i;
-        bb.a = "b";
-        bb.b = "b";
-        r.table = InteractionTable({spec("a", mat), spec("b", mat)}, {i, w, bb});
+        // Names moved in, not assigned from literals (GCC 12's false -Wrestrict, as in impact_rig.hpp).
+        auto linear_pair = [e](std::string a, std::string b) {
+            scene::InteractionSpec s;
+            s.a = std::move(a);
+            s.b = std::move(b);
+            s.restitution = e;
+            s.friction = 0;
+            s.normal_stiffness = 1e6;
+            return s;
+        };
+        r.table = InteractionTable({spec("a", mat), spec("b", mat)},
+                                   {linear_pair("a", "a"), linear_pair("a", "b"), linear_pair("b", "b")});
         r.store.add(0, {0, 0, 2.5e-3 + 1e-7}, {0, 0, -1.0}, {}, 2.5e-3, mat.rho, 0);
         r.wall_history.prepare<Linear>(1);
         const double t_c = linear_contact_time(r.store.mass[0], 1e6, e);

@@ -90,11 +90,15 @@ inline Rig make_rig(bool wall, const Mat& a, const Mat& b, double restitution, d
     r.box.hi = {1e3, 1e3, 1e3};
     r.box.boundary = {domain::Boundary::open, domain::Boundary::open,
                       wall ? domain::Boundary::walls : domain::Boundary::open};
-    scene::InteractionSpec aa, ab, bb;
-    aa.a = aa.b = "a";
-    ab.a = "a";
-    ab.b = "b";
-    bb.a = bb.b = "b";
+    // Names moved in, not assigned from literals: GCC 12 warns falsely (-Wrestrict, GCC bug 105329)
+    // on an inlined assignment of a one-character literal.
+    auto names = [](std::string a, std::string b) {
+        scene::InteractionSpec s;
+        s.a = std::move(a);
+        s.b = std::move(b);
+        return s;
+    };
+    scene::InteractionSpec aa = names("a", "a"), ab = names("a", "b"), bb = names("b", "b");
     for (auto* i : {&aa, &ab, &bb}) {
         i->restitution = restitution;
         i->friction = friction;
