@@ -111,7 +111,7 @@ void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::
     }
     const std::size_t n_old_slots = old_list.offset.empty() ? 0 : old_list.offset.size() - 1;
     if (old_slot_of_new && !new_list.offset.empty() && old_slot_of_new->size() == new_list.offset.size() - 1 &&
-        n_old_slots == old_slot_of_new->size() && slots_permuted(*old_slot_of_new, old_ids, new_ids)) {
+        n_old_slots == old_slot_of_new->size()) {
         transfer_permuted(old_list, new_list, *old_slot_of_new, history);
         return;
     }

@@ -24,8 +24,8 @@ void remap_per_particle(std::vector<Vec3>& h, std::size_t per, const std::vector
     // The usual rebuild: same particles in the same slots, nothing to move (no copy of the array).
     if (old_ids == new_ids && h.size() == per * new_ids.size()) return;
     std::vector<Vec3> out(per * new_ids.size());
-    if (old_slot_of_new && h.size() == per * old_ids.size() && contact::slots_permuted(*old_slot_of_new, old_ids, new_ids)) {
-        // A sort: slot s holds the particle of old slot (*old_slot_of_new)[s].
+    if (old_slot_of_new && h.size() == per * old_ids.size()) {
+        // A sort: slot s holds the particle of old slot (*old_slot_of_new)[s] (checked by the caller).
         for (std::size_t s = 0; s < new_ids.size(); ++s)
             for (std::size_t q = 0; q < per; ++q) out[per * s + q] = h[per * (*old_slot_of_new)[s] + q];
     } else if (!h.empty() && old_ids != new_ids) {
@@ -108,9 +108,11 @@ public:
     void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
                        const std::vector<std::uint32_t>* old_slot_of_new) override {
         if constexpr (Law::needs_tangential_history || Law::needs_rolling_history) {
-            contact::transfer_pair_history(old_list, old_ids, s.list, s.store.id, pair_history_, old_slot_of_new);
+            // The sort's permutation is checked against the ids once, here, for all histories.
+            const auto* order =
+                old_slot_of_new && contact::slots_permuted(*old_slot_of_new, old_ids, s.store.id) ? old_slot_of_new : nullptr;
+            contact::transfer_pair_history(old_list, old_ids, s.list, s.store.id, pair_history_, order);
             if (s.has_box_walls) {
-                const auto* order = old_slot_of_new;
                 if constexpr (Law::needs_tangential_history)
                     remap_per_particle(wall_history_.tangential, contact::WallHistory::faces, old_ids, s.store.id, order);
                 if constexpr (Law::needs_rolling_history)

@@ -42,6 +42,7 @@ struct SimState {
     neighbour::NeighbourList list;
     std::uint64_t next_sort_step = 0;   ///< sort particles by cell at the first rebuild at/after this step
     std::uint64_t insert_every = 1;     ///< steps between calls of the rate inserters
+    int threads = 1;                    ///< OpenMP threads of this simulation (made current by each step)
     Remover remover{{}};
     std::vector<RateInserter> rate_inserters;
     std::uint32_t wall_material = 0;

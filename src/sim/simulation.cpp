@@ -295,6 +295,7 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
         const std::size_t expected = present + (s.rate_inserters.empty() ? 0 : present);
         omp_set_num_threads(expected < 5000 ? 1 : omp_get_num_procs());
     }
+    s.threads = omp_get_max_threads();
 #endif
     s.insert_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / s.dt));
     s.remover = Remover(scene.outlets);
@@ -437,6 +438,11 @@ void settle_at_full_step(SimState& s) {
 
 void Simulation::step() {
     Impl& s = *impl_;
+#ifdef SCREWDEM_HAVE_OPENMP
+    // OpenMP's thread count is one per process: with several simulations alive (the estimate's
+    // micro-runs, tests comparing thread counts) each step makes its own simulation's current.
+    if (omp_get_max_threads() != s.threads) omp_set_num_threads(s.threads);
+#endif
     const double half = 0.5 * s.dt;
     const bool rotation = s.dynamics->exerts_torque();
     if (s.observed_at_full_step) {  // put back the half-step velocities nobody changed

@@ -208,10 +208,12 @@ TEST(PairHistoryTransfer, FollowsIdsAndFlipsSignWithSlotOrder) {
     b.offset = {0, 1, 2, 2};
     b.partner = {2, 2};
     const std::vector<std::uint64_t> new_ids{12, 11, 10};
-    // By ids (hash), by the sort's permutation (new slot s holds old slot order[s]), and with a
-    // wrong permutation (checked against the ids, falls back to the hash): the same history.
+    // By ids (hash) and by the sort's permutation (new slot s holds old slot order[s]): the same
+    // history. slots_permuted() tells the permutation from a wrong one.
     const std::vector<std::uint32_t> order{2, 1, 0}, wrong{0, 1, 2};
-    for (const std::vector<std::uint32_t>* o : {static_cast<const std::vector<std::uint32_t>*>(nullptr), &order, &wrong}) {
+    EXPECT_TRUE(slots_permuted(order, old_ids, new_ids));
+    EXPECT_FALSE(slots_permuted(wrong, old_ids, new_ids));
+    for (const std::vector<std::uint32_t>* o : {static_cast<const std::vector<std::uint32_t>*>(nullptr), &order}) {
         PairHistory hh = h;
         transfer_pair_history(a, old_ids, b, new_ids, hh, o);
         ASSERT_EQ(hh.tangential.size(), 2u);

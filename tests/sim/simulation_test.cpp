@@ -324,21 +324,64 @@ TEST(Simulation, LookingAtTheStateDoesNotChangeTheTrajectory) {
     }
 }
 
+/// A bed of 400 beads settled on the floor and against both side walls (6000 steps from the
+/// fill), as a checkpoint: a state with many pair and wall contacts to start thread tests from.
+namespace {
+io::Checkpoint landed_bed(const scene::Scene& sc) {
+    sim::Simulation settle(sc, 1);
+    settle.advance(6000);
+    return settle.checkpoint();
+}
+}  // namespace
+
 TEST(Simulation, BitIdenticalForAGivenThreadCountAndCloseAcrossCounts) {
-    const auto sc = scene::load_case_from_string(bed_case(), "bed.toml");
-    sim::Simulation one(sc, 1), two_a(sc, 2), two_b(sc, 2);
+    const auto sc = scene::load_case_from_string(bed_case(400), "bed.toml");
+    const io::Checkpoint c = landed_bed(sc);
+    sim::Simulation one(sc, 1, c), two_a(sc, 2, c), two_b(sc, 2, c);
+    for (auto* s : {&one, &two_a, &two_b}) s->restore(c);
     one.advance(200);
     two_a.advance(200);
     two_b.advance(200);
+    ASSERT_GT(one.diagnostics().contacts, 400u);  // a dense bed: the ranges' halos are used
     const auto s1 = state_by_id(one), s2a = state_by_id(two_a), s2b = state_by_id(two_b);
     double worst = 0.0;
     for (const auto& [id, st] : s2a) {
-        EXPECT_EQ(st[0].x, s2b.at(id)[0].x);
-        EXPECT_EQ(st[1].z, s2b.at(id)[1].z);
+        for (int q = 0; q < 3; ++q) {
+            EXPECT_EQ(st[q].x, s2b.at(id)[q].x);
+            EXPECT_EQ(st[q].z, s2b.at(id)[q].z);
+        }
         worst = std::max(worst, norm(st[0] - s1.at(id)[0]));
     }
     // Different summation order only: positions agree to far below a particle size after 200 steps.
     EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Simulation, ForcesOfOneStepOnALandedBedAgreeAcrossThreadCounts) {
+    // The same state (a bed settled on the floor, against both side walls) stepped once with one and
+    // with two threads: every particle's force — pairs plus box walls, which two threads add range by
+    // range inside the pair-force region — agrees to rounding, and the walls do carry load (their
+    // total vertical force balances a good share of the weight).
+    const auto sc = scene::load_case_from_string(bed_case(400), "bed.toml");
+    const io::Checkpoint c = landed_bed(sc);
+    sim::Simulation one(sc, 1, c), two(sc, 2, c);
+    one.restore(c);
+    two.restore(c);
+    one.step();
+    two.step();
+    std::map<std::uint64_t, Vec3> f1;
+    double weight = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < one.particles().size(); ++i) {
+        f1[one.particles().id[i]] = one.particles().force[i];
+        weight += 9.81 * one.particles().mass[i];
+        scale = std::max(scale, norm(one.particles().force[i]));
+    }
+    ASSERT_EQ(two.particles().size(), f1.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < two.particles().size(); ++i)
+        worst = std::max(worst, norm(two.particles().force[i] - f1.at(two.particles().id[i])));
+    EXPECT_LT(worst, 1e-9 * scale);
+    const Vec3 floor_load = two.diagnostics().box_wall_force;
+    EXPECT_GT(std::fabs(floor_load.z), 0.5 * weight);
 }
 
 namespace {

@@ -36,10 +36,10 @@ struct PairHistory {
 /// gets its history negated (ξ and M_k are quantities of "i relative to j"). Pairs new to the
 /// list start at zero. When the slots hold the same ids as at the old build (the usual rebuild:
 /// no sort, insertion or removal in between) rows are merged slot by slot, in parallel. When the
-/// caller knows that the slots were only permuted since the old build (a cell-order sort:
-/// `old_slot_of_new[s]` is the old slot of the particle now in slot s) each new pair is found in
-/// its old row, in parallel, without hashing. Otherwise O(P) with a hash map. All three give the
-/// same result.
+/// slots were only permuted since the old build (a cell-order sort: `old_slot_of_new[s]` is the old
+/// slot of the particle now in slot s; the caller checks it with slots_permuted()) each new pair
+/// is found in its old row, in parallel, without hashing. Otherwise O(P) with a hash map. All
+/// three give the same result.
 /// True when slot s holds the particle of old slot old_slot_of_new[s] for every s (same count).
 bool slots_permuted(const std::vector<std::uint32_t>& old_slot_of_new, const std::vector<std::uint64_t>& old_ids,
                     const std::vector<std::uint64_t>& new_ids);

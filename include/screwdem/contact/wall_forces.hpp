@@ -10,10 +10,6 @@
 #include <cstdint>
 #include <stdexcept>
 
-#ifdef SCREWDEM_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "screwdem/contact/contact_law.hpp"
 #include "screwdem/contact/history.hpp"
 #include "screwdem/contact/interaction_table.hpp"
@@ -134,7 +130,7 @@ public:
         const std::size_t need = WallHistory::faces * store.size();
         if ((Law::needs_tangential_history && history.tangential.size() != need) ||
             (Law::needs_rolling_history && history.rolling.size() != need))
-            throw std::logic_error("compute_box_wall_forces: WallHistory not prepared for this store and law");
+            throw std::logic_error("BoxWallPass: WallHistory not prepared for this store and law");
     }
 
     /// No wall faces or no particles to visit.
@@ -171,8 +167,9 @@ private:
     std::int64_t entries_;
 };
 
-/// Adds the forces of the box's plane walls to the particles (see BoxWallPass) in a parallel
-/// region of its own; statistics merge in thread order.
+/// Adds the forces of the box's plane walls to the particles (see BoxWallPass), on the calling
+/// thread. The engine adds them inside its pair-force region instead (compute_pair_forces'
+/// rows_done), split by the ranges that own the slots.
 template <class Law>
 ContactStats compute_box_wall_forces(particles::ParticleStore& store, const domain::Box& box,
                                      std::uint32_t wall_material, WallHistory& history,
@@ -181,27 +178,8 @@ ContactStats compute_box_wall_forces(particles::ParticleStore& store, const doma
                                      const std::vector<std::uint32_t>* candidates = nullptr) {
     const BoxWallPass<Law> pass(store, box, wall_material, history, table, p, want_energy, candidates);
     ContactStats total;
-    if (pass.empty()) return total;
-    const std::int64_t n = pass.entries();
-#ifdef SCREWDEM_HAVE_OPENMP
-    const int threads = std::min<int>(omp_get_max_threads(), static_cast<int>(n));
-    if (threads > 1 && static_cast<std::size_t>(n) >= parallel_min_particles) {
-        std::vector<ContactStats> per(threads);
-        std::vector<std::vector<RecordedContact>> rec(want_energy && record ? threads : 0);
-        for (std::size_t t = 0; t < rec.size(); ++t) per[t].record = &rec[t];
-#pragma omp parallel num_threads(threads)
-        {
-            const int nt = omp_get_num_threads();
-            const int me = omp_get_thread_num();
-            pass.add_entries(n * me / nt, n * (me + 1) / nt, per[me]);
-        }
-        for (const auto& s : per) total.merge(s);
-        for (auto& v : rec) record->insert(record->end(), v.begin(), v.end());
-        return total;
-    }
-#endif
     total.record = want_energy ? record : nullptr;
-    pass.add_entries(0, n, total);
+    pass.add_entries(0, pass.entries(), total);
     total.record = nullptr;
     return total;
 }
