@@ -28,7 +28,12 @@ endif()
 add_library(screwdem_options INTERFACE)
 # -fno-math-errno: std::sqrt need not set errno, so it compiles to one instruction without a
 # libm fallback branch in the contact loops (nothing in screwdem reads errno).
-target_compile_options(screwdem_options INTERFACE -Wall -Wextra -fno-math-errno)
+# -ffp-contract=off: a*b+c is never fused into one FMA behind the source's back. Whether GCC fuses
+# depends on how often a product is used, so the energy-computing instance of a contact law (sampling
+# steps) could otherwise round its forces differently from the plain one, and watching a run would
+# change it (docs/output.md, "Reproducibility"). The batch kernel keeps FMA: it is the one path of
+# its law on every step (src/contact/hertz_mindlin_batch.cpp, set below).
+target_compile_options(screwdem_options INTERFACE -Wall -Wextra -fno-math-errno -ffp-contract=off)
 if(SCREWDEM_NATIVE)
   target_compile_options(screwdem_options INTERFACE -march=native)
 endif()
@@ -76,6 +81,8 @@ screwdem_module(domain     DEPS core)
 screwdem_module(neighbour  DEPS particles domain)
 screwdem_module(scene      DEPS domain LIBS tomlplusplus::tomlplusplus)
 screwdem_module(contact    DEPS particles neighbour scene domain)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/contact/hertz_mindlin_batch.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
 screwdem_module(geometry   DEPS core PRIVATE_LIBS CGAL::CGAL)
 screwdem_module(walls      DEPS contact neighbour)
 screwdem_module(integrate  DEPS particles)

@@ -68,8 +68,24 @@ void evaluate_hertz_mindlin_batch(HertzMindlinBatch& b, int n, const HertzMindli
         b.tjy[k] = -cj * cy;
         b.tjz[k] = -cj * cz;
         b.overlap[k] = ov;
+        b.contact_root[k] = root;
         b.overlap_ratio[k] = ov * ((ri > rj ? ri : rj) * S * M * dq);
     }
+}
+
+}  // namespace screwdem::contact
+
+namespace screwdem::contact {
+
+double hertz_mindlin_batch_energy(const HertzMindlinBatch& b, int n, const HertzMindlinConstants& c) {
+    const double Y43 = (4.0 / 3.0) * c.youngs_eff, G8 = 8.0 * c.shear_eff;
+    double energy = 0.0;
+    for (int k = 0; k < n; ++k) {
+        const double root = b.contact_root[k], ov = b.overlap[k];
+        const double h2 = b.hx[k] * b.hx[k] + b.hy[k] * b.hy[k] + b.hz[k] * b.hz[k];
+        energy += 0.4 * (Y43 * root) * ov * ov + 0.5 * (G8 * root) * h2;
+    }
+    return energy;
 }
 
 }  // namespace screwdem::contact

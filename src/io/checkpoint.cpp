@@ -188,6 +188,12 @@ void encode_payload(const Checkpoint& c, Writer& w) {
         w.put_string(k);
         w.put(v);
     }
+    w.put<std::uint64_t>(c.arrays.size());
+    for (const auto& [k, v] : c.arrays) {
+        w.put_string(k);
+        w.put<std::uint64_t>(v.size());
+        w.put_array(v);
+    }
 }
 
 }  // namespace
@@ -315,6 +321,15 @@ Checkpoint read_checkpoint(const std::string& path) {
     for (std::uint64_t i = 0; i < na; ++i) {
         std::string k = r.get_string();
         c.accumulators[k] = r.get<double>();
+    }
+    if (version >= 3) {
+        r.section("arrays");
+        const auto nn = r.get<std::uint64_t>();
+        for (std::uint64_t i = 0; i < nn; ++i) {
+            std::string k = r.get_string();
+            const auto len = r.get<std::uint64_t>();
+            r.get_array(c.arrays[k], len);
+        }
     }
     if (!r.at_end()) r.fail("unread bytes after the last section");
     return c;

@@ -80,6 +80,31 @@ void CoarseGrainingOutput::sample(const Simulation& sim) {
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void CoarseGrainingOutput::save(io::Checkpoint& c) const {
+    c.accumulators["cg.samples"] = static_cast<double>(samples_);
+    for (const auto& b : blocks_) {
+        const std::string p = "cg." + b.spec.name + ".";
+        c.accumulators[p + "samples"] = static_cast<double>(b.grainer->samples());
+        c.arrays[p + "particle_sums"] = b.grainer->particle_sums();
+        c.arrays[p + "contact_sums"] = b.grainer->contact_sums();
+    }
+}
+
+void CoarseGrainingOutput::load(const io::Checkpoint& c, std::ostream& warn) {
+    if (auto it = c.accumulators.find("cg.samples"); it != c.accumulators.end())
+        samples_ = static_cast<std::uint64_t>(it->second);
+    for (auto& b : blocks_) {
+        const std::string p = "cg." + b.spec.name + ".";
+        const auto n = c.accumulators.find(p + "samples");
+        const auto ps = c.arrays.find(p + "particle_sums"), cs = c.arrays.find(p + "contact_sums");
+        if (n == c.accumulators.end() || ps == c.arrays.end() || cs == c.arrays.end() ||
+            !b.grainer->restore_sums(static_cast<std::uint64_t>(n->second), ps->second, cs->second))
+            warn << "warning: [[cg]] '" << b.spec.name << "': the checkpoint holds no sums for this grid (written "
+                 << "by an older screwdem, or the block changed): its averages cover only the samples after the "
+                    "restart, t >= " << c.time << " s\n";
+    }
+}
+
 void CoarseGrainingOutput::write(io::RunFile& file, const std::string& folder, double time) const {
     // XDMF 3: each field grid as a structured curvilinear mesh (3DSMesh) on its node positions,
     // fields cell-centred (layout: docs/coarse-graining.md §5–6).

@@ -3,10 +3,12 @@
 // and written to run.h5 /fields/<name>/ (layout: docs/coarse-graining.md §5).
 
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "screwdem/cg/coarse_grainer.hpp"
+#include "screwdem/io/checkpoint.hpp"
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/scene/scene.hpp"
 #include "screwdem/sim/simulation.hpp"
@@ -25,6 +27,11 @@ public:
     /// <folder>/fields.xmf, which shows them in ParaView on their (curvilinear) grids.
     void write(io::RunFile& file, const std::string& folder, double time) const;
     bool empty() const { return blocks_.empty(); }
+    /// Saves every block's running sums and the sample count into a checkpoint.
+    void save(io::Checkpoint& c) const;
+    /// Continues the sums of a checkpoint written by the same case; warns on `warn` for a block
+    /// whose sums are missing or do not fit (its average then covers the time after the restart).
+    void load(const io::Checkpoint& c, std::ostream& warn);
     /// Wall seconds spent accumulating, and samples taken (for the cost report).
     double seconds() const { return seconds_; }
     std::uint64_t samples() const { return samples_; }

@@ -105,6 +105,20 @@ public:
         return st;
     }
 
+    contact::ContactStats forces_at_rest(SimState& s, contact::ContactStats& wall_stats) override {
+        // dt = 0: no spring increment v_t dt; the copies undo the projection, the Coulomb reset and
+        // the zeroing of pairs apart, so the history is untouched bit for bit.
+        const contact::PairHistory pair_history = pair_history_;
+        const contact::WallHistory wall_history = wall_history_;
+        const double dt = s.params.dt;
+        s.params.dt = 0.0;
+        const contact::ContactStats st = forces(s, true, wall_stats, false);
+        s.params.dt = dt;
+        pair_history_ = pair_history;
+        wall_history_ = wall_history;
+        return st;
+    }
+
     void after_rebuild(SimState& s, const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
                        const std::vector<std::uint32_t>* old_slot_of_new) override {
         if constexpr (Law::needs_tangential_history || Law::needs_rolling_history) {

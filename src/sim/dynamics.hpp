@@ -23,6 +23,12 @@ public:
     /// adds all contact forces; returns the statistics of pairs and walls.
     virtual contact::ContactStats forces(SimState& s, bool want_energy, contact::ContactStats& wall_stats,
                                          bool forces_cleared = false) = 0;
+    /// The forces of the current state (and its elastic energy) without advancing any contact
+    /// history: the set-up evaluation and re-evaluations after particles were changed by hand. As
+    /// LAMMPS' setup (shearupdate = 0), a contact's tangential force is that of its stored ξ, not of
+    /// ξ + v_t dt; the particle-pair and box-wall histories are left exactly as they were (the
+    /// caller keeps the mesh-contact history, see Simulation).
+    virtual contact::ContactStats forces_at_rest(SimState& s, contact::ContactStats& wall_stats) = 0;
     /// Moves history from the old list (ids by old slot) to the freshly built s.list.
     /// `old_slot_of_new`: when the slots were only permuted since the old build (a sort), the old
     /// slot of each particle (lets the transfer skip hashing); null otherwise.

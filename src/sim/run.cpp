@@ -1,6 +1,7 @@
 #include "screwdem/sim/run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -68,13 +69,23 @@ std::string newest_checkpoint(const std::string& dir) {
     return best;
 }
 
-/// Periodic times: fires at t0 + k·interval (interval 0: never).
+/// Periodic output times on the absolute grid k·interval, k = 0, 1, ... (interval 0: never), so a
+/// restarted run writes at the times the uninterrupted one would. Closed form: no loop can hang,
+/// whatever the interval.
 struct Schedule {
     double interval = 0.0;
-    double next = 0.0;
+    double next = 0.0;  ///< next grid time [s]
+    /// Starts with the first grid time at or after t (`after`: strictly after t, for a restart
+    /// whose step t had its outputs written by the run that wrote the checkpoint).
+    Schedule(double interval_, double t, double dt, bool after) : interval(interval_) {
+        if (interval <= 0) return;
+        if (after) advance(t, dt);
+        else next = std::ceil((t - 0.5 * dt) / interval) * interval;
+    }
     bool due(double t, double dt) const { return interval > 0 && t >= next - 0.5 * dt; }
+    /// Moves to the first grid time after the step at t.
     void advance(double t, double dt) {
-        while (interval > 0 && next <= t + 0.5 * dt) next += interval;
+        if (interval > 0) next = (std::floor((t + 0.5 * dt) / interval) + 1.0) * interval;
     }
 };
 
@@ -129,9 +140,11 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         restart = io::read_checkpoint(ck);
     }
     Simulation sim = restart ? Simulation(sc, opt.threads, *restart) : Simulation(sc, opt.threads);
+    CoarseGrainingOutput cgout(sc, sim);
 
     std::uint64_t start_step = 0;
     if (restart) {
+        cgout.load(*restart, err);  // CG windows spanning the restart keep the samples before it
         sim.restore(std::move(*restart));
         restart.reset();
         start_step = sim.step_count();
@@ -167,14 +180,16 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         ro.resume_time = sim.time();
     }
     io::RunFile rf(opt.out_dir, ro);
-    CoarseGrainingOutput cgout(sc, sim);
     rf.set_root_attribute({"screwdem_version", std::string("0.1.0")});
     rf.set_root_attribute({"case_hash", sim.case_hash()});
     rf.set_root_attribute({"dt", sim.dt()});
 
     const double end = sc.time.end_time, dt = sim.dt();
-    Schedule snap{sc.output.snapshot_interval, sim.time()}, series{sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : end / 100, sim.time()},
-        ckpt{sc.output.checkpoint_interval, sim.time() + sc.output.checkpoint_interval};
+    // A restart continues the grid after its step; a fresh run starts with t = 0 (no checkpoint at 0).
+    const bool restarted = start_step > 0;
+    Schedule snap(sc.output.snapshot_interval, sim.time(), dt, restarted),
+        series(sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : end / 100, sim.time(), dt, restarted),
+        ckpt(sc.output.checkpoint_interval, sim.time(), dt, true);
     const double log_every = sc.output.log_interval > 0 ? sc.output.log_interval : 5.0;
     const std::uint64_t total_steps = static_cast<std::uint64_t>(end / dt + 0.5);
 
@@ -292,9 +307,11 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         }
     };
     auto write_checkpoint = [&] {
+        write_removed();  // every record up to the checkpoint is in run.h5 before it exists
         write_wall_stress();
         if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
-        const auto c = sim.checkpoint();
+        auto c = sim.checkpoint();
+        cgout.save(c);
         char name[64];
         std::snprintf(name, sizeof name, "step%012llu.ckpt", static_cast<unsigned long long>(c.step));
         io::write_checkpoint((fs::path(opt.out_dir) / "checkpoints" / name).string(), c);
@@ -309,13 +326,22 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         << thread_count() << " thread(s), law: " << sim.law_description() << "\n"
         << "  effects: " << sim.effects().describe() << "\n" << std::flush;
 
-    rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
-    for (std::size_t k = 0; k < sim.mesh_count(); ++k) rf.add_mesh_frame(sim.mesh_in_world(k), sim.time());
-    sim.request_energy();
-    sim.step();  // one step so the first sample has the elastic energy of a real force evaluation
-    sample();
-    snap.advance(sim.time(), dt);
-    series.advance(sim.time(), dt);
+    std::uint64_t last_snapshot_step = ~std::uint64_t{0};
+    auto snapshot = [&] {
+        if (sim.step_count() == last_snapshot_step) return;  // never the same snapshot twice
+        last_snapshot_step = sim.step_count();
+        rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
+        for (std::size_t k = 0; k < sim.mesh_count(); ++k) rf.add_mesh_frame(sim.mesh_in_world(k), sim.time());
+    };
+    // The state at the start: a fresh run samples t = 0 (the set-up evaluation has the elastic
+    // energy); a run resumed in its own folder has these outputs already, a restart into a new
+    // folder starts that file with a snapshot.
+    if (!restarted) {
+        sample();
+        series.advance(sim.time(), dt);
+    }
+    if (!resume) snapshot();
+    if (snap.due(sim.time(), dt)) snap.advance(sim.time(), dt);
 
     const auto wall0 = std::chrono::steady_clock::now();
     auto last_log = wall0;
@@ -336,8 +362,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             if (series.due(t, dt)) { sample(); series.advance(t, dt); }
             else if (sim.step_count() % 200 == 0) write_removed();
             if (snap.due(t, dt)) {
-                rf.append_snapshot(t, sim.step_count(), sim.particles());
-                for (std::size_t k = 0; k < sim.mesh_count(); ++k) rf.add_mesh_frame(sim.mesh_in_world(k), t);
+                snapshot();
                 snap.advance(t, dt);
             }
             if (ckpt.due(t, dt)) { write_checkpoint(); ckpt.advance(t, dt); }
@@ -378,7 +403,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     // Last state: always written, also after a failure (the snapshot shows what went wrong).
     if (code == 0) sample();
     else write_removed();
-    rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
+    snapshot();
     write_wall_stress();
     if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
     if (code == 0) write_checkpoint();

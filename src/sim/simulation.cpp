@@ -31,6 +31,8 @@ struct Simulation::Impl : SimState {
 
 namespace {
 
+contact::ContactStats evaluate_at_rest(SimState& s);
+
 /// Smallest radius a size distribution can produce [m].
 double smallest_radius(const scene::SizeDistribution& d) {
     using K = scene::SizeDistribution::Kind;
@@ -310,8 +312,9 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     for (auto& x : s.store.position) x = s.box.wrap(x);
     s.neighbours->build(s.store, s.list);
     s.meshes.rebuild(s.store, s.skin, s.step);
+    if (s.meshes.size() > 0) s.mesh_build_time = s.meshes[0].wall.time();
     s.dynamics->after_rebuild(s, {}, {});
-    s.last_stats = s.dynamics->forces(s, false, s.last_wall_stats);
+    s.last_stats = evaluate_at_rest(s);
 }
 
 Simulation::~Simulation() = default;
@@ -335,6 +338,7 @@ void rebuild(SimState& s, bool allow_sort) {
     s.neighbours->build(s.store, s.list);
     s.displacement_bound = 0.0;
     s.meshes.rebuild(s.store, s.skin, s.step);
+    if (s.meshes.size() > 0) s.mesh_build_time = s.meshes[0].wall.time();
     s.dynamics->after_rebuild(s, old_list, old_ids, only_permuted ? &order : nullptr);
 }
 
@@ -401,6 +405,15 @@ void import_mesh_history(walls::WallSet<walls::MeshContactHistory>& meshes, cons
         }
         meshes[m].history.restore(id, std::move(list));
     }
+}
+
+/// The forces of the current state without advancing any contact history (Dynamics::forces_at_rest;
+/// the mesh-contact entries are put back as they were, new contacts are created by the next step).
+contact::ContactStats evaluate_at_rest(SimState& s) {
+    const io::MeshHistory kept = s.meshes.size() > 0 ? export_mesh_history(s.meshes) : io::MeshHistory{};
+    const contact::ContactStats st = s.dynamics->forces_at_rest(s, s.last_wall_stats);
+    if (s.meshes.size() > 0) import_mesh_history(s.meshes, kept, s.scene.source_file);
+    return st;
 }
 
 }  // namespace
@@ -564,7 +577,7 @@ particles::ParticleStore& Simulation::mutable_particles() {
 }
 void Simulation::invalidate_neighbours() {
     rebuild(*impl_, false);
-    impl_->last_stats = impl_->dynamics->forces(*impl_, false, impl_->last_wall_stats);
+    impl_->last_stats = evaluate_at_rest(*impl_);
 }
 const Remover& Simulation::remover() const { return impl_->remover; }
 std::vector<RemovedParticle> Simulation::take_removed() { return impl_->remover.take_new_records(); }
@@ -660,14 +673,28 @@ std::string Simulation::case_hash() const {
 }
 
 io::Checkpoint Simulation::checkpoint() {
+    // The integration state exactly as the next step will find it, changing nothing: velocities at
+    // the half step while the closing kick is pending (leapfrog form, SimState), this step's forces,
+    // and the neighbour list's build (positions, count, pose of the walls, displacement bound), so
+    // that the restart rebuilds the same lists and the run goes on as if never interrupted.
     Impl& s = *impl_;
-    settle_at_full_step(s);  // the file holds the full-step state, from which a restart continues
-    rebuild(s, false);
     io::Checkpoint c;
     c.time = s.time;
     c.step = s.step;
     c.next_id = s.next_id;
     c.particles = s.store;
+    if (s.observed_at_full_step) {
+        c.particles.velocity = s.half_step_velocity;
+        c.particles.angular_velocity = s.half_step_angular_velocity;
+    }
+    c.accumulators["integrator.closing_kick_pending"] = s.closing_kick_pending ? 1.0 : 0.0;
+    c.accumulators["neighbour.build_count"] = static_cast<double>(s.neighbours->build_count());
+    c.accumulators["neighbour.mesh_build_time"] = s.mesh_build_time;
+    c.accumulators["neighbour.displacement_bound"] = s.displacement_bound;
+    const auto& x0 = s.neighbours->positions_at_build();
+    auto& flat = c.arrays["neighbour.positions_at_build"];
+    flat.reserve(3 * x0.size());
+    for (const Vec3& x : x0) flat.insert(flat.end(), {x.x, x.y, x.z});
     s.dynamics->export_history(s, c);
     c.mesh_history = export_mesh_history(s.meshes);
     c.rng_states["insertion"] = io::rng_state(s.rng);
@@ -768,15 +795,41 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
         r.pending_radius() = acc(p + "pending_radius");
     }
     s.list = {};
+    s.last_stats = {};
+    s.closing_kick_pending = acc("integrator.closing_kick_pending") != 0.0;
+    const auto x0 = c.arrays.find("neighbour.positions_at_build");
+    if (x0 == c.arrays.end() || x0->second.size() != 3 * s.store.size()) {
+        // Older checkpoints were written right after a rebuild at the full step: build here.
+        s.neighbours->build(s.store, s.list);
+        s.displacement_bound = 0.0;
+        if (s.meshes.size() > 0) {
+            s.meshes.move_to(s.time);
+            s.meshes.rebuild(s.store, s.skin, s.step);
+            s.mesh_build_time = s.time;
+        }
+        import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
+        s.dynamics->import_history(s, c);
+        return;
+    }
+    // The last build again, from its positions and at its wall pose: the same pair list, wall
+    // candidates and displacement reference as the interrupted run had.
+    std::vector<Vec3> now(s.store.size());
+    for (std::size_t i = 0; i < now.size(); ++i) {
+        now[i] = s.store.position[i];
+        s.store.position[i] = {x0->second[3 * i], x0->second[3 * i + 1], x0->second[3 * i + 2]};
+    }
     s.neighbours->build(s.store, s.list);
-    s.displacement_bound = 0.0;
+    s.neighbours->continue_build_count(static_cast<std::size_t>(acc("neighbour.build_count")));
+    s.displacement_bound = acc("neighbour.displacement_bound");
+    s.mesh_build_time = acc("neighbour.mesh_build_time");
     if (s.meshes.size() > 0) {
-        s.meshes.move_to(s.time);
+        s.meshes.move_to(s.mesh_build_time);
         s.meshes.rebuild(s.store, s.skin, s.step);
     }
     import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
-    s.dynamics->import_history(s, c);
-    s.last_stats = {};
+    s.dynamics->import_history(s, c);  // box-wall candidates from the build positions too
+    s.store.position.swap(now);
+    if (s.meshes.size() > 0) s.meshes.move_to(s.time);
 }
 
 }  // namespace screwdem::sim

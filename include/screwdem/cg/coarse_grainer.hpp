@@ -62,6 +62,19 @@ public:
     std::uint64_t samples() const { return samples_; }
     /// Discards all samples.
     void reset();
+    /// The running sums behind the averages (particle fields, contact stress) — what a
+    /// checkpoint saves so that a window spanning a restart keeps every sample.
+    const std::vector<double>& particle_sums() const { return particle_acc_; }
+    const std::vector<double>& contact_sums() const { return contact_acc_; }
+    /// Puts sums saved from a grainer of the same grid and fields back; false (nothing changed)
+    /// when their sizes do not fit this grainer.
+    bool restore_sums(std::uint64_t samples, const std::vector<double>& particle, const std::vector<double>& contact) {
+        if (particle.size() != particle_acc_.size() || contact.size() != contact_acc_.size()) return false;
+        particle_acc_ = particle;
+        contact_acc_ = contact;
+        samples_ = samples;
+        return true;
+    }
     /// The grid (e.g. to set the helix phase of a rotating screw before a sample).
     Grid& grid() { return grid_; }
     /// The grid.

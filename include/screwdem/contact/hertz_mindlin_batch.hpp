@@ -6,12 +6,13 @@
 /// contacts (8 lanes with AVX-512, 4 with AVX2; the portable build selects the widest the CPU has
 /// at run time through GCC target clones). The pair loop gathers touching pairs of one material
 /// pair into the batch and scatters the results (pair_forces.hpp); everything else — other laws,
-/// mixed materials, sampling steps that need energies — goes through the composed law.
+/// mixed materials — goes through the composed law.
 ///
 /// Same formulas, term by term, as ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>,
 /// NoRolling, NoCohesion>::evaluate (normal_models.hpp, tangential_models.hpp, contact_law.hpp);
 /// the sliding/sticking branch becomes a select. tests/contact/hertz_mindlin_batch_test.cpp holds
-/// the two to 1e-12.
+/// the two to 1e-12. The batch serves every step of that law, sampling steps included (energies
+/// come from hertz_mindlin_batch_energy after the forces), so watching a run never changes it.
 
 #include <cstdint>
 
@@ -30,6 +31,7 @@ struct HertzMindlinBatch {
     alignas(64) double fx[capacity], fy[capacity], fz[capacity];
     alignas(64) double tix[capacity], tiy[capacity], tiz[capacity], tjx[capacity], tjy[capacity], tjz[capacity];
     alignas(64) double overlap[capacity], overlap_ratio[capacity];
+    alignas(64) double contact_root[capacity];  ///< sqrt(R* δ) [m], for the elastic energy of sampling steps
     std::uint32_t i[capacity], j[capacity], k[capacity];  ///< slots and list position of each pair
 };
 
@@ -48,5 +50,11 @@ struct HertzMindlinConstants {
 
 /// Evaluates pairs [0, n) of the batch (n <= capacity).
 void evaluate_hertz_mindlin_batch(HertzMindlinBatch& b, int n, const HertzMindlinConstants& c);
+
+/// Elastic energy [J] stored in pairs [0, n) of an evaluated batch: normal 2/5 k_n δ² with
+/// k_n = 4/3 Y* sqrt(R* δ), tangential ½ k_t |ξ|² with k_t = 8 G* sqrt(R* δ) and the updated ξ
+/// (the same terms as HertzTsuji::energy and MindlinHistory). Reads only the batch's outputs, so a
+/// sampling step's forces are those of every other step, bit for bit.
+double hertz_mindlin_batch_energy(const HertzMindlinBatch& b, int n, const HertzMindlinConstants& c);
 
 }  // namespace screwdem::contact

@@ -31,8 +31,8 @@
 
 namespace screwdem::contact {
 
-/// Route BatchedHertzMindlinLaw through the vectorised batch kernel (true by default; the tests
-/// switch it off to compare with the scalar loop).
+/// Route BatchedHertzMindlinLaw through the vectorised batch kernel on every step, sampling steps
+/// included (true by default; only the tests switch it off, to compare with the scalar loop).
 inline bool use_batched_kernel = true;
 
 /// Below this many particles the loops run on one thread: a parallel region's fork and barrier
@@ -297,6 +297,16 @@ template <bool Halo>
     }
 }
 
+/// Appends the batch's contacts to `record` (sampling steps): contact point x_i − n (R_i − δ/2)
+/// and the force on i, as pair_range records them.
+inline void record_batch(const HertzMindlinBatch& b, int nb, const Vec3* x, std::vector<RecordedContact>& record) {
+    for (int q = 0; q < nb; ++q) {
+        const Vec3 d{b.dx[q], b.dy[q], b.dz[q]};
+        const double lever = (b.ri[q] - 0.5 * b.overlap[q]) / std::sqrt(b.dist2[q]);
+        record.push_back({b.i[q], b.j[q], x[b.i[q]] - d * lever, Vec3{b.fx[q], b.fy[q], b.fz[q]}});
+    }
+}
+
 /// Fills the batch's velocity inputs (1/m_i + 1/m_j, v_i − v_j, ω_i, ω_j) of pairs [0, nb) from
 /// their slots: one loop of independent loads, run only for the kept (touching) pairs.
 [[gnu::always_inline]] inline void gather_batch_velocities(HertzMindlinBatch& b, int nb, const Vec3* v, const Vec3* w,
@@ -317,7 +327,9 @@ template <bool Halo>
     }
 }
 
-/// pair_range for BatchedHertzMindlinLaw without energies: touching pairs whose two particles have
+/// pair_range for BatchedHertzMindlinLaw, on every step (with WantEnergy on sampling steps, whose
+/// energies and contact records are read off the evaluated batch: the forces are the same bits as
+/// on any other step). Touching pairs whose two particles have
 /// the material of slot i_begin are gathered into a batch and evaluated vectorised; pairs of other
 /// materials take the composed law one by one. Forces are scattered in batch order, so the result
 /// equals the scalar loop's to rounding (not bit for bit) and is deterministic for a thread count.
@@ -330,7 +342,7 @@ template <bool Halo>
 /// history is copied in and zeroed in the list (a touching pair gets its new value back from the
 /// batch), and velocities are gathered only for the kept pairs, in a loop of independent loads
 /// before the kernel.
-template <bool Periodic, bool Halo, bool OneMaterial>
+template <bool Periodic, bool Halo, bool OneMaterial, bool WantEnergy>
 void pair_range_batched(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                         const InteractionTable& table, const domain::Box& box, const LawParams& p,
                         std::uint32_t i_begin, std::uint32_t i_end, ForceTarget& target, ContactStats& st) {
@@ -352,10 +364,14 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
     HertzMindlinBatch b;
     int nb = 0;
     std::size_t contacts = 0;
-    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio;
+    double max_overlap = st.max_overlap, max_ratio = st.max_overlap_ratio, energy = 0.0;
     auto flush = [&] {
         gather_batch_velocities(b, nb, v, w, inv_m);
         evaluate_hertz_mindlin_batch(b, nb, hc);
+        if constexpr (WantEnergy) {
+            energy += hertz_mindlin_batch_energy(b, nb, hc);
+            if (st.record) record_batch(b, nb, x, *st.record);
+        }
         scatter_batch<Halo>(b, nb, out, ht, max_overlap, max_ratio);
         contacts += static_cast<std::size_t>(nb);
         nb = 0;
@@ -388,13 +404,17 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
                     double inv_min_radius;
                     const ContactState cs = pair_contact_state<Law>(s, i, j, d, dist2, v[i], inv_min_radius);
                     const ContactResult r =
-                        Law::template evaluate<false>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
+                        Law::template evaluate<WantEnergy>(cs, table.pair(mi, mat[j]), p, ht + k, nullptr);
                     out.force[i] += r.force;
                     out.torque[i] += r.torque_i;
                     out.partner(j, r.force, r.torque_j);
                     ++contacts;
                     max_overlap = std::max(max_overlap, cs.overlap);
                     max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
+                    if constexpr (WantEnergy) {
+                        energy += r.energy;
+                        if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force});
+                    }
                     continue;
                 }
             }
@@ -427,32 +447,33 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
     st.contacts += contacts;
     st.max_overlap = max_overlap;
     st.max_overlap_ratio = max_ratio;
+    st.elastic_energy += energy;
 }
 
 /// The pair_range_batched instance for this range: minimum image, halo and material variant.
-template <bool Periodic, bool Halo>
+template <bool Periodic, bool Halo, bool WantEnergy>
 void pair_range_batched_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                             const InteractionTable& table, const domain::Box& box, const LawParams& p,
                             std::uint32_t b, std::uint32_t e, ForceTarget& f, ContactStats& st) {
     if (f.one_material)
-        pair_range_batched<Periodic, Halo, true>(s, list, h, table, box, p, b, e, f, st);
+        pair_range_batched<Periodic, Halo, true, WantEnergy>(s, list, h, table, box, p, b, e, f, st);
     else
-        pair_range_batched<Periodic, Halo, false>(s, list, h, table, box, p, b, e, f, st);
+        pair_range_batched<Periodic, Halo, false, WantEnergy>(s, list, h, table, box, p, b, e, f, st);
 }
 
 template <class Law, bool WantEnergy>
 void pair_range_any(const particles::ParticleStore& s, const neighbour::NeighbourList& list, PairHistory& h,
                     const InteractionTable& table, const domain::Box& box, const LawParams& p,
                     std::uint32_t b, std::uint32_t e, ForceTarget& f, ContactStats& st) {
-    if constexpr (std::is_same_v<Law, BatchedHertzMindlinLaw> && !WantEnergy) {
+    if constexpr (std::is_same_v<Law, BatchedHertzMindlinLaw>) {
         if (use_batched_kernel) {
             const bool halo = f.halo_force != nullptr;
             if (box.any_periodic())
-                halo ? pair_range_batched_any<true, true>(s, list, h, table, box, p, b, e, f, st)
-                     : pair_range_batched_any<true, false>(s, list, h, table, box, p, b, e, f, st);
+                halo ? pair_range_batched_any<true, true, WantEnergy>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched_any<true, false, WantEnergy>(s, list, h, table, box, p, b, e, f, st);
             else
-                halo ? pair_range_batched_any<false, true>(s, list, h, table, box, p, b, e, f, st)
-                     : pair_range_batched_any<false, false>(s, list, h, table, box, p, b, e, f, st);
+                halo ? pair_range_batched_any<false, true, WantEnergy>(s, list, h, table, box, p, b, e, f, st)
+                     : pair_range_batched_any<false, false, WantEnergy>(s, list, h, table, box, p, b, e, f, st);
             return;
         }
     }

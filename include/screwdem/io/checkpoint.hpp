@@ -58,12 +58,16 @@ struct Checkpoint {
     MeshHistory mesh_history;         ///< particle–mesh contact history
     std::map<std::string, std::string> rng_states;  ///< named generator states (see rng_state())
     std::map<std::string, double> accumulators;     ///< named scalar accumulators (mass removed [kg], ...)
+    /// Named arrays of doubles (format 3): the positions at the last neighbour build
+    /// ("neighbour.positions_at_build", 3 per particle [m]) and the running sums of the
+    /// coarse-graining windows, so that a restart continues without rebuilding at the restart step.
+    std::map<std::string, std::vector<double>> arrays;
     std::string case_hash;            ///< hash of the resolved case; a restart checks it matches
 };
 
 /// Current checkpoint format version written by write_checkpoint. Version 2 added the mesh
-/// history section; version 1 files (without it) are still read, with an empty mesh history.
-inline constexpr std::uint32_t checkpoint_format_version = 2;
+/// history section, version 3 the named arrays; older files are still read (without them).
+inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 /// Writes `c` to `path` atomically (temp + fsync + rename). Throws std::invalid_argument when the
 /// arrays are inconsistent and std::runtime_error when the file cannot be written.

@@ -84,6 +84,12 @@ public:
     const std::vector<std::uint64_t>& ids_at_build() const { return reference_id_; }
     /// Number of builds so far.
     std::size_t build_count() const { return build_count_; }
+    /// Positions by slot at the last build: the reference of the displacement criterion [m]. A
+    /// checkpoint saves them, so that a restart builds the very list of the last build (same pairs,
+    /// same rebuild steps after it) instead of a new one at the restart step.
+    const std::vector<Vec3>& positions_at_build() const { return reference_position_; }
+    /// Continues the build count of a checkpointed run (the next build is number n + 1).
+    void continue_build_count(std::size_t n) { build_count_ = n; }
 
 private:
     void make_grid();

@@ -126,8 +126,9 @@ public:
     /// step and is only valid when request_energy() was called before it (else 0).
     Diagnostics diagnostics() const;
 
-    /// Complete state for a bit-exact restart. Rebuilds the neighbour list first (so a restarted
-    /// run, which must build its list at this step, sees exactly the same list).
+    /// Complete state for a bit-exact restart, taken without changing the run: the integration
+    /// state as the next step finds it (half-step velocities while the closing kick is pending) and
+    /// the last neighbour build, which restore() repeats, so the restarted run continues bit for bit.
     io::Checkpoint checkpoint();
     /// Restores a checkpoint written by the same case (case hash checked).
     void restore(const io::Checkpoint& c);

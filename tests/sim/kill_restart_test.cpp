@@ -1,0 +1,247 @@
+// `screwdem run` killed with SIGKILL at 20 random moments and restarted each time from its newest
+// checkpoint ends in the state of an uninterrupted run that wrote no checkpoint, snapshot or field,
+// bit for bit; its run.h5 has every time-series row once, on the absolute output grid, and the
+// coarse-grained fields of a window spanning the restarts equal those of an uninterrupted run.
+// Case: beads fed at a rate into a box draining into an outlet (insertions and removals change the
+// slots), one thread.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../io/h5_read.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* case_text = R"(
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [0.03, 0.03, 0.05]
+boundary = ["walls", "walls", "open"]
+wall_material = "glass"
+gravity = [0.0, 0.0, -9.81]
+[[materials]]
+name = "glass"
+youngs_modulus = 5e6
+poisson_ratio = 0.3
+density = 2500.0
+[[interactions]]
+a = "glass"
+b = "glass"
+restitution = 0.5
+friction = 0.4
+[[insertion]]
+kind = "fill"
+material = "glass"
+size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
+region = { kind = "box", lo = [0.0, 0.0, 0.004], hi = [0.03, 0.03, 0.03] }
+count = 200
+seed = 4
+[[insertion]]
+kind = "rate"
+material = "glass"
+size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
+region = { kind = "box", lo = [0.0, 0.0, 0.035], hi = [0.03, 0.03, 0.05] }
+mass_rate = 0.2
+seed = 9
+[[outlet]]
+name = "bottom"
+region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.004] }
+[[cg]]
+name = "box"
+grid = "cartesian"
+width = 0.003
+x = [0.0, 0.03, 3]
+y = [0.0, 0.03, 0]
+z = [0.0, 0.05, 5]
+start = 0.0
+every = 7
+[time]
+rayleigh_fraction = 0.2
+end_time = 0.12
+[output]
+timeseries_interval = 0.002
+snapshot_interval = 0.01
+checkpoint_interval = 0.0005
+)";
+
+std::string binary() { return std::string(SCREWDEM_BINARY_DIR) + "/screwdem"; }
+
+/// Starts `screwdem args...` with output to `log`; returns its pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+        if (fd >= 0) {
+            ::dup2(fd, 1);
+            ::dup2(fd, 2);
+        }
+        std::vector<char*> argv;
+        std::string exe = binary();
+        argv.push_back(exe.data());
+        std::vector<std::string> copy = args;
+        for (auto& a : copy) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(exe.c_str(), argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+int wait_for(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return status;
+}
+
+int run(const std::vector<std::string>& args, const fs::path& log) {
+    const int status = wait_for(start(args, log));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+/// Newest checkpoint step in dir/checkpoints (0 when there is none).
+std::uint64_t newest_checkpoint_step(const fs::path& dir) {
+    std::uint64_t best = 0;
+    if (!fs::exists(dir / "checkpoints")) return 0;
+    for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
+        const std::string n = e.path().filename().string();
+        if (n.rfind("step", 0) == 0 && e.path().extension() == ".ckpt") best = std::max<std::uint64_t>(best, std::stoull(n.substr(4)));
+    }
+    return best;
+}
+
+/// Position and velocity by id of the last snapshot in run.h5 (/snapshots/<last>/...).
+std::map<std::uint64_t, std::array<double, 6>> last_snapshot(const fs::path& h5) {
+    std::map<std::uint64_t, std::array<double, 6>> m;
+    const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return m;
+    std::int64_t count = 0;
+    const hid_t snaps = H5Gopen2(f, "/snapshots", H5P_DEFAULT);
+    const hid_t attr = H5Aopen(snaps, "count", H5P_DEFAULT);
+    H5Aread(attr, H5T_NATIVE_INT64, &count);
+    H5Aclose(attr);
+    H5Gclose(snaps);
+    if (count < 1) {
+        H5Fclose(f);
+        return m;
+    }
+    const std::size_t last = static_cast<std::size_t>(count) - 1;
+    char g[64];
+    std::snprintf(g, sizeof g, "/snapshots/%06zu/", last);
+    const auto id = h5read::dataset(f, std::string(g) + "id").values;
+    const auto x = h5read::dataset(f, std::string(g) + "position").values;
+    const auto v = h5read::dataset(f, std::string(g) + "velocity").values;
+    for (std::size_t i = 0; i < id.size(); ++i)
+        m[static_cast<std::uint64_t>(id[i])] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    H5Fclose(f);
+    return m;
+}
+
+}  // namespace
+
+TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
+    ASSERT_TRUE(fs::exists(binary())) << binary();
+    const fs::path dir = fs::temp_directory_path() / "screwdem_kill_restart_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const fs::path case_file = dir / "drain.toml";
+    std::ofstream(case_file) << case_text;
+    const std::string c = case_file.string();
+
+    // Reference: no checkpoints, no snapshots, no fields (the final state is still written).
+    const fs::path ref = dir / "reference";
+    ASSERT_EQ(run({"run", c, "--out", ref.string(), "--threads", "1", "--set", "output.checkpoint_interval=0", "--set",
+                   "output.snapshot_interval=0", "--set", "cg.0.start=1.0"},
+                  dir / "reference.log"),
+              0)
+        << slurp(dir / "reference.log");
+    // With every output, uninterrupted: the fields to compare with.
+    const fs::path full = dir / "full";
+    ASSERT_EQ(run({"run", c, "--out", full.string(), "--threads", "1"}, dir / "full.log"), 0) << slurp(dir / "full.log");
+
+    // Killed 20 times at random moments, restarted from the newest checkpoint each time.
+    const fs::path killed = dir / "killed";
+    std::mt19937 rng(2024);
+    std::uniform_int_distribution<int> delay_ms(30, 400);
+    std::vector<std::uint64_t> restart_steps;
+    int kills = 0;
+    for (int attempt = 0; attempt < 200 && kills < 20; ++attempt) {
+        const std::uint64_t from = newest_checkpoint_step(killed);
+        std::vector<std::string> args = {"run", c, "--out", killed.string(), "--threads", "1"};
+        if (from > 0) {
+            args.push_back("--restart");
+            args.push_back(killed.string());
+            restart_steps.push_back(from);
+        }
+        const pid_t pid = start(args, dir / "killed.log");
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+        if (::kill(pid, SIGKILL) == 0) {
+            const int status = wait_for(pid);
+            if (WIFSIGNALED(status)) ++kills;
+            else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) break;  // it finished first
+            else FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
+        }
+    }
+    EXPECT_GE(kills, 20);
+    // To the end from the newest checkpoint (unless the last attempt finished by itself).
+    if (!fs::exists(killed / "summary.json") || slurp(killed / "summary.json").find("\"finished\"") == std::string::npos)
+        ASSERT_EQ(run({"run", c, "--out", killed.string(), "--threads", "1", "--restart", killed.string()},
+                      dir / "killed.log"),
+                  0)
+            << slurp(dir / "killed.log");
+    std::sort(restart_steps.begin(), restart_steps.end());
+    restart_steps.erase(std::unique(restart_steps.begin(), restart_steps.end()), restart_steps.end());
+    EXPECT_GE(restart_steps.size(), 10u) << "too few distinct restart steps: the kills did not spread";
+
+    const auto a = last_snapshot(ref / "run.h5"), b = last_snapshot(killed / "run.h5");
+    ASSERT_GT(a.size(), 100u);
+    ASSERT_EQ(a.size(), b.size());
+    std::size_t differing = 0;
+    for (const auto& [id, s] : a) {
+        auto it = b.find(id);
+        if (it == b.end() || std::memcmp(s.data(), it->second.data(), sizeof s) != 0) ++differing;
+    }
+    EXPECT_EQ(differing, 0u) << "of " << a.size() << " particles";
+
+    // run.h5 of the killed run: every time-series row once, at k × 0.002 s (plus the final time).
+    const hid_t f = H5Fopen((killed / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t g = H5Fopen((full / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(g, 0);
+    const auto t_killed = h5read::dataset(f, "/timeseries/time").values;
+    const auto t_full = h5read::dataset(g, "/timeseries/time").values;
+    EXPECT_EQ(t_killed, t_full);
+    for (std::size_t k = 1; k < t_killed.size(); ++k) EXPECT_GT(t_killed[k], t_killed[k - 1]) << "row " << k;
+    for (const char* q : {"/timeseries/kinetic_energy", "/timeseries/neighbour_rebuilds", "/timeseries/removed_count"})
+        EXPECT_EQ(h5read::dataset(f, q).values, h5read::dataset(g, q).values) << q;
+    // The window spans every restart: same samples, same fields.
+    for (const char* q : {"/fields/box/volume_fraction", "/fields/box/velocity", "/fields/box/stress"}) {
+        const auto u = h5read::dataset(f, q).values, w = h5read::dataset(g, q).values;
+        ASSERT_EQ(u.size(), w.size()) << q;
+        ASSERT_FALSE(u.empty()) << q;
+        EXPECT_EQ(u, w) << q;
+    }
+    H5Fclose(f);
+    H5Fclose(g);
+    fs::remove_all(dir);
+}
