@@ -1,11 +1,13 @@
 #include "screwdem/sim/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <unordered_map>
@@ -132,6 +134,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     // generating the particles it is about to replace; the checkpoint is moved in, not copied.
     std::string ck;
     std::optional<io::Checkpoint> restart;
+    std::map<std::string, std::vector<double>> restored_flow;  // flow-plane and discharge state of the checkpoint
+    bool restored_discharge = false;  // the checkpoint holds the discharge before it
     if (!opt.restart_dir.empty()) {
         ck = newest_checkpoint(opt.restart_dir);
         if (ck.empty())
@@ -145,6 +149,10 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     std::uint64_t start_step = 0;
     if (restart) {
         cgout.load(*restart, err);  // CG windows spanning the restart keep the samples before it
+        for (const char* k : {"flow.previous_id", "flow.previous_axial", "flow.plane_mass", "flow.crossing_times",
+                              "flow.crossing_net_mass", "outlet.removal_times", "outlet.removal_masses"})
+            if (auto it = restart->arrays.find(k); it != restart->arrays.end()) restored_flow[k] = it->second;
+        restored_discharge = restart->arrays.count("outlet.removal_times") > 0;
         sim.restore(std::move(*restart));
         restart.reset();
         start_step = sim.step_count();
@@ -205,6 +213,20 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     measure::PlaneCrossingSeries crossings;
     crossings.start = sim.time();
     crossings.plane_z = planes;
+    if (restored_flow["outlet.removal_times"].size() == restored_flow["outlet.removal_masses"].size()) {
+        removal_times = restored_flow["outlet.removal_times"];
+        removal_masses = restored_flow["outlet.removal_masses"];
+    }
+    if (const auto& ids = restored_flow["flow.previous_id"], &ax = restored_flow["flow.previous_axial"],
+        &pm = restored_flow["flow.plane_mass"];
+        ids.size() == ax.size() && pm.size() == planes.size()) {
+        // A restart continues the net mass through the planes and its last sample's positions.
+        for (std::size_t i = 0; i < ids.size(); ++i) previous_axial.emplace(static_cast<std::uint64_t>(ids[i]), ax[i]);
+        plane_mass = pm;
+        crossings.times = restored_flow["flow.crossing_times"];
+        crossings.net_mass = restored_flow["flow.crossing_net_mass"];
+        if (!crossings.times.empty()) crossings.start = 0.0;
+    }
     auto count_crossings = [&] {
         if (planes.empty()) return;
         const auto& p = sim.particles();
@@ -312,6 +334,22 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
         auto c = sim.checkpoint();
         cgout.save(c);
+        if (!planes.empty()) {
+            auto& ids = c.arrays["flow.previous_id"];
+            auto& ax = c.arrays["flow.previous_axial"];
+            std::vector<std::pair<std::uint64_t, double>> sorted(previous_axial.begin(), previous_axial.end());
+            std::sort(sorted.begin(), sorted.end());
+            for (const auto& [id, x] : sorted) {
+                ids.push_back(static_cast<double>(id));  // ids < 2^53
+                ax.push_back(x);
+            }
+            c.arrays["flow.plane_mass"] = plane_mass;
+            c.arrays["flow.crossing_times"] = crossings.times;
+            c.arrays["flow.crossing_net_mass"] = crossings.net_mass;
+        }
+        // The discharge so far, so that the feed-rate statistics of a restarted run cover all of it.
+        c.arrays["outlet.removal_times"] = removal_times;
+        c.arrays["outlet.removal_masses"] = removal_masses;
         char name[64];
         std::snprintf(name, sizeof name, "step%012llu.ckpt", static_cast<unsigned long long>(c.step));
         io::write_checkpoint((fs::path(opt.out_dir) / "checkpoints" / name).string(), c);
@@ -440,7 +478,9 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         if (tau == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
         const auto fr = measure::summarize_feed_rate(removal_times, removal_masses, fo);
         for (const auto& [k, v] : fr.key_values()) s.set(k, v);
-        if (start_step > 0) s.set("feed_rate_note", "restarted run: statistics cover the discharge after the restart only");
+        if (start_step > 0 && !restored_discharge)
+            s.set("feed_rate_note", "restarted from a checkpoint without the discharge record (older screwdem): "
+                                    "statistics cover the discharge after the restart only");
     }
     if (!planes.empty() && crossings.times.size() > 1) {
         // The first sample only initialises the positions: drop its (zero) interval.

@@ -192,6 +192,8 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
             args.push_back("--restart");
             args.push_back(killed.string());
             restart_steps.push_back(from);
+        } else {
+            fs::remove_all(killed);  // killed before its first checkpoint: start afresh
         }
         const pid_t pid = start(args, dir / "killed.log");
         std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
