@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -10,8 +12,11 @@
 #include <vector>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/stop.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
+#include "screwdem/io/run_file.hpp"
 #include "screwdem/scene/load_case.hpp"
+#include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
 #include "screwdem/sim/wall_time_estimate.hpp"
@@ -43,6 +48,9 @@ int main(int argc, char** argv) {
     CLI::App cli{"screwdem — discrete element simulation of hopper-coupled screw feeders.\n"
                  "All quantities in SI units. Documentation: docs/ (case-format.md, output.md, physics.md)."};
     cli.require_subcommand(1);
+    cli.footer("Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
+               "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
+               "143 has written a checkpoint (continue with --restart). See docs/output.md.");
     cli.set_version_flag("--version", "screwdem 0.1.0");
 
     std::string case_path, out_dir, restart_dir;
@@ -58,14 +66,21 @@ int main(int argc, char** argv) {
     run->add_option("--threads", threads, "OpenMP threads (default: 1 below 5000 particles, else all cores)")->check(CLI::NonNegativeNumber);
     run->add_option("--restart", restart_dir, "continue from the newest checkpoint in this output folder")
         ->check(CLI::ExistingDirectory);
-    run->add_option("--max-wall-seconds", max_wall, "stop cleanly with a checkpoint after this wall time");
+    run->add_option("--max-wall-seconds", max_wall,
+                    "stop cleanly with a checkpoint after this wall time (counted from the start; exit code 75)")
+        ->check(CLI::NonNegativeNumber);
     run->add_flag("--quiet", quiet, "no progress bar, only plain log lines");
+    bool overwrite = false, force = false;
+    run->add_flag("--force", force, "run even when the memory estimate exceeds the available memory");
+    run->add_flag("--overwrite", overwrite,
+                  "replace a previous run in the --out folder (its run.h5, summary.json and checkpoints are removed)");
 
     auto* check = cli.add_subcommand("check", "Validate a case, print derived quantities and estimate the wall time of its run (short timed trial)");
     check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     check->add_option("--set", sets, "override a case key (repeatable)");
     check->add_option("--threads", threads, "threads the run would use, for the wall-time estimate (default as run)")
         ->check(CLI::NonNegativeNumber);
+    check->add_flag("--force", force, "set the case up even when the memory estimate exceeds the available memory");
     bool no_estimate = false;
     check->add_flag("--no-estimate", no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
     double max_trial_seconds = sim::EstimateOptions{}.max_trial_seconds;
@@ -91,11 +106,15 @@ int main(int argc, char** argv) {
         return cli.exit(e) == 0 ? 0 : 2;
     }
 
+    // Ctrl-C, SIGTERM and the wall-time limit end set-up at once and make a run stop with a
+    // checkpoint (screwdem/core/stop.hpp; exit codes 130, 143, 75 in docs/output.md).
+    stop::install(*run ? max_wall : 0.0);
     try {
         if (*mesh) return geometry::run_mesh_command(part, split_sets(sets), out_file, std::cout, std::cerr);
         if (*theory) return theory::run_theory_command(which, split_sets(sets), out_file, std::cout, std::cerr);
         const scene::Scene sc = scene::load_case(case_path, sets);
         if (*check) {
+            sim::check_memory(sc, force);
             // One set-up for the report and the trial runs of the estimate.
             sim::Simulation simulation(sc, threads);
             sim::check_case(simulation, sc, std::cout);
@@ -113,7 +132,18 @@ int main(int argc, char** argv) {
         opt.restart_dir = restart_dir;
         opt.progress_bar = !quiet && isatty(STDERR_FILENO);
         opt.max_wall_seconds = max_wall;
-        return sim::run_case(sc, opt, std::cout, std::cerr);
+        opt.overwrite = overwrite;
+        opt.force = force;
+        const int code = sim::run_case(sc, opt, std::cout, std::cerr);
+        if (io::RunFile::abandoned_any()) {
+            // run.h5 was given up after a failed write: the HDF5 exit handler would try to flush
+            // it into the full disk again (it crashed doing so), so the process ends here.
+            std::cout.flush();
+            std::cerr.flush();
+            std::fflush(nullptr);
+            std::_Exit(code);
+        }
+        return code;
     } catch (const InputError& e) {
         std::cerr << e.what() << "\n";
         return 2;
@@ -122,6 +152,11 @@ int main(int argc, char** argv) {
         return 1;
     } catch (const std::exception& e) {
         std::cerr << "screwdem: error: " << e.what() << "\n";
+        if (io::RunFile::abandoned_any()) {  // as above: no HDF5 exit handler after a failed write
+            std::cerr.flush();
+            std::fflush(nullptr);
+            std::_Exit(1);
+        }
         return 1;
     }
 }

@@ -4,6 +4,7 @@
 #include "screwdem/geometry/mesh_command.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -26,10 +27,17 @@ double parse_double(const std::string& s) {
     if (s.empty() || *end != '\0' || !std::isfinite(v)) throw BadValue{"expected a number, got '" + s + "'"};
     return v;
 }
+/// Largest integer parameter: counts of segments (a mesh of 10^6 segments per direction is
+/// already beyond any wall a run can use) and starts.
+constexpr long long max_integer_parameter = 1000000;
 int parse_int(const std::string& s) {
-    char* end = nullptr;
-    const long v = std::strtol(s.c_str(), &end, 10);
-    if (s.empty() || *end != '\0') throw BadValue{"expected an integer, got '" + s + "'"};
+    long long v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ptr != s.data() + s.size() || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
+        throw BadValue{"expected an integer, got '" + s + "'"};
+    // Checked before narrowing: an int would wrap (segments = 4294967344 became 48).
+    if (r.ec == std::errc::result_out_of_range || v < 0 || v > max_integer_parameter)
+        throw BadValue{"integer " + s + " is out of range: valid values are 0 to " + std::to_string(max_integer_parameter)};
     return static_cast<int>(v);
 }
 bool parse_bool(const std::string& s) {

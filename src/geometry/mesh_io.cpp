@@ -66,6 +66,15 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
     std::uint32_t n = 0;
     if (data.size() >= 84) std::memcpy(&n, data.data() + 80, 4);
     const bool binary = data.size() >= 84 && data.size() == 84 + 50ull * n;
+    // A binary header may begin with "solid" too: text is recognised by its keywords.
+    const bool text = data.compare(0, 5, "solid") == 0 &&
+                      (data.find("facet") != std::string::npos || data.find("endsolid") != std::string::npos);
+    if (!binary && !text && data.size() >= 84)
+        fail(path, 0,
+             "binary STL announces " + std::to_string(n) + " triangles (84 + 50 x " + std::to_string(n) + " = " +
+                 std::to_string(84 + 50ull * n) + " bytes) but the file has " + std::to_string(data.size()) +
+                 " bytes: it is truncated or padded",
+             "copy or export the mesh file again");
     if (binary) {
         corners.reserve(3ull * n);
         for (std::uint32_t f = 0; f < n; ++f) {
@@ -81,14 +90,21 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
     std::istringstream in(data);
     std::string line;
     int lineno = 0;
-    bool seen_solid = false;
-    int in_loop = 0;
+    bool seen_solid = false, seen_end = false, in_facet = false;
+    int in_loop = 0, facet_line = 0;
     while (std::getline(in, line)) {
         ++lineno;
         std::istringstream ls(line);
         std::string word;
         if (!(ls >> word)) continue;
         if (word == "solid") seen_solid = true;
+        else if (word == "endsolid") seen_end = true;
+        else if (word == "facet") {
+            if (in_facet) fail(path, lineno, "STL facet opened inside the facet of line " + std::to_string(facet_line),
+                               "each facet must end with 'endfacet'");
+            in_facet = true;
+            facet_line = lineno;
+        } else if (word == "endfacet") in_facet = false;
         else if (word == "vertex") {
             double x, y, z;
             if (!(ls >> x >> y >> z)) fail(path, lineno, "malformed STL vertex line", "expected 'vertex x y z'");
@@ -103,6 +119,11 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
         }
     }
     if (!seen_solid) fail(path, 0, "empty or truncated STL file");
+    if (in_facet || in_loop != 0)
+        fail(path, lineno, "truncated ASCII STL: the file ends inside the facet that begins at line " + std::to_string(facet_line),
+             "copy or export the mesh file again");
+    if (!seen_end)
+        fail(path, lineno, "truncated ASCII STL: no 'endsolid' line after the last facet", "copy or export the mesh file again");
     return from_soup(corners, name);
 }
 
@@ -229,11 +250,21 @@ MeshFormat format_from_path(const std::string& path, bool ascii_stl) {
 
 TriangleMesh read_mesh(const std::string& path) {
     const std::string name = std::filesystem::path(path).stem().string();
+    TriangleMesh m;
     switch (format_from_path(path)) {
-        case MeshFormat::off: return read_off(path, name);
-        case MeshFormat::obj: return read_obj(path, name);
-        default: return read_stl(path, name);
+        case MeshFormat::off: m = read_off(path, name); break;
+        case MeshFormat::obj: m = read_obj(path, name); break;
+        default: m = read_stl(path, name); break;
     }
+    if (m.triangles.empty())
+        fail(path, 0, "the mesh file holds no triangles", "export the wall surface again (a wall needs at least one triangle)");
+    for (const auto& t : m.triangles)
+        for (std::uint32_t i : t)
+            if (i < m.vertices.size() && !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) &&
+                                           std::isfinite(m.vertices[i].z)))
+                fail(path, 0, "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
+                     "repair or export the mesh again");
+    return m;
 }
 
 void write_mesh(const std::string& path, const TriangleMesh& m, MeshFormat format) {

@@ -15,8 +15,11 @@
 namespace screwdem::io {
 
 namespace {
+/// "<what> '<path>': no space left on device" (strerror with a lower-case first letter).
 [[noreturn]] void fail(const std::string& what, const std::string& path) {
-    throw std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
+    std::string e = std::strerror(errno);
+    if (!e.empty() && e[0] >= 'A' && e[0] <= 'Z' && !(e.size() > 1 && e[1] >= 'A' && e[1] <= 'Z')) e[0] = static_cast<char>(e[0] - 'A' + 'a');
+    throw OutputError(what + " '" + path + "': " + e);
 }
 }  // namespace
 
@@ -27,7 +30,7 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
 void write_file_atomically(const std::string& path, std::span<const std::string_view> pieces, bool durable) {
     const std::string tmp = path + ".tmp." + std::to_string(::getpid());
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) fail("cannot create", tmp);
+    if (fd < 0) fail("cannot create", path);
     for (const std::string_view content : pieces) {
         std::size_t done = 0;
         while (done < content.size()) {
@@ -38,7 +41,7 @@ void write_file_atomically(const std::string& path, std::span<const std::string_
                 ::close(fd);
                 ::unlink(tmp.c_str());
                 errno = e;
-                fail("cannot write", tmp);
+                fail("cannot write", path);
             }
             done += static_cast<std::size_t>(n);
         }
@@ -46,8 +49,10 @@ void write_file_atomically(const std::string& path, std::span<const std::string_
     // fsync so that a machine crash after the rename cannot leave an empty file under the new name;
     // a killed process alone would not need it (the page cache survives the process).
     if ((durable && ::fsync(fd) != 0) || ::close(fd) != 0) {
+        const int e = errno;
         ::unlink(tmp.c_str());
-        fail("cannot flush", tmp);
+        errno = e;
+        fail("cannot write", path);
     }
     if (::rename(tmp.c_str(), path.c_str()) != 0) {
         const int e = errno;
@@ -55,6 +60,24 @@ void write_file_atomically(const std::string& path, std::span<const std::string_
         errno = e;
         fail("cannot rename temporary file to", path);
     }
+}
+
+void overwrite_file_in_place(const std::string& path, std::string_view content) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) fail("cannot write", path);
+    std::size_t done = 0;
+    while (done < content.size()) {
+        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            const int e = errno;
+            ::close(fd);
+            errno = e;
+            fail("cannot write", path);
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    if (::fsync(fd) != 0 || ::close(fd) != 0) fail("cannot write", path);
 }
 
 std::string read_whole_file(const std::string& path) {

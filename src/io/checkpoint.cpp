@@ -188,6 +188,7 @@ void encode_payload(const Checkpoint& c, Writer& w) {
         w.put_string(k);
         w.put(v);
     }
+    w.put_string(c.case_text);
 }
 
 }  // namespace
@@ -315,6 +316,10 @@ Checkpoint read_checkpoint(const std::string& path) {
     for (std::uint64_t i = 0; i < na; ++i) {
         std::string k = r.get_string();
         c.accumulators[k] = r.get<double>();
+    }
+    if (version >= 3) {
+        r.section("case text");
+        c.case_text = r.get_string();
     }
     if (!r.at_end()) r.fail("unread bytes after the last section");
     return c;

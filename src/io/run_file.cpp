@@ -164,6 +164,21 @@ struct RunFile::Impl {
     }
     void resume();
     void resume_table(const std::string& path);
+    /// Removes the link `path` to an uncommitted object. Unlinking reads the object's header, which
+    /// a write that failed (disk full) or a kill may have left unwritten: then the link is moved
+    /// aside to "<path>.uncommitted<k>" instead, which needs only the parent group, so the name
+    /// is free for the next append (readers follow the commit counters, not the links).
+    void discard_link(const std::string& path) {
+        if (H5Ldelete(file.get(), path.c_str(), H5P_DEFAULT) >= 0) return;
+        for (int k = 0; k < 1000; ++k) {
+            const std::string aside = path + ".uncommitted" + std::to_string(k);
+            if (h5::exists(file.get(), aside)) continue;
+            h5::check(H5Lmove(file.get(), path.c_str(), file.get(), aside.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                      "move aside " + path);
+            return;
+        }
+        h5::fail("unlink " + path);
+    }
 
     void require_open() const {
         if (!file.valid()) throw std::logic_error("RunFile: " + h5_path + " is closed");
@@ -181,6 +196,7 @@ RunFile::RunFile(const std::string& folder, RunFileOptions options) : impl_(std:
     m.xdmf_path = m.folder + "/run.xmf";
     m.options = std::move(options);
     if (m.options.chunk_rows == 0) m.options.chunk_rows = 1;
+    h5::quiet_errors();
     if (m.options.resume) {
         m.resume();
         return;
@@ -233,6 +249,10 @@ void RunFile::Impl::resume() {
     for (std::size_t k = 0;; ++k) {
         const std::string name = "/snapshots/" + frame_name(k);
         if (!h5::exists(file.get(), name)) break;
+        if (k >= count) {  // never committed: possibly incomplete on disk (a kill, a full disk), so not opened
+            discard_link(name);
+            continue;
+        }
         h5::Handle g(H5Gopen2(file.get(), name.c_str(), H5P_DEFAULT), "open " + name);
         const bool kept = k == snapshots && k < count &&
                           h5::read_int_attribute(g.get(), "step", 0) <= static_cast<std::int64_t>(options.resume_step);
@@ -265,6 +285,10 @@ void RunFile::Impl::resume() {
             for (std::size_t k = 0;; ++k) {
                 const std::string path = "/meshes/" + mesh + "/" + frame_name(k);
                 if (!h5::exists(file.get(), path)) break;
+                if (k >= committed) {
+                    discard_link(path);
+                    continue;
+                }
                 h5::Handle g(H5Gopen2(file.get(), path.c_str(), H5P_DEFAULT), "open " + path);
                 const double t = h5::read_double_attribute(g.get(), "time", 0.0);
                 if (k == kept_frames && k < committed && t <= options.resume_time) {
@@ -312,7 +336,10 @@ void RunFile::Impl::resume_table(const std::string& path) {
 
 RunFile::~RunFile() {
     if (impl_ && impl_->file.valid()) {
-        H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+        if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) {
+            abandon();  // a write failed (disk full): keep the file at its last completed append
+            return;
+        }
         impl_->series.clear();
         impl_->tables.clear();
         impl_->snapshots_group.reset();
@@ -472,6 +499,26 @@ std::size_t RunFile::snapshot_count() const { return impl_->snapshots; }
 std::size_t RunFile::sample_count() const { return impl_->samples; }
 const std::string& RunFile::h5_path() const { return impl_->h5_path; }
 const std::string& RunFile::xdmf_path() const { return impl_->xdmf_path; }
+
+namespace {
+bool abandoned_flag = false;
+}  // namespace
+
+void RunFile::abandon() {
+    Impl& m = *impl_;
+    abandoned_flag = true;
+    if (!m.file.valid()) return;
+    for (auto& d : m.series) d.release();
+    for (auto& [path, t] : m.tables) t.first.release();
+    m.series.clear();
+    m.tables.clear();
+    m.snapshots_group.release();
+    m.series_group.release();
+    m.file.release();
+    abandoned_flag = true;
+}
+
+bool RunFile::abandoned_any() { return abandoned_flag; }
 
 void RunFile::close() {
     Impl& m = *impl_;

@@ -1,5 +1,7 @@
 #include "sections.hpp"
 
+#include <sstream>
+
 namespace screwdem::scene::detail {
 
 namespace {
@@ -20,6 +22,7 @@ std::string pair_fix(const std::string& a, const std::string& b) {
 void cross_checks(const TableReader& root, const Scene& scene) {
     if (scene.insertions.empty() && scene.imports.empty())
         root.fail_here("the case has no particles", "add an [[insertion]] (or an [[import]]) block");
+    if (scene.time.dt > 0) check_output_intervals(scene.output, scene.time.dt, "time.dt");
 
     // Every pair of materials that can touch needs coefficients: particle-particle among all particle
     // materials, particle-wall between each particle material and each wall material.
@@ -57,3 +60,26 @@ void cross_checks(const TableReader& root, const Scene& scene) {
 }
 
 }  // namespace screwdem::scene::detail
+
+namespace screwdem::scene {
+
+void check_output_intervals(const OutputSpec& output, double dt, const std::string& dt_key) {
+    const std::pair<const char*, double> intervals[] = {{"output.snapshot_interval", output.snapshot_interval},
+                                                         {"output.timeseries_interval", output.timeseries_interval},
+                                                         {"output.checkpoint_interval", output.checkpoint_interval}};
+    for (const auto& [key, value] : intervals) {
+        if (!(value > 0.0) || value >= dt) continue;
+        SourceLocation where = output.where;
+        for (const auto& [k, w] : output.interval_where)
+            if (k == key) where = w;
+        std::ostringstream what, fix;
+        what.precision(6);
+        fix.precision(6);
+        what << key << " = " << value << " s is below the time step dt = " << dt << " s (" << dt_key
+             << "): the run would have to write more than once per step";
+        fix << "give an interval >= dt (e.g. " << 100 * dt << " s for every 100 steps), or 0 for the default";
+        throw InputError(where, key, what.str(), fix.str());
+    }
+}
+
+}  // namespace screwdem::scene

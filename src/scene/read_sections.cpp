@@ -1,3 +1,4 @@
+#include <cmath>
 #include <string>
 
 #include "sections.hpp"
@@ -91,6 +92,13 @@ void read_domain(const TableReader& root, const MaterialNames& materials, Scene&
         d->missing("wall_material", "the box has plane walls and there are several materials: write "
                                     "wall_material = \"<name>\"");
     scene.gravity = d->vec3("gravity").value_or(scene.gravity);
+    // Standard gravity g0 = 9.80665 m/s^2 (CGPM 1901). Beyond 10^4 g0 (ultracentrifuges reach more,
+    // granular flows never do) the value is almost certainly a unit slip, e.g. mm/s^2.
+    const double g = norm(scene.gravity), g0 = 9.80665;
+    d->check(g <= 1e4 * g0, "gravity",
+             "|gravity| = " + format_number(g) + " m/s^2 = " + format_number(std::round(g / g0)) +
+                 " g is above 10^4 g (g = 9.80665 m/s^2)",
+             "give the acceleration in m/s^2, e.g. gravity = [0, 0, -9.81]");
 }
 
 ContactSpec read_contact(const TableReader& root) {
@@ -231,6 +239,7 @@ OutputSpec read_output(const TableReader& root) {
     auto interval = [&](const char* key, double fallback) {
         const double v = r->number(key, fallback);
         r->check(v >= 0.0, key, std::string(key) + " must be >= 0 s" + got(v), "give seconds, or 0 for the default");
+        if (r->has(key)) o.interval_where.emplace_back(r->key_path(key), r->where(key));
         return v;
     };
     o.snapshot_interval = interval("snapshot_interval", o.snapshot_interval);

@@ -9,6 +9,18 @@
 
 namespace screwdem::scene::detail {
 
+namespace {
+/// 'key' (built by appending: GCC 12 warns falsely, -Wrestrict, on "'" + std::string(...)).
+std::string quoted_key(std::string_view key) {
+    std::string s;
+    s.reserve(key.size() + 2);
+    s += '\'';
+    s += key;
+    s += '\'';
+    return s;
+}
+}  // namespace
+
 SourceLocation LoadContext::locate(std::string_view path, const toml::source_region& region) const {
     // The last override wins, so search from the back.
     for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
@@ -100,7 +112,7 @@ void TableReader::fail_here(const std::string& what, const std::string& fix) con
 }
 
 void TableReader::reject(std::string_view key, const std::string& reason, const std::string& fix) const {
-    if (has(key)) fail(key, "'" + std::string(key) + "' " + reason, fix);
+    if (has(key)) fail(key, quoted_key(key) + " " + reason, fix);
 }
 
 void TableReader::missing(std::string_view key, const std::string& fix) const {
@@ -109,15 +121,40 @@ void TableReader::missing(std::string_view key, const std::string& fix) const {
 
 void TableReader::wrong_type(std::string_view key, const std::string& expected, const std::string& example) const {
     const toml::node* n = node(key);
-    fail(key, "'" + std::string(key) + "' must be " + expected + ", not " + describe_type(*n), "write " + example);
+    fail(key, quoted_key(key) + " must be " + expected + ", not " + describe_type(*n), "write " + example);
 }
+
+namespace {
+/// Integers that a double holds exactly: |v| <= 2^53 (IEEE 754 binary64 has a 53-bit significand).
+constexpr std::int64_t exact_integer_limit = std::int64_t{1} << 53;
+
+/// The value of a number node as a double, or nullopt when it is an integer a double cannot hold
+/// exactly (toml++ then gives no double at all; such a value is never meant as a float key).
+std::optional<double> as_double(const toml::node& n) {
+    if (n.is_integer()) {
+        const std::int64_t i = *n.value_exact<std::int64_t>();
+        if (i > exact_integer_limit || i < -exact_integer_limit) return std::nullopt;
+        return static_cast<double>(i);
+    }
+    return n.value<double>();
+}
+
+std::string integer_range_fix(std::string_view what) {
+    return std::string(what) + " beyond +-2^53 = +-9007199254740992 is not exactly representable: write it as a float "
+                               "(e.g. 1e16) or give a value in range";
+}
+}  // namespace
 
 std::optional<double> TableReader::number(std::string_view key) const {
     const toml::node* n = node(key);
     if (!n) return std::nullopt;
     if (!n->is_number()) wrong_type(key, "a number", std::string(key) + " = <number> (plain SI value: no quotes, no unit)");
-    const double v = n->value<double>().value_or(0.0);
-    check(std::isfinite(v), key, "'" + std::string(key) + "' must be finite", "give a finite number");
+    const std::optional<double> v = as_double(*n);
+    if (!v)
+        fail(key, quoted_key(key) + " = " + std::to_string(*n->value_exact<std::int64_t>()) +
+                      " is an integer outside the range of a number key (-2^53 to 2^53)",
+             integer_range_fix("an integer"));
+    check(std::isfinite(*v), key, quoted_key(key) + " must be finite", "give a finite number");
     return v;
 }
 
@@ -132,13 +169,13 @@ std::optional<std::uint64_t> TableReader::count(std::string_view key) const {
     const std::string example = std::string(key) + " = 1000 (a whole number >= 0)";
     if (n->is_integer()) {
         const std::int64_t v = n->value<std::int64_t>().value_or(0);
-        check(v >= 0, key, "'" + std::string(key) + "' must be >= 0 (got " + std::to_string(v) + ")", "write " + example);
+        check(v >= 0, key, quoted_key(key) + " must be >= 0 (got " + std::to_string(v) + ")", "write " + example);
         return static_cast<std::uint64_t>(v);
     }
     if (n->is_floating_point()) {
         const double v = n->value<double>().value_or(0.0);
         check(std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1.8e19, key,
-              "'" + std::string(key) + "' must be a whole number >= 0 (got " + format_number(v) + ")", "write " + example);
+              quoted_key(key) + " must be a whole number >= 0 (got " + format_number(v) + ")", "write " + example);
         return static_cast<std::uint64_t>(v);
     }
     wrong_type(key, "an integer", example);
@@ -170,14 +207,18 @@ std::optional<Vec3> TableReader::vec3(std::string_view key) const {
     const toml::array* a = n->as_array();
     if (!a) wrong_type(key, "an array of three numbers", example);
     if (a->size() != 3)
-        fail(key, "'" + std::string(key) + "' must have 3 components, not " + std::to_string(a->size()), "write " + example);
+        fail(key, quoted_key(key) + " must have 3 components, not " + std::to_string(a->size()), "write " + example);
     Vec3 v;
     for (int i = 0; i < 3; ++i) {
         const toml::node& e = *a->get(static_cast<std::size_t>(i));
         if (!e.is_number())
             fail(key, "component " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " + describe_type(e),
                  "write " + example);
-        v[i] = e.value<double>().value_or(0.0);
+        const std::optional<double> x = as_double(e);
+        if (!x)
+            fail(key, "component " + std::to_string(i) + " of '" + std::string(key) +
+                          "' is an integer outside -2^53 to 2^53", integer_range_fix("an integer"));
+        v[i] = *x;
         check(std::isfinite(v[i]), key, "component " + std::to_string(i) + " of '" + std::string(key) + "' must be finite",
               "write " + example);
     }
@@ -196,7 +237,11 @@ std::optional<std::vector<double>> TableReader::numbers(std::string_view key) co
         if (!e.is_number())
             fail(key, "element " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " + describe_type(e),
                  "write " + example);
-        out.push_back(e.value<double>().value_or(0.0));
+        const std::optional<double> x = as_double(e);
+        if (!x)
+            fail(key, "element " + std::to_string(i) + " of '" + std::string(key) + "' is an integer outside -2^53 to 2^53",
+                 integer_range_fix("an integer"));
+        out.push_back(*x);
         check(std::isfinite(out.back()), key, "element " + std::to_string(i) + " must be finite", "write " + example);
     }
     return out;
@@ -234,7 +279,7 @@ std::vector<TableReader> TableReader::tables(std::string_view key, const std::st
         const std::string hint = n->is_table() ? " (single brackets make one table; [[" + std::string(key) +
                                                      "]] adds an entry to the array)"
                                                : "";
-        fail(key, "'" + std::string(key) + "' must be an array of tables, not " + describe_type(*n) + hint,
+        fail(key, quoted_key(key) + " must be an array of tables, not " + describe_type(*n) + hint,
              "write each entry as [[" + std::string(key) + "]] followed by its keys");
     }
     for (std::size_t i = 0; i < a->size(); ++i) {

@@ -245,6 +245,21 @@ InsertionReport fill_region(particles::ParticleStore& store, const scene::Insert
     return rep;
 }
 
+std::uint64_t clear_trial_positions(const scene::InsertionSpec& spec, const domain::Box& box,
+                                    const ClearancePredicate& clear, std::uint64_t trials) {
+    std::mt19937_64 rng(spec.seed ^ 0x9e3779b97f4a7c15ULL);  // its own generator: the run's stays untouched
+    const SizeSampler sizes(spec.size);
+    const double r = sizes.max_radius();
+    std::uint64_t ok = 0;
+    for (std::uint64_t k = 0; k < trials; ++k) {
+        Vec3 x;
+        if (!sample_centre(spec.region, r, rng, x)) break;
+        x = box.wrap(x);
+        if (inside_box(box, x, r) && (!clear || clear(x, r))) ++ok;
+    }
+    return ok;
+}
+
 RateInserter::RateInserter(const scene::InsertionSpec& spec, std::uint32_t material_index, double density)
     : spec_(spec), material_(material_index), density_(density), sizes_(spec.size) {}
 

@@ -1,6 +1,7 @@
 #include "screwdem/sim/run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -10,12 +11,15 @@
 #include <unordered_map>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/stop.hpp"
 #include "screwdem/io/atomic_file.hpp"
 #include "screwdem/io/checkpoint.hpp"
 #include "screwdem/io/json.hpp"
+#include "screwdem/scene/load_case.hpp"
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/measure/feed_rate.hpp"
 #include "screwdem/core/constants.hpp"
+#include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/simulation.hpp"
 #include "cg_output.hpp"
 
@@ -28,9 +32,6 @@ namespace screwdem::sim {
 namespace fs = std::filesystem;
 
 namespace {
-
-volatile std::sig_atomic_t stop_requested = 0;
-extern "C" void on_stop_signal(int) { stop_requested = 1; }
 
 int thread_count() {
 #ifdef SCREWDEM_HAVE_OPENMP
@@ -73,8 +74,14 @@ struct Schedule {
     double interval = 0.0;
     double next = 0.0;
     bool due(double t, double dt) const { return interval > 0 && t >= next - 0.5 * dt; }
+    /// Moves `next` past t in O(1): whole intervals are skipped at once, and an interval that
+    /// cannot move `next` (below dt, or below the rounding of next) fires on the next step, so no
+    /// interval can make this loop forever (intervals below dt are rejected at load anyway).
     void advance(double t, double dt) {
-        while (interval > 0 && next <= t + 0.5 * dt) next += interval;
+        if (!(interval > 0) || next > t + 0.5 * dt) return;
+        const double skipped = std::floor((t + 0.5 * dt - next) / interval) + 1.0;
+        next += skipped * interval;
+        if (!(next > t + 0.5 * dt) || !std::isfinite(next)) next = t + dt;
     }
 };
 
@@ -94,6 +101,7 @@ void check_case(const scene::Scene& sc, std::ostream& out) {
 }
 
 void check_case(const Simulation& sim, const scene::Scene& sc, std::ostream& out) {
+    if (sc.time.dt == 0) scene::check_output_intervals(sc.output, sim.dt(), "time.rayleigh_fraction");
     const auto& ts = sim.time_scales();
     const auto& p = sim.particles();
     const double steps = sc.time.end_time / sim.dt();
@@ -111,12 +119,77 @@ void check_case(const Simulation& sim, const scene::Scene& sc, std::ostream& out
     out << "stability limit dt <= " << ts.stability_limit << " s\n";
     out << "run             " << sc.time.end_time << " s = " << static_cast<std::uint64_t>(steps + 0.5) << " steps\n";
     out << "memory          " << human_bytes(static_cast<double>(sim.memory_bytes())) << " (estimate at start)\n";
-    out << "check: OK\n";
+    out << "check: OK\n" << std::flush;  // before the estimate: a reader of a pipe sees the report at once
 }
+
+namespace {
+
+/// What a run leaves in its output folder (summary.json, checkpoints, run.h5, ...), or "".
+std::string previous_run_in(const fs::path& dir) {
+    std::size_t checkpoints = 0;
+    if (fs::is_directory(dir / "checkpoints"))
+        for (const auto& e : fs::directory_iterator(dir / "checkpoints")) checkpoints += e.path().extension() == ".ckpt";
+    std::string what;
+    for (const char* f : {"run.h5", "summary.json"})
+        if (fs::exists(dir / f)) what += std::string(what.empty() ? "" : ", ") + f;
+    if (checkpoints > 0) what += (what.empty() ? "" : ", ") + std::to_string(checkpoints) + " checkpoint(s)";
+    return what;
+}
+
+/// Removes the files a run writes (not anything else the folder may hold).
+void clear_previous_run(const fs::path& dir) {
+    for (const char* f : {"run.h5", "run.xmf", "summary.json", "case.toml", "fields.xmf"}) fs::remove(dir / f);
+    if (fs::is_directory(dir / "checkpoints"))
+        for (const auto& e : fs::directory_iterator(dir / "checkpoints"))
+            if (e.path().extension() == ".ckpt" || e.path().filename().string().find(".ckpt.tmp.") != std::string::npos)
+                fs::remove(e.path());
+}
+
+/// The resolved case text followed by the content hashes of the files it reads (particles,
+/// meshes): what a checkpoint records and a restart compares key by key.
+std::string case_identity(const scene::Scene& sc) {
+    std::ostringstream t;
+    t << sc.resolved_toml << "\n[content_hashes]\n";
+    auto hash_of = [](const std::string& path) {
+        std::string bytes;
+        try {
+            bytes = io::read_whole_file(path);
+        } catch (const InputError&) {
+            return std::string("unreadable");  // reported by the set-up, which reads it too
+        }
+        char h[64];
+        std::snprintf(h, sizeof h, "fnv1a64:%016llx (%zu bytes)",
+                      static_cast<unsigned long long>(io::fnv1a64(bytes.data(), bytes.size())), bytes.size());
+        return std::string(h);
+    };
+    for (std::size_t k = 0; k < sc.imports.size(); ++k)
+        t << "\"import." << k << "\" = \"" << hash_of(sc.imports[k].file) << "\"\n";
+    for (std::size_t k = 0; k < sc.meshes.size(); ++k)
+        if (!sc.meshes[k].file.empty()) t << "\"mesh." << k << "\" = \"" << hash_of(sc.meshes[k].file) << "\"\n";
+    return t.str();
+}
+
+}  // namespace
 
 int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, std::ostream& err) {
     fs::create_directories(opt.out_dir);
+    // A folder that holds another run is not written into unless asked (its checkpoints would be
+    // mixed with the new run's, and a later --restart would continue the wrong run).
+    const bool in_place = !opt.restart_dir.empty() && fs::exists(opt.restart_dir) &&
+                          fs::equivalent(fs::path(opt.out_dir), fs::path(opt.restart_dir));
+    if (!in_place) {
+        if (const std::string previous = previous_run_in(opt.out_dir); !previous.empty()) {
+            if (!opt.overwrite)
+                throw InputError({opt.out_dir}, "--out",
+                                 "the output folder already holds a run (" + previous + ")",
+                                 "choose another --out, continue that run with --restart " + opt.out_dir +
+                                     ", or add --overwrite to replace it");
+            clear_previous_run(opt.out_dir);
+            err << "note: --overwrite: removed the previous run in '" << opt.out_dir << "' (" << previous << ")\n";
+        }
+    }
     fs::create_directories(fs::path(opt.out_dir) / "checkpoints");
+    const std::string identity = case_identity(sc);
     // A restart reads the checkpoint first, so the simulation is set up without importing or
     // generating the particles it is about to replace; the checkpoint is moved in, not copied.
     std::string ck;
@@ -127,8 +200,22 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             throw InputError({opt.restart_dir}, "--restart", "no checkpoint found in '" + opt.restart_dir + "/checkpoints'",
                              "restart from the output folder of a run that wrote checkpoints ([output] checkpoint_interval)");
         restart = io::read_checkpoint(ck);
+        // Checkpoints before format version 3 have no case text: the case hash of restore() is
+        // then the only check.
+        if (!restart->case_text.empty())
+            if (const auto d = scene::first_case_difference(restart->case_text, identity, "the checkpoint's case", "this case"))
+                throw InputError({ck}, "--restart", "the checkpoint was written by a different case: " + *d,
+                                 "restart with the case file, --set overrides and particle/mesh files of the original "
+                                 "run (only title, time.end_time and [output] may change), or start a new run with "
+                                 "another --out");
     }
+    const auto wall_start = std::chrono::steady_clock::now();
+    if (!restart) check_memory(sc, opt.force);
     Simulation sim = restart ? Simulation(sc, opt.threads, *restart) : Simulation(sc, opt.threads);
+    // From here on a stop (SIGINT, SIGTERM, the wall-time limit) is acted on by the stepping loop,
+    // which writes the last state and a checkpoint; before, there is nothing a stop could lose.
+    const stop::Deferred deferred_stops;
+    if (sc.time.dt == 0) scene::check_output_intervals(sc.output, sim.dt(), "time.rayleigh_fraction");
 
     std::uint64_t start_step = 0;
     if (restart) {
@@ -147,6 +234,21 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     const bool resume = !opt.restart_dir.empty() && fs::exists(fs::path(opt.out_dir) / "run.h5") &&
                         fs::equivalent(fs::path(opt.out_dir), fs::path(opt.restart_dir));
     io::write_file_atomically((fs::path(opt.out_dir) / "case.toml").string(), sc.resolved_toml);
+    const std::string summary_path = (fs::path(opt.out_dir) / "summary.json").string();
+    {
+        // A summary that says "running" until the run ends, padded to 8 KiB with trailing white
+        // space (valid JSON): the final summary can then be written over it in place even when
+        // the disk has filled up meanwhile (a new file would need new blocks).
+        io::JsonObject s;
+        s.set("status", "running");
+        s.set("case", sc.source_file);
+        std::string text = io::to_json(s);
+        if (text.size() < 8192) {
+            text.resize(8191, ' ');
+            text += '\n';
+        }
+        io::write_file_atomically(summary_path, text);
+    }
 
     io::RunFileOptions ro;
     ro.extra_series = {{"wall_contacts", "1"},     {"momentum_x", "kg m/s"}, {"momentum_y", "kg m/s"},
@@ -176,6 +278,10 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     Schedule snap{sc.output.snapshot_interval, sim.time()}, series{sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : end / 100, sim.time()},
         ckpt{sc.output.checkpoint_interval, sim.time() + sc.output.checkpoint_interval};
     const double log_every = sc.output.log_interval > 0 ? sc.output.log_interval : 5.0;
+    if (!(end / dt < 1e15))
+        throw InputError(sc.time.where, "time.end_time",
+                         "time.end_time / dt = " + std::to_string(end / dt) + " steps: more than 10^15, the run cannot end",
+                         "shorten time.end_time or enlarge the time step");
     const std::uint64_t total_steps = static_cast<std::uint64_t>(end / dt + 0.5);
 
     double max_overlap_seen = 0.0;
@@ -294,15 +400,13 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     auto write_checkpoint = [&] {
         write_wall_stress();
         if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
-        const auto c = sim.checkpoint();
+        auto c = sim.checkpoint();
+        c.case_text = identity;
         char name[64];
         std::snprintf(name, sizeof name, "step%012llu.ckpt", static_cast<unsigned long long>(c.step));
         io::write_checkpoint((fs::path(opt.out_dir) / "checkpoints" / name).string(), c);
     };
 
-    stop_requested = 0;
-    auto old_int = std::signal(SIGINT, on_stop_signal);
-    auto old_term = std::signal(SIGTERM, on_stop_signal);
 
     out << "screwdem run " << sc.source_file << " -> " << opt.out_dir << "\n"
         << "  " << sim.particle_count() << " particles, dt = " << dt << " s, " << total_steps << " steps, "
@@ -322,9 +426,14 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     double particle_steps = 0;
     std::string status = "finished", failure;
     int code = 0;
+    bool output_failed = false;
     try {
         while (sim.step_count() < total_steps) {
-            if (stop_requested) { status = "stopped (signal)"; break; }
+            if (const int sig = stop::requested) {
+                status = stop::reason(sig);
+                code = stop::exit_code(sig);
+                break;
+            }
             const double t_next = sim.time() + dt;
             if (series.due(t_next, dt)) sim.request_energy();
             const bool cg_step = !cgout.empty() && cgout.due_next(sim);
@@ -344,7 +453,11 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             if ((sim.step_count() & 63) == 0) {
                 const auto now = std::chrono::steady_clock::now();
                 const double wall = std::chrono::duration<double>(now - wall0).count();
-                if (opt.max_wall_seconds > 0 && wall > opt.max_wall_seconds) { status = "stopped (max wall time)"; break; }
+                if (opt.max_wall_seconds > 0 && std::chrono::duration<double>(now - wall_start).count() > opt.max_wall_seconds) {
+                    status = stop::reason(SIGALRM);
+                    code = stop::exit_wall_time;
+                    break;
+                }
                 if (std::chrono::duration<double>(now - last_log).count() >= (opt.progress_bar ? 0.5 : log_every)) {
                     last_log = now;
                     const double frac = static_cast<double>(sim.step_count() - start_step) /
@@ -369,19 +482,48 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         status = "failed";
         failure = e.what();
         code = 1;
+    } catch (const OutputError& e) {
+        // Disk full (or similar) while writing run.h5 or a checkpoint: run.h5 keeps everything up
+        // to its last completed append, and --restart continues from the last checkpoint written
+        // before the failure; nothing more is written to the files that failed.
+        status = "failed";
+        failure = e.what();
+        output_failed = true;
+        code = 1;
     }
     if (opt.progress_bar) err << "\n";
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-    // Last state: always written, also after a failure (the snapshot shows what went wrong).
-    if (code == 0) sample();
-    else write_removed();
-    rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
-    write_wall_stress();
-    if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
-    if (code == 0) write_checkpoint();
+    // Last state: always written, also after a failure (the snapshot shows what went wrong); a
+    // stop on request also writes a checkpoint, from which --restart continues.
+    const bool failed = status == "failed";
+    if (!output_failed) {
+        try {
+            if (!failed) sample();
+            else write_removed();
+            rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
+            write_wall_stress();
+            if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
+            if (!failed) write_checkpoint();
+        } catch (const OutputError& e) {
+            status = "failed";
+            failure = e.what();
+            output_failed = true;
+            code = 1;
+        }
+    }
+
+    if (!output_failed) {
+        try {
+            rf.close();
+        } catch (const OutputError& e) {
+            status = "failed";
+            failure = e.what();
+            output_failed = true;
+            code = 1;
+        }
+    }
+    if (output_failed) rf.abandon();
 
     const Diagnostics d = sim.diagnostics();
     io::JsonObject s;
@@ -439,8 +581,15 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     }
     s.set("contact_law", sim.law_description());
     s.set("effects", sim.effects().describe());
-    io::write_json_file((fs::path(opt.out_dir) / "summary.json").string(), s);
-    rf.close();
+    try {
+        io::write_json_file(summary_path, s);
+    } catch (const OutputError&) {
+        try {
+            io::overwrite_file_in_place(summary_path, io::to_json(s));
+        } catch (const OutputError& e) {
+            err << "screwdem: summary.json not written: " << e.what() << "\n";
+        }
+    }
 
     out << status << ": " << sim.step_count() << " steps, t = " << sim.time() << " s, " << human_seconds(wall)
         << " wall, " << std::setprecision(3) << particle_steps / std::max(wall, 1e-9) << " particle-steps/s\n"
@@ -448,7 +597,13 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     if (sim.remover().lost_count() > 0)
         err << "warning: " << sim.remover().lost_count()
             << " particle(s) left the domain through its faces; they are recorded in run.h5 /outlet/removed (outlet = -1)\n";
-    if (code != 0) err << "screwdem: simulation stopped: " << failure << "\n";
+    if (output_failed)
+        err << "screwdem: error: " << failure << "\n  run.h5 holds everything written before; free space, then continue "
+            << "from the last checkpoint with --restart " << opt.out_dir << "\n";
+    else if (failed) err << "screwdem: simulation stopped: " << failure << "\n";
+    else if (code != 0)
+        err << "screwdem: " << status << " at t = " << sim.time() << " s; checkpoint written: continue with --restart "
+            << opt.out_dir << " (exit code " << code << ")\n";
     return code;
 }
 

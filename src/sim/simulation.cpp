@@ -101,6 +101,22 @@ TriangleMesh mesh_of(const scene::MeshWallSpec& spec, std::ostream* warn) {
     return m;
 }
 
+/// Degenerate triangles are dropped by MeshWall (no normal): say how many, and refuse a wall
+/// left without any (particles would pass through it unnoticed).
+void warn_dropped_triangles(const walls::MeshWall& wall, const scene::MeshWallSpec& spec) {
+    const std::size_t dropped = wall.dropped_triangles();
+    if (dropped == 0) return;
+    std::ostringstream w;
+    w << "mesh '" << wall.name() << "'" << (spec.file.empty() ? "" : " (" + spec.file + ")") << ": " << dropped << " of "
+      << dropped + wall.triangle_count() << " triangles dropped as degenerate (area below " << walls::degenerate_area_ratio
+      << " x its longest edge^2, or a repeated vertex)";
+    const std::string what = w.str();
+    if (wall.triangle_count() == 0)
+        throw InputError(spec.where, "mesh", what + ": no triangle is left",
+                         "repair the mesh (every triangle is degenerate), or remove this [[mesh]]");
+    std::cerr << "warning: " << what << "; particles pass through where they were\n";
+}
+
 walls::WallMotion motion_of(const scene::MeshWallSpec& spec) {
     walls::WallMotion m;
     m.start_time = spec.start_time;
@@ -229,6 +245,15 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     s.scales.stability_limit = std::min(0.2 * t_contact, scene.contact.normal == scene::NormalModel::hertz ? 0.5 * t_rayleigh : 1e300);
     s.dt = scene.time.dt > 0 ? scene.time.dt : scene.time.rayleigh_fraction * t_rayleigh;
     s.scales.dt = s.dt;
+    if (t_rayleigh < 1e300 && !(s.dt >= 1e-12 * t_rayleigh)) {
+        // Far below any useful resolution (0.05–0.3 t_R is usual): such a dt is a typo, and as
+        // small as 5e-324 s it made end_time / dt overflow the step count.
+        std::ostringstream msg, fix;
+        msg << "time step " << s.dt << " s is below 1e-12 x the Rayleigh time " << t_rayleigh << " s (dt/t_R = "
+            << s.dt / t_rayleigh << ")";
+        fix << "use dt = 0.05 to 0.3 t_R, e.g. time.dt = " << 0.1 * t_rayleigh << " (or time.rayleigh_fraction = 0.1)";
+        throw InputError(scene.time.where, scene.time.dt > 0 ? "time.dt" : "time.rayleigh_fraction", msg.str(), fix.str());
+    }
     if (s.dt > s.scales.stability_limit) {
         std::ostringstream msg, fix;
         msg << "time step " << s.dt << " s is above the stability limit " << s.scales.stability_limit
@@ -254,6 +279,7 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
                       << "' bounds a solid (closed, normals outward): insertion keeps particle centres out of it\n";
         const std::size_t k = s.meshes.add(
             walls::MeshWall(std::move(mesh), s.table.index_of(m.material, m.where), motion_of(m)), 2.0 * (r_max + skin));
+        warn_dropped_triangles(s.meshes[k].wall, m);
         if (m.stress_axial_bins > 0) {
             walls::StressBinning b;
             b.axis_point = m.stress_axis_point;
@@ -281,6 +307,15 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
             const auto rep = fill_region(s.store, ins, mat, rho, s.box, clear, s.next_id, rng);
             s.inserted += rep.inserted;
         } else {
+            // A region that can never place a particle (outside the domain, inside a solid) would
+            // make the rate insertion silently insert nothing.
+            constexpr std::uint64_t trials = 1000;
+            if (!restart && clear_trial_positions(ins, s.box, clear, trials) == 0)
+                throw InputError(ins.where, "insertion.region",
+                                 "the rate insertion region yields no particle: 0 of " + std::to_string(trials) +
+                                     " random positions hold a particle of the largest radius inside the domain and clear "
+                                     "of the meshes",
+                                 "move or enlarge the region (it must lie in [domain] and outside closed meshes)");
             s.rate_inserters.emplace_back(ins, mat, rho);
         }
     }

@@ -34,16 +34,16 @@ MeshWall::MeshWall(const TriangleMesh& mesh, std::uint32_t material, WallMotion 
     if (norm2(motion_.axis_direction) > 0.0) axis_ = normalized(motion_.axis_direction);
     weld(mesh, options.weld_tolerance);
 
-    // Precompute Ericson data; drop zero-area triangles (their normal is undefined).
+    // Precompute Ericson data; drop degenerate triangles (their normal is undefined). The test is
+    // per triangle: relative to the largest triangle, one far stray triangle once made a whole
+    // floor "degenerate" (every bead fell through).
     std::vector<std::array<std::uint32_t, 3>> kept;
     kept.reserve(triangles_.size());
-    double max_area = 0.0;
-    for (const auto& t : triangles_)
-        max_area = std::max(max_area, norm(cross(vertices_[t[1]] - vertices_[t[0]], vertices_[t[2]] - vertices_[t[0]])));
     for (const auto& t : triangles_) {
         const Vec3 &a = vertices_[t[0]], &b = vertices_[t[1]], &c = vertices_[t[2]];
         const double twice_area = norm(cross(b - a, c - a));
-        if (!(twice_area > 1e-14 * max_area) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+        const double longest2 = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
+        if (!(0.5 * twice_area > degenerate_area_ratio * longest2) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
             ++dropped_;
             continue;
         }

@@ -51,4 +51,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// An output file that could not be written (disk full, quota, permissions): the message names
+/// the file and the system error, e.g. "cannot write 'runs/x/run.h5': no space left on device".
+class OutputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
 }  // namespace screwdem

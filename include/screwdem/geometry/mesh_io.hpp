@@ -18,6 +18,9 @@ enum class MeshFormat { stl_ascii, stl_binary, off, obj };
 MeshFormat format_from_path(const std::string& path, bool ascii_stl = false);
 
 /// Reads an STL (ASCII or binary, detected from the content), OFF or OBJ file. name = file stem.
+/// Throws InputError naming the file for an empty mesh (no triangle), a truncated file (binary STL
+/// shorter or longer than its triangle count, ASCII STL ending inside a facet or without
+/// 'endsolid') and non-finite (NaN, infinite) vertex coordinates.
 TriangleMesh read_mesh(const std::string& path);
 /// Writes mesh in the given format; throws InputError if the file cannot be written.
 void write_mesh(const std::string& path, const TriangleMesh& mesh, MeshFormat format);

@@ -19,6 +19,12 @@ void write_file_atomically(const std::string& path, std::string_view content, bo
 /// The same for content given as consecutive pieces (written in order, never joined in memory).
 void write_file_atomically(const std::string& path, std::span<const std::string_view> pieces, bool durable = true);
 
+/// Rewrites `path` in place (truncate, write, fsync): not atomic, but it needs no disk space beyond
+/// the blocks the file already held, so a small file that was written earlier with room to spare
+/// can still be updated on a full disk (summary.json after a disk-full failure). Throws
+/// screwdem::OutputError naming the file and the system error.
+void overwrite_file_in_place(const std::string& path, std::string_view content);
+
 /// Reads a whole file into a string; throws screwdem::InputError naming the file when it cannot
 /// be opened or read.
 std::string read_whole_file(const std::string& path);

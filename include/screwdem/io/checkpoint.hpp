@@ -59,11 +59,16 @@ struct Checkpoint {
     std::map<std::string, std::string> rng_states;  ///< named generator states (see rng_state())
     std::map<std::string, double> accumulators;     ///< named scalar accumulators (mass removed [kg], ...)
     std::string case_hash;            ///< hash of the resolved case; a restart checks it matches
+    /// The resolved case (case.toml as the run wrote it) followed by a [content_hashes] table of
+    /// the imported particle and mesh files; a restart compares it key by key with its own case
+    /// and names the first key that differs. Empty in checkpoints of format versions 1 and 2.
+    std::string case_text;
 };
 
 /// Current checkpoint format version written by write_checkpoint. Version 2 added the mesh
-/// history section; version 1 files (without it) are still read, with an empty mesh history.
-inline constexpr std::uint32_t checkpoint_format_version = 2;
+/// history section, version 3 the case text; older files are still read (with an empty mesh
+/// history, an empty case text).
+inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 /// Writes `c` to `path` atomically (temp + fsync + rename). Throws std::invalid_argument when the
 /// arrays are inconsistent and std::runtime_error when the file cannot be written.

@@ -12,14 +12,54 @@
 #include <utility>
 #include <vector>
 
+#include "screwdem/core/error.hpp"
+
 namespace screwdem::io::h5 {
+
+/// Stops the library from printing its error stack on stderr (hundreds of lines for one failed
+/// write); screwdem reports the failure itself, in one line built by fail(). Idempotent.
+inline void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+namespace detail {
+/// The system error a failed HDF5 call left on its error stack: the file driver records
+/// "filename = '...', ..., errno = N, error message = '...'" (H5FDsec2.c).
+struct SystemError {
+    std::string file, message;
+};
+inline herr_t find_system_error(unsigned, const H5E_error2_t* e, void* data) {
+    auto* out = static_cast<SystemError*>(data);
+    if (!e->desc || !out->message.empty()) return 0;
+    const std::string d = e->desc;
+    const auto text_after = [&](const std::string& tag) -> std::string {
+        const auto b = d.find(tag);
+        if (b == std::string::npos) return {};
+        const auto e2 = d.find('\'', b + tag.size());
+        return e2 == std::string::npos ? std::string() : d.substr(b + tag.size(), e2 - b - tag.size());
+    };
+    out->message = text_after("error message = '");
+    if (!out->message.empty()) out->file = text_after("filename = '");
+    return 0;
+}
+}  // namespace detail
+
+/// Throws for a failed call: screwdem::OutputError "cannot write '<file>': no space left on
+/// device (HDF5: <what>)" when the library recorded a system error, else std::runtime_error
+/// ("HDF5: <what>"). Reads the error stack, so call it right after the failing call.
+[[noreturn]] inline void fail(const std::string& what) {
+    detail::SystemError se;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, detail::find_system_error, &se);
+    if (se.message.empty()) throw std::runtime_error("HDF5: " + what);
+    std::string m = se.message;
+    if (m.size() > 1 && m[0] >= 'A' && m[0] <= 'Z' && !(m[1] >= 'A' && m[1] <= 'Z')) m[0] = static_cast<char>(m[0] - 'A' + 'a');
+    throw OutputError("cannot write '" + se.file + "': " + m + " (HDF5: " + what + ")");
+}
 
 /// Owns one HDF5 identifier and closes it with the matching H5?close on destruction.
 class Handle {
 public:
-    /// Takes ownership of id (negative ids, i.e. failures, throw with `what`).
+    /// Takes ownership of id (negative ids, i.e. failures, throw through fail(what)).
     Handle(hid_t id, const std::string& what) : id_(id) {
-        if (id_ < 0) throw std::runtime_error("HDF5: " + what);
+        if (id_ < 0) fail(what);
     }
     Handle() = default;
     Handle(const Handle&) = delete;
@@ -35,6 +75,8 @@ public:
     ~Handle() { reset(); }
     /// The raw identifier for C API calls.
     hid_t get() const { return id_; }
+    /// Gives up the identifier without closing it (RunFile::abandon()).
+    hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }
     /// True when an identifier is held.
     bool valid() const { return id_ >= 0; }
     /// Closes the identifier now (safe to call twice).
@@ -57,9 +99,9 @@ private:
     hid_t id_ = H5I_INVALID_HID;
 };
 
-/// Throws std::runtime_error("HDF5: what") when status < 0.
+/// Throws (see fail()) when status < 0.
 inline void check(herr_t status, const std::string& what) {
-    if (status < 0) throw std::runtime_error("HDF5: " + what);
+    if (status < 0) fail(what);
 }
 
 /// HDF5 memory/file type of a C++ element type.
@@ -207,6 +249,8 @@ public:
         check(H5Dset_extent(set_.get(), newdims), "truncate dataset");
         rows_ = rows;
     }
+    /// Gives up the dataset identifier without closing it.
+    void release() { set_.release(); }
     /// Rows written so far.
     hsize_t rows() const { return rows_; }
     /// Columns (0 for a 1-D dataset).

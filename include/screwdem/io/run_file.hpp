@@ -125,6 +125,15 @@ public:
     /// Flushes and closes the file (also done by the destructor); further calls throw.
     void close();
 
+    /// After a failed write (disk full): gives up the file without writing anything more, so it
+    /// keeps the state of its last completed append (the same state a kill leaves, readable).
+    /// The HDF5 identifiers are left open on purpose (closing would flush into the full disk):
+    /// the process must then end with std::_Exit, skipping the library's exit handler; see
+    /// abandoned_any(). Further calls throw (abandon() itself may be called again).
+    void abandon();
+    /// True when some RunFile of this process was abandoned.
+    static bool abandoned_any();
+
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

@@ -5,6 +5,7 @@
 /// type, missing required key, impossible value, inconsistent combination — is thrown as one
 /// screwdem::InputError naming file:line:column (or the `--set` override), the key and the fix.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,16 @@ Scene load_case(const std::string& path, const std::vector<std::string>& overrid
 /// As load_case(), from text; `virtual_name` is used in messages and as the base for relative paths.
 Scene load_case_from_string(const std::string& text, const std::string& virtual_name,
                             const std::vector<std::string>& overrides = {});
+
+/// The first key (in key order) in which two resolved case texts (case.toml as a run wrote it,
+/// possibly followed by more tables) differ, as "key 'materials.0.density' is 2500.0 in <first_name>
+/// and 2600.0 in <second_name>" (or "... is only in <first_name>"); nullopt when they agree. Keys that may change
+/// between a run and its restart are skipped: title, time.end_time, [output], and the paths of
+/// files (`*.file`: their contents are compared through hashes the caller appends).
+/// Throws InputError when a text does not parse.
+std::optional<std::string> first_case_difference(const std::string& first, const std::string& second,
+                                                 const std::string& first_name = "the first case",
+                                                 const std::string& second_name = "the second case");
 
 /// Every key the loader accepts, as schema paths without indices ("domain.lo",
 /// "materials.youngs_modulus", "insertion.size.radius", "mesh.parameters", top-level "title").

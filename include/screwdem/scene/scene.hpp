@@ -151,7 +151,15 @@ struct OutputSpec {
     int flow_axis = 0;                ///< axis (0 x, 1 y, 2 z) normal to the flow_planes
     std::vector<double> flow_planes;  ///< positions [m] of planes whose net mass flux is recorded
     SourceLocation where;
+    /// Where each interval given in the case was written (key, e.g. "output.snapshot_interval"),
+    /// so that an interval found below the time step once dt is known can be reported there.
+    std::vector<std::pair<std::string, SourceLocation>> interval_where;
 };
+
+/// Rejects an output interval that is positive but below the time step `dt` [s] (it would ask for
+/// more than one output per step): InputError at the key's file:line with the fix. `dt_key` names
+/// where dt comes from ("time.dt" or "time.rayleigh_fraction").
+void check_output_intervals(const OutputSpec& output, double dt, const std::string& dt_key);
 
 /// A triangle-mesh wall, from a file in geometries/ or a generator block. Key: [[mesh]].
 struct MeshWallSpec {

@@ -48,6 +48,12 @@ InsertionReport fill_region(particles::ParticleStore& store, const scene::Insert
                             std::uint32_t material_index, double density, const domain::Box& box,
                             const ClearancePredicate& clear, std::uint64_t& next_id, std::mt19937_64& rng);
 
+/// How many of `trials` random centres of spec.region give a particle of the largest radius that
+/// lies in the domain and clear of the meshes (no other particle considered): 0 means the region
+/// can never yield a particle. Uses its own generator (seeded from spec.seed).
+std::uint64_t clear_trial_positions(const scene::InsertionSpec& spec, const domain::Box& box,
+                                    const ClearancePredicate& clear, std::uint64_t trials);
+
 /// Insertion at a mass rate: call every step; inserts what the elapsed time owes, in batches.
 class RateInserter {
 public:

@@ -18,6 +18,8 @@ struct RunOptions {
     std::string restart_dir;  ///< continue from the newest checkpoint in this folder ("" = fresh start)
     bool progress_bar = false;///< draw a progress bar (terminal) instead of plain log lines
     double max_wall_seconds = 0.0;  ///< stop cleanly (with a checkpoint) after this wall time (0: none)
+    bool overwrite = false;   ///< replace a previous run in out_dir (else an InputError refuses it)
+    bool force = false;       ///< run even when the memory estimate exceeds the available memory
 };
 
 /// Builds the simulation (inserting particles, reading meshes) and prints the derived quantities:
@@ -28,7 +30,10 @@ void check_case(const scene::Scene& scene, std::ostream& out);
 void check_case(const Simulation& sim, const scene::Scene& scene, std::ostream& out);
 
 /// Runs the case to its end time, writing outputs as it goes. Returns the process exit code:
-/// 0 finished, 1 stopped by a numerical failure (message printed to err).
+/// 0 finished, 1 stopped by a numerical failure or a failed write (disk full; message printed to
+/// err), 130 / 143 / 75 stopped by SIGINT / SIGTERM / the wall-time limit (with a checkpoint).
+/// Throws InputError when out_dir holds another run (unless options.overwrite) and when the
+/// checkpoint of a restart was written by a different case (naming the first differing key).
 int run_case(const scene::Scene& scene, const RunOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace screwdem::sim

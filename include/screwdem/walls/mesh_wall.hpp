@@ -53,10 +53,17 @@ struct WallLoads {
     Vec3 torque;  ///< Σ torque on the wall about its current axis point [N m]
 };
 
+/// A triangle is degenerate when its area is below this × (its longest edge)²: the cross product
+/// then carries no direction beyond rounding. Per triangle, so a large stray triangle does not
+/// make the others degenerate (the same ratio as geometry::ValidationOptions).
+inline constexpr double degenerate_area_ratio = 1e-12;
+
 /// One moving triangle-mesh wall (see file comment).
 class MeshWall {
 public:
-    /// Precomputes the body-frame data. Degenerate (zero-area) triangles are dropped.
+    /// Precomputes the body-frame data. Degenerate triangles (repeated vertex, or area below
+    /// degenerate_area_ratio × its longest edge², so that its normal is undefined) are dropped
+    /// and counted (dropped_triangles()).
     MeshWall(const TriangleMesh& mesh, std::uint32_t material, WallMotion motion = {},
              const MeshWallOptions& options = {});
 
