@@ -1,9 +1,12 @@
 #include "screwdem/io/run_file.hpp"
 
+#include <sys/statvfs.h>
+
 #include <cstdio>
 #include <map>
 #include <stdexcept>
 
+#include "screwdem/core/error.hpp"
 #include "screwdem/io/atomic_file.hpp"
 #include "screwdem/io/hdf5_support.hpp"
 #include "screwdem/io/xdmf.hpp"
@@ -164,24 +167,43 @@ struct RunFile::Impl {
     }
     void resume();
     void resume_table(const std::string& path);
-    /// Removes the link `path` to an uncommitted object. Unlinking reads the object's header, which
-    /// a write that failed (disk full) or a kill may have left unwritten: then the link is moved
-    /// aside to "<path>.uncommitted<k>" instead, which needs only the parent group, so the name
-    /// is free for the next append (readers follow the commit counters, not the links).
+    /// Removes the link `path` to an uncommitted object, without opening it. Unlinking reads the
+    /// object's header, which a write that failed half way or a kill may have left beyond the end
+    /// of the file: then the link is moved aside to "<path>.uncommitted<k>" (readers follow the
+    /// commit counters, not the links), and if that fails too the restart is refused with the
+    /// way out (ensure_space() keeps a full disk from getting here).
     void discard_link(const std::string& path) {
         if (H5Ldelete(file.get(), path.c_str(), H5P_DEFAULT) >= 0) return;
         for (int k = 0; k < 1000; ++k) {
             const std::string aside = path + ".uncommitted" + std::to_string(k);
             if (h5::exists(file.get(), aside)) continue;
-            h5::check(H5Lmove(file.get(), path.c_str(), file.get(), aside.c_str(), H5P_DEFAULT, H5P_DEFAULT),
-                      "move aside " + path);
-            return;
+            if (H5Lmove(file.get(), path.c_str(), file.get(), aside.c_str(), H5P_DEFAULT, H5P_DEFAULT) >= 0) return;
+            break;
         }
-        h5::fail("unlink " + path);
+        throw InputError({h5_path}, "--restart",
+                         "run.h5 cannot be continued: " + path + " was left incomplete by a write that failed (disk full) "
+                         "or was killed, and can be neither opened nor removed",
+                         "continue into another folder (--restart DIR --out NEW_DIR): the new run.h5 starts at the "
+                         "checkpoint, the old one keeps everything before it");
     }
 
     void require_open() const {
         if (!file.valid()) throw std::logic_error("RunFile: " + h5_path + " is closed");
+    }
+    /// Refuses an append that would not fit on the file system, before anything is written: an
+    /// HDF5 flush that fails half way (disk full) can leave the group index pointing at objects
+    /// past the recorded end of the file, which can then be neither opened nor unlinked, and a
+    /// restart could not continue the file. `bytes`: the data of the append; the margin covers
+    /// the metadata of the flush and a new chunk of every time series.
+    void ensure_space(double bytes) const {
+        struct statvfs fs_info;
+        if (::statvfs(folder.c_str(), &fs_info) != 0) return;  // unknown: let the write report it
+        const double free_bytes = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
+        const double margin = 65536.0 + 8.0 * static_cast<double>(options.chunk_rows) * static_cast<double>(series.size());
+        if (free_bytes >= bytes + margin) return;
+        char what[200];
+        std::snprintf(what, sizeof what, " (%.0f bytes free, the next write needs about %.0f)", free_bytes, bytes + margin);
+        throw OutputError("cannot write '" + h5_path + "': no space left on device" + what);
     }
     void write_xdmf() {
         // Not fsync'ed: rewritten after every snapshot, and run.h5 itself is not fsync'ed either.
@@ -353,6 +375,7 @@ RunFile& RunFile::operator=(RunFile&&) noexcept = default;
 void RunFile::append_snapshot(double time, std::uint64_t step, const particles::ParticleStore& p) {
     Impl& m = *impl_;
     m.require_open();
+    m.ensure_space(92.0 * static_cast<double>(p.size()) + 1024.0 * static_cast<double>(m.snapshots + 1));  // + run.xmf
     const std::string name = "/snapshots/" + frame_name(m.snapshots);
     h5::Handle g = h5::open_or_create_group(m.file.get(), name);
     h5::write_attribute(g.get(), "time", time);
@@ -380,6 +403,7 @@ void RunFile::append_sample(const TimeSample& s, std::span<const double> extras)
     if (extras.size() != m.extra.size())
         throw std::invalid_argument("RunFile::append_sample: " + std::to_string(extras.size()) +
                                     " extra values for " + std::to_string(m.extra.size()) + " registered columns");
+    m.ensure_space(0.0);
     const std::int64_t step = static_cast<std::int64_t>(s.step);
     const std::int64_t contacts = static_cast<std::int64_t>(s.contact_count);
     const std::int64_t present = static_cast<std::int64_t>(s.particles_present);
@@ -405,6 +429,7 @@ void RunFile::append_table_rows(const std::string& path, const std::vector<Serie
     if (rows.size() % columns.size() != 0)
         throw std::invalid_argument("RunFile::append_table_rows: " + std::to_string(rows.size()) +
                                     " values is not a whole number of rows of " + std::to_string(columns.size()));
+    m.ensure_space(8.0 * static_cast<double>(rows.size() + columns.size() * m.options.chunk_rows));
     auto it = m.tables.find(path);
     if (it == m.tables.end() && m.options.resume && h5::exists(m.file.get(), path)) {
         m.resume_table(path);
@@ -442,6 +467,7 @@ void RunFile::write_dataset(const std::string& path, const std::vector<std::size
     if (n != data.size())
         throw std::invalid_argument("RunFile::write_dataset: " + path + " has " + std::to_string(data.size()) +
                                     " values for shape of " + std::to_string(n));
+    m.ensure_space(8.0 * static_cast<double>(n));
     if (h5::exists(m.file.get(), path)) h5::check(H5Ldelete(m.file.get(), path.c_str(), H5P_DEFAULT), "unlink " + path);
     h5::Handle d = h5::write_dataset(m.file.get(), path, hd, data.data());
     for (const Attribute& a : attributes) write_attribute(d.get(), a);
@@ -472,6 +498,8 @@ void RunFile::add_mesh_frame(const std::string& name, double time, const std::ve
                                       growing_group_gcpl(m.options.kill_safe).get(), H5P_DEFAULT),
                            "create /meshes/" + name);
     }
+    m.ensure_space(24.0 * static_cast<double>(vertices.size()) + 12.0 * static_cast<double>(triangles.size()) +
+                   1024.0 * static_cast<double>(m.snapshots + 1));
     std::size_t& k = m.mesh_frames[name];
     const std::string path = "/meshes/" + name + "/" + frame_name(k);
     h5::Handle g = h5::open_or_create_group(m.file.get(), path);
