@@ -194,6 +194,7 @@ void encode_payload(const Checkpoint& c, Writer& w) {
         w.put<std::uint64_t>(v.size());
         w.put_array(v);
     }
+    w.put_string(c.case_text);
 }
 
 }  // namespace
@@ -330,6 +331,8 @@ Checkpoint read_checkpoint(const std::string& path) {
             const auto len = r.get<std::uint64_t>();
             r.get_array(c.arrays[k], len);
         }
+        r.section("case text");
+        c.case_text = r.get_string();
     }
     if (!r.at_end()) r.fail("unread bytes after the last section");
     return c;
