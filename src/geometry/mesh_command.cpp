@@ -216,6 +216,19 @@ GeneratedMesh generate_part(const std::string& part, const std::vector<std::pair
     return g;
 }
 
+ScrewParams screw_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where) {
+    Settings s("screw");
+    apply_settings(s, "screw", sets, where);
+    return s.screw;
+}
+
+BarrelParams barrel_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where) {
+    Settings s("barrel");
+    apply_settings(s, "barrel", sets, where);
+    s.barrel.inlet.barrel_radius = s.barrel.radius;
+    return s.barrel;
+}
+
 int run_mesh_command(const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
                      const std::string& out_file, std::ostream& out, std::ostream& err) {
     if (out_file.empty()) {

@@ -1,5 +1,6 @@
 #include "screwdem/sim/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/measure/feed_rate.hpp"
 #include "screwdem/core/constants.hpp"
+#include "screwdem/sim/case_warnings.hpp"
 #include "screwdem/sim/simulation.hpp"
 #include "cg_output.hpp"
 
@@ -111,6 +113,9 @@ void check_case(const Simulation& sim, const scene::Scene& sc, std::ostream& out
     out << "stability limit dt <= " << ts.stability_limit << " s\n";
     out << "run             " << sc.time.end_time << " s = " << static_cast<std::uint64_t>(steps + 0.5) << " steps\n";
     out << "memory          " << human_bytes(static_cast<double>(sim.memory_bytes())) << " (estimate at start)\n";
+    double r_present = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) r_present = std::max(r_present, p.radius[i]);
+    for (const std::string& w : opening_pinch_warnings(sc, largest_particle_diameter(sc, r_present))) out << w << "\n";
     out << "check: OK\n";
 }
 

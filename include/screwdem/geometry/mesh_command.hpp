@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/geometry/barrel.hpp"
 #include "screwdem/geometry/generated_mesh.hpp"
+#include "screwdem/geometry/screw.hpp"
 
 namespace screwdem::geometry {
 
@@ -23,6 +25,13 @@ int run_mesh_command(const std::string& part, const std::vector<std::pair<std::s
 /// [[mesh]] generator block does; throws InputError at `where` for an unknown key or bad value.
 GeneratedMesh generate_part(const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
                             const SourceLocation& where);
+
+/// The screw parameters of a [[mesh]] generator block (defaults + key=value settings); throws
+/// InputError at `where` as generate_part does.
+ScrewParams screw_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where);
+
+/// The barrel parameters of a [[mesh]] generator block (inlet.barrel_radius = radius, as generated).
+BarrelParams barrel_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where);
 
 /// The keys `part` accepts, each "name  (default) description", for --help texts.
 std::vector<std::string> mesh_command_keys(const std::string& part);
