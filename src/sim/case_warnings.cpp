@@ -46,7 +46,14 @@ std::vector<std::string> opening_pinch_warnings(const scene::Scene& sc, double d
         for (const auto& b : sc.meshes) {
             if (b.generator != "barrel" || b.motion != Motion::fixed) continue;
             const geometry::BarrelParams barrel = geometry::barrel_parameters(b.generator_parameters, b.where);
-            const auto pinches = geometry::openings_pinching(screw, barrel, d_max);
+            // Only openings inside the domain along the axis: particles never reach one beyond the
+            // box, and along a periodic axis the open ends of a barrel are not ends (a periodic
+            // screw case extends its open barrel past the box).
+            auto pinches = geometry::openings_pinching(screw, barrel, d_max);
+            std::erase_if(pinches, [&](const geometry::OpeningPinch& o) {
+                const bool open_end = o.opening == "open start" || o.opening == "open end";
+                return o.x_hi < sc.box.lo.x || o.x_lo > sc.box.hi.x || (open_end && sc.box.periodic(0));
+            });
             if (pinches.empty()) continue;
             const double c = pinches.front().clearance;
             std::ostringstream w;

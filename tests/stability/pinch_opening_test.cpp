@@ -54,6 +54,11 @@ TEST(StabilityPinchOpening, CheckWarnsOnlyForSmallClearanceAtAnOpening) {
     const std::string slot = check_output({"mesh.1.parameters.inlet=none"});
     EXPECT_NE(slot.find("exit slot"), std::string::npos) << slot;
     EXPECT_EQ(slot.find("inlet"), std::string::npos) << slot;
+    // The periodic screw case: c = 0.5 mm < d with an open barrel whose ends lie beyond the
+    // periodic box; no particle reaches them.
+    std::ostringstream periodic;
+    sim::check_case(scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_periodic_frictional.toml"), periodic);
+    EXPECT_EQ(periodic.str().find("warning:"), std::string::npos) << periodic.str();
 }
 
 TEST(StabilityPinchOpening, BeadsPinchedAtTheInletKeepOverlapBelowATenthOfTheRadius) {

@@ -16,7 +16,8 @@ double largest_particle_diameter(const scene::Scene& scene, double largest_prese
 
 /// One warning (several lines: "warning: ...", what will happen, "  fix: ...") for every rotating
 /// generated screw coaxial with a fixed generated barrel whose clearance R_b - R_f is below
-/// `d_max` [m] where the barrel has an opening the flight sweeps. Empty when there is none.
+/// `d_max` [m] where the barrel has an opening the flight sweeps inside the domain's x range.
+/// Empty when there is none.
 std::vector<std::string> opening_pinch_warnings(const scene::Scene& scene, double d_max);
 
 }  // namespace screwdem::sim
