@@ -80,8 +80,8 @@ int main(int argc, char** argv) {
     mesh->add_option("--out", out_file, "output file (.stl, .off, .obj)")->required();
 
     std::string which;
-    auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit [--set k=v]... [--out FILE.csv]");
-    theory->add_option("model", which, "plug-flow, couette, couette-unsteady, plane-shear or janssen-fit")->required();
+    auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit|screw [--set k=v]... [--out FILE.csv]");
+    theory->add_option("model", which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")->required();
     theory->add_option("--set", sets, "model parameter key=value in SI units (repeatable)");
     theory->add_option("--out", out_file, "write the profiles as CSV");
 

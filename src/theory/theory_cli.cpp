@@ -9,6 +9,7 @@
 #include "screwdem/theory/nonlocal_plane_shear.hpp"
 #include "screwdem/theory/parameter_table.hpp"
 #include "screwdem/theory/plug_flow.hpp"
+#include "screwdem/theory/screw_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -370,6 +371,7 @@ bool with_command(const std::string& which, Body&& body) {
     if (which == "couette-unsteady") { UnsteadyCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
     if (which == "plane-shear") { PlaneShearParams c; ParameterTable t; bind(t, c); body(t, c); return true; }
     if (which == "janssen-fit") { JanssenCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
+    if (which == "screw") { ScrewCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
     return false;
 }
 
@@ -382,7 +384,7 @@ int run(JanssenCommand& c, const std::string& csv, std::ostream& out) { return r
 }  // namespace
 
 std::vector<std::string> theory_command_names() {
-    return {"plug-flow", "couette", "couette-unsteady", "plane-shear", "janssen-fit"};
+    return {"plug-flow", "couette", "couette-unsteady", "plane-shear", "janssen-fit", "screw"};
 }
 
 std::vector<TheoryParameterInfo> theory_parameters(const std::string& which) {
