@@ -298,7 +298,20 @@ ScrewVelocityField solve_screw_velocity(const ScrewVelocityProblem& pb, const Sc
             }
         }
     ScrewVelocityField out;
-    const auto rep = solve_newton(as, X, options);
+    auto rep = solve_newton(as, X, options);
+    if (!rep.converged && !warm) {
+        // Continuation in the regularisation from a smoother problem: eps = 1e-2, 1e-3, ...
+        // down to the requested value, each solve starting from the previous one.
+        X.setZero();
+        for (int i = 0; i <= L.Nr; ++i)
+            for (int j = 0; j <= L.Nz; ++j)
+                if (!L.corner(i, j)) X[L.at(i, j, vU)] = ub * i / L.Nr;
+        for (double e = 1e-2; ; e = std::max(0.1 * e, P.regularisation)) {
+            VelocityAssembler smooth{L, pb, pref, e, ell * ell, P.omega};
+            rep = solve_newton(smooth, X, options);
+            if (!rep.converged || e <= P.regularisation) break;
+        }
+    }
     out = unpack(L, X, P.omega, pref);
     out.newton = rep;
     if (!rep.converged)

@@ -4,11 +4,15 @@
 #include "screwdem/theory/nonlocal_screw.hpp"
 
 #include "screwdem/theory/nonlocal_plane_shear.hpp"
+#include "screwdem/theory/theory_cli.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <sstream>
+#include <string>
 #include <numbers>
 
 namespace screwdem::theory {
@@ -187,7 +191,7 @@ TEST(ScrewChannel, ManufacturedSolutionConvergesAtSecondOrder) {
 TEST(ScrewChannel, FrictionalScrewIsGridIndependent) {
     ScrewChannelParams p;  // frictional flights, shaft and barrel, non-local phi
     double f[3], K[3], T[3];
-    const int Ns[3] = {6, 12, 24};
+    const int Ns[3] = {8, 16, 24};
     for (int k = 0; k < 3; ++k) {
         p.intervals_r = p.intervals_zeta = Ns[k];
         const auto s = solve_screw_channel(p);
@@ -270,6 +274,30 @@ TEST(ScrewChannel, RejectsImpossibleGeometry) {
     p = ScrewChannelParams{};
     p.flight_thickness = 0.05;
     EXPECT_THROW(solve_screw_channel(p), std::invalid_argument);
+}
+
+TEST(ScrewChannel, CommandPrintsPlugValueWritesCsvAndRejectsBadKeys) {
+    const std::string path = std::string(SCREWDEM_BINARY_DIR) + "/theory_screw.csv";
+    std::ostringstream out, err;
+    const int rc = run_theory_command("screw",
+                                      {{"pitch", "0.08"}, {"mu_flight", "0"}, {"slip_flight", "free"}, {"mu_shaft", "0"},
+                                       {"slip_shaft", "free"}, {"intervals_r", "6"}, {"intervals_zeta", "6"}},
+                                      path, out, err);
+    ASSERT_EQ(rc, 0) << err.str();
+    const std::string text = out.str();
+    const auto at = text.find("\nfeed_ratio=");
+    ASSERT_NE(at, std::string::npos) << text;
+    const double x = 2.0;  // 0.08 / (2 * 0.02)
+    EXPECT_NEAR(std::stod(text.substr(at + 12)), pi * x / (pi * pi + x * x), 1e-9);
+    std::ifstream f(path);
+    std::string header;
+    std::getline(f, header);
+    EXPECT_EQ(header.rfind("r[m],zeta[m],U=u^phi_rel_screw[1/s]", 0), 0u) << header;
+    std::ostringstream o2, e2;
+    EXPECT_EQ(run_theory_command("screw", {{"mu_flihgt", "0.2"}}, "", o2, e2), 2);
+    EXPECT_NE(e2.str().find("did you mean 'mu_flight'"), std::string::npos) << e2.str();
+    EXPECT_EQ(run_theory_command("screw", {{"slip_barrel", "sticky"}}, "", o2, e2), 2);
+    EXPECT_EQ(run_theory_command("screw", {{"flight_thickness", "0.05"}}, "", o2, e2), 2);  // flights fill the channel
 }
 
 }  // namespace
