@@ -76,7 +76,7 @@ TEST(TheoryCli, JanssenFitFromCsv) {
 }
 
 TEST(TheoryCli, ParameterListing) {
-    EXPECT_EQ(theory_command_names().size(), 5u);
+    EXPECT_EQ(theory_command_names().size(), 6u);
     bool found = false;
     for (const auto& i : theory_parameters("couette"))
         if (i.key == "ell_over_dp") { found = true; EXPECT_EQ(i.default_value, "10"); }
