@@ -127,6 +127,8 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME janssen_compare_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/janssen_compare
            --self-test --screwdem $<TARGET_FILE:screwdem>)
   set_tests_properties(janssen_compare_self_test PROPERTIES LABELS unit)
+  add_test(NAME feed_rate_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/feed_rate --self-test)
+  set_tests_properties(feed_rate_self_test PROPERTIES LABELS unit)
 endif()
 
 if(SCREWDEM_BUILD_BENCH)

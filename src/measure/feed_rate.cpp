@@ -6,10 +6,13 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace screwdem::measure {
 namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 /// Index of the half-open bin (t0 + iΔ, t0 + (i+1)Δ] holding t, so that an event exactly at a bin
 /// edge belongs to the bin it closes — the same convention as the (t0, t1] of the mean.
@@ -50,29 +53,43 @@ void fft(std::vector<std::complex<double>>& a) {
 
 }  // namespace
 
+/// Rates M_j / W of the n = ⌊(t1 − t0)/W⌋ windows tiling (t0, t1].
+std::vector<double> window_rates(std::span<const double> times, std::span<const double> masses,
+                                 double start_time, double end_time, double window) {
+    if (!(window > 0.0) || !(end_time > start_time)) return {};
+    // A tiny tolerance so that (t1 - t0) / W = 4 - 1e-15 from rounding still gives 4 windows.
+    const long n = static_cast<long>(std::floor((end_time - start_time) / window * (1.0 + 1e-12)));
+    if (n < 1) return {};
+    std::vector<double> rate(static_cast<std::size_t>(n), 0.0);
+    for (std::size_t k = 0; k < times.size(); ++k) {
+        const long i = bin_index(times[k], start_time, window);
+        if (i >= 0 && i < n) rate[static_cast<std::size_t>(i)] += masses[k] / window;
+    }
+    return rate;
+}
+
 WindowStatistics window_statistics(std::span<const double> times, std::span<const double> masses,
                                    double start_time, double end_time, double window) {
     WindowStatistics s;
     s.window = window;
-    if (!(window > 0.0) || !(end_time > start_time)) return s;
-    // A tiny tolerance so that (t1 - t0) / W = 4 - 1e-15 from rounding still gives 4 windows.
-    const long n = static_cast<long>(std::floor((end_time - start_time) / window * (1.0 + 1e-12)));
-    s.windows = static_cast<int>(std::max(0L, n));
-    if (n < 1) return s;
-    std::vector<double> mass(static_cast<std::size_t>(n), 0.0);
-    for (std::size_t k = 0; k < times.size(); ++k) {
-        const long i = bin_index(times[k], start_time, window);
-        if (i >= 0 && i < n) mass[static_cast<std::size_t>(i)] += masses[k];
+    s.std_dev = s.cv = nan;
+    s.cv_interval.value = s.cv_interval.low = s.cv_interval.high = s.cv_interval.half_width = nan;
+    const std::vector<double> rate = window_rates(times, masses, start_time, end_time, window);
+    const long n = static_cast<long>(rate.size());
+    s.windows = static_cast<int>(n);
+    if (n < 1) {
+        s.mean = nan;
+        return s;
     }
     double sum = 0.0;
-    for (double m : mass) sum += m / window;
+    for (double r : rate) sum += r;
     s.mean = sum / static_cast<double>(n);
     if (n >= 2) {
         double ss = 0.0;
-        for (double m : mass) ss += (m / window - s.mean) * (m / window - s.mean);
+        for (double r : rate) ss += (r - s.mean) * (r - s.mean);
         s.std_dev = std::sqrt(ss / static_cast<double>(n - 1));
+        if (s.mean != 0.0) s.cv = s.std_dev / std::abs(s.mean);
     }
-    s.cv = s.mean != 0.0 ? s.std_dev / std::abs(s.mean) : 0.0;
     return s;
 }
 
@@ -119,12 +136,22 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     if (times.size() != masses.size())
         throw std::invalid_argument("summarize_feed_rate: times and masses differ in length");
     FeedRateSummary s;
-    const double t0 = options.start_time;
+    s.confidence = options.confidence;
+    s.mean_rate = nan;
+    s.mean_interval = {nan, nan, nan, nan, 0};
+    s.balance.holdup_mean = s.balance.inflow = nan;
+    s.balance.drift = {nan, nan, nan, nan, 0};
+    s.peak.frequency_hz = s.peak.per_rotation = s.peak.resolution_hz = s.peak.relative_power = nan;
     double t1 = options.end_time;
-    if (!(t1 > t0)) {
-        t1 = t0;
+    const double tau = options.rotation_period;
+    if (!(t1 > options.start_time) && !(options.start_up == FeedRateOptions::StartUp::detect && t1 > options.origin)) {
+        t1 = options.start_time;
         for (double t : times) t1 = std::max(t1, t);
     }
+    // The detection runs in both modes: with a given t0 it still says whether t0 is in steady state.
+    s.detection = detect_steady_start(times, masses, options.holdup, options.origin, t1, tau);
+    s.start_detected = options.start_up == FeedRateOptions::StartUp::detect;
+    const double t0 = s.start_detected ? s.detection.start_time : options.start_time;
     s.start_time = t0;
     s.end_time = t1;
     for (std::size_t k = 0; k < times.size(); ++k) {
@@ -133,59 +160,161 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
             s.total_mass += masses[k];
         }
     }
-    const double tau = options.rotation_period;
     for (double f : options.windows_in_periods) {
         if (!(tau > 0.0)) break;
-        s.windows.push_back({number_label(f, "tau"), f * tau});
+        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, f * tau));
+        s.windows.back().label = number_label(f, "tau");
     }
-    for (double w : options.windows_in_seconds) s.windows.push_back({number_label(w, "s"), w});
+    for (double w : options.windows_in_seconds) {
+        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, w));
+        s.windows.back().label = number_label(w, "s");
+    }
+    auto not_steady = [&s](const std::string& why) {
+        s.steady = false;
+        if (!s.steady_note.empty()) s.steady_note += "; ";
+        s.steady_note += why;
+    };
     if (!(t1 > t0)) {
         s.note = "end time not after the start-up time: no measurement interval";
+        not_steady(s.note);
         return s;
     }
-    if (s.events == 0) {
-        s.note = "no removals in the measurement interval (t0, t1]";
-        return s;
-    }
-    s.valid = true;
-    s.mean_rate = s.total_mass / (t1 - t0);
+    const double span = t1 - t0;
+    s.mean_rate = s.total_mass / span;
+    s.valid = s.events > 0;
+    if (!s.valid) s.note = "no removals in the measurement interval (t0, t1]";
+
+    // Batches of whole revolutions, at most 30 (Schmeiser 1982: 10 to 30 batches).
+    s.batch_length = tau > 0.0 ? tau * std::max(1.0, std::ceil(span / (30.0 * tau) - 1e-9)) : span / 20.0;
+    const std::vector<double> batch = window_rates(times, masses, t0, t1, s.batch_length);
+    s.mean_interval = batch_means_interval(batch, 1, options.confidence);
+    s.mean_interval.value = s.mean_rate;
+    s.mean_interval.low = s.mean_rate - s.mean_interval.half_width;
+    s.mean_interval.high = s.mean_rate + s.mean_interval.half_width;
+
     for (auto& w : s.windows) {
         const std::string label = w.label;
         w = window_statistics(times, masses, t0, t1, w.window);
         w.label = label;
+        // Blocks of whole batches (whole revolutions), at least one window each.
+        const auto per_block = static_cast<std::size_t>(std::max(1.0, std::floor(s.batch_length / w.window * (1.0 + 1e-12))));
+        w.cv_interval = cv_jackknife_interval(window_rates(times, masses, t0, t1, w.window), per_block, options.confidence);
     }
     double width = options.bin_width;
-    if (!(width > 0.0)) width = tau > 0.0 ? tau / 32.0 : (t1 - t0) / 512.0;
-    const WindowStatistics bins = window_statistics({}, {}, t0, t1, width);  // only the count
+    if (!(width > 0.0)) width = tau > 0.0 ? tau / 32.0 : span / 512.0;
     s.series.bin_width = width;
-    s.series.rate.assign(static_cast<std::size_t>(bins.windows), 0.0);
-    for (std::size_t k = 0; k < times.size(); ++k) {
-        const long i = bin_index(times[k], t0, width);
-        if (i >= 0 && i < bins.windows) s.series.rate[static_cast<std::size_t>(i)] += masses[k] / width;
+    s.series.rate = window_rates(times, masses, t0, t1, width);
+    for (std::size_t i = 0; i < s.series.rate.size(); ++i) s.series.bin_centre.push_back(t0 + (static_cast<double>(i) + 0.5) * width);
+    if (s.valid) s.peak = dominant_frequency(s.series.rate, width, tau);
+    if (!(s.peak.frequency_hz > 0.0)) s.peak.frequency_hz = s.peak.per_rotation = nan;
+
+    if (!options.holdup.empty()) {
+        // Batch means of the hold-up over the same batches; a line through them gives dH/dt.
+        s.balance.measured = true;
+        const auto nb = static_cast<std::size_t>(std::floor(span / s.batch_length * (1.0 + 1e-12)));
+        std::vector<double> sum(nb, 0.0), count(nb, 0.0);
+        double all = 0.0, all_n = 0.0;
+        for (std::size_t i = 0; i < options.holdup.times.size() && i < options.holdup.mass.size(); ++i) {
+            const double t = options.holdup.times[i];
+            if (!(t > t0 && t <= t1)) continue;
+            all += options.holdup.mass[i];
+            all_n += 1.0;
+            const long b = bin_index(t, t0, s.batch_length);
+            if (b >= 0 && b < static_cast<long>(nb)) {
+                sum[static_cast<std::size_t>(b)] += options.holdup.mass[i];
+                count[static_cast<std::size_t>(b)] += 1.0;
+            }
+        }
+        std::vector<double> centre, mean;
+        for (std::size_t b = 0; b < nb; ++b)
+            if (count[b] > 0.0) {
+                centre.push_back(t0 + (static_cast<double>(b) + 0.5) * s.batch_length);
+                mean.push_back(sum[b] / count[b]);
+            }
+        if (all_n > 0.0) s.balance.holdup_mean = all / all_n;
+        s.balance.drift = slope_interval(centre, mean, options.confidence);
+        s.balance.inflow = s.mean_rate + s.balance.drift.value;
+        s.balance.agrees = s.balance.drift.low <= 0.0 && s.balance.drift.high >= 0.0;
     }
-    for (int i = 0; i < bins.windows; ++i) s.series.bin_centre.push_back(t0 + (i + 0.5) * width);
-    s.peak = dominant_frequency(s.series.rate, width, tau);
+
+    s.steady = true;
+    if (!s.valid) not_steady(s.note);
+    if (!s.detection.rate_steady) not_steady("the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.holdup_steady) not_steady("the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (t0 < s.detection.start_time - 1e-12) {
+        char b[160];
+        std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s", t0,
+                      s.detection.start_time);
+        not_steady(b);
+    }
+    if (s.mean_interval.samples < 2) not_steady("fewer than 2 batches after the start-up: no interval for the mean");
+    if (s.balance.measured) {
+        if (!std::isfinite(s.balance.drift.half_width))
+            not_steady("fewer than 3 hold-up batches: the mass balance cannot be tested");
+        else if (!s.balance.agrees) {
+            char b[200];
+            std::snprintf(b, sizeof b, "the hold-up still changes: dH/dt = %.3g +- %.2g kg/s (inflow != outflow)",
+                          s.balance.drift.value, s.balance.drift.half_width);
+            not_steady(b);
+        }
+    }
     return s;
 }
 
 std::vector<std::pair<std::string, double>> FeedRateSummary::key_values(const std::string& prefix) const {
     std::vector<std::pair<std::string, double>> kv;
     const std::string p = prefix + "feed_rate_";
+    char level[16];
+    std::snprintf(level, sizeof level, "ci%.0f_", 100.0 * confidence);
+    const std::string ci = level;
     kv.emplace_back(p + "valid", valid ? 1.0 : 0.0);
+    kv.emplace_back(p + "steady", steady ? 1.0 : 0.0);
+    kv.emplace_back(p + "start_detected", start_detected ? 1.0 : 0.0);
+    kv.emplace_back(p + "steady_start_rate_s", detection.rate_start);
+    kv.emplace_back(p + "steady_start_holdup_s", detection.holdup_start);
     kv.emplace_back(p + "events", events);
     kv.emplace_back(p + "total_mass_kg", total_mass);
     kv.emplace_back(p + "start_time_s", start_time);
     kv.emplace_back(p + "end_time_s", end_time);
     kv.emplace_back(p + "mean_kg_per_s", mean_rate);
+    kv.emplace_back(p + "mean_" + ci + "low_kg_per_s", mean_interval.low);
+    kv.emplace_back(p + "mean_" + ci + "high_kg_per_s", mean_interval.high);
+    kv.emplace_back(p + "mean_" + ci + "half_width_kg_per_s", mean_interval.half_width);
+    kv.emplace_back(p + "mean_batches", mean_interval.samples);
+    kv.emplace_back(p + "batch_length_s", batch_length);
     kv.emplace_back(p + "bin_width_s", series.bin_width);
     for (const auto& w : windows) {
         kv.emplace_back(p + "windows_window_" + w.label, w.windows);
         kv.emplace_back(p + "std_kg_per_s_window_" + w.label, w.std_dev);
         kv.emplace_back(p + "cv_window_" + w.label, w.cv);
+        kv.emplace_back(p + "cv_" + ci + "low_window_" + w.label, w.cv_interval.low);
+        kv.emplace_back(p + "cv_" + ci + "high_window_" + w.label, w.cv_interval.high);
+        kv.emplace_back(p + "cv_blocks_window_" + w.label, w.cv_interval.samples);
     }
     kv.emplace_back(prefix + "dominant_frequency_hz", peak.frequency_hz);
     kv.emplace_back(prefix + "dominant_frequency_per_rotation", peak.per_rotation);
     kv.emplace_back(prefix + "dominant_frequency_resolution_hz", peak.resolution_hz);
+    if (balance.measured) {
+        kv.emplace_back(prefix + "holdup_mean_kg", balance.holdup_mean);
+        kv.emplace_back(prefix + "holdup_drift_kg_per_s", balance.drift.value);
+        kv.emplace_back(prefix + "holdup_drift_" + ci + "half_width_kg_per_s", balance.drift.half_width);
+        kv.emplace_back(prefix + "feed_inflow_kg_per_s", balance.inflow);
+        kv.emplace_back(prefix + "mass_balance_agrees", balance.agrees ? 1.0 : 0.0);
+        kv.emplace_back(prefix + "mass_balance_imbalance_fraction",
+                        mean_rate != 0.0 ? balance.drift.value / mean_rate : nan);
+    }
+    return kv;
+}
+
+std::vector<std::pair<std::string, std::string>> FeedRateSummary::text_values(const std::string& prefix) const {
+    std::vector<std::pair<std::string, std::string>> kv;
+    const std::string p = prefix + "feed_rate_";
+    kv.emplace_back(p + "start_method", start_detected
+                                            ? (balance.measured ? "detected: MSER-5 on the discharge rate and the hold-up"
+                                                                : "detected: MSER-5 on the discharge rate")
+                                            : "given: output.startup_time");
+    if (!note.empty()) kv.emplace_back(p + "note", note);
+    if (!steady_note.empty()) kv.emplace_back(p + "steady_note", steady_note);
     return kv;
 }
 

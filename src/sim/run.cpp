@@ -1,6 +1,7 @@
 #include "screwdem/sim/run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <unordered_map>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/geometry/barrel.hpp"
 #include "screwdem/io/atomic_file.hpp"
 #include "screwdem/io/checkpoint.hpp"
 #include "screwdem/io/json.hpp"
@@ -86,6 +88,25 @@ double rotation_period(const scene::Scene& sc) {
     return 0.0;
 }
 
+/// The barrel of the first fixed mesh generated as "barrel": its cylinder x0 ≤ x ≤ x0 + L, r ≤ R_b
+/// is the hold-up region of the feed-rate mass balance. Empty when the case has no such mesh.
+std::optional<geometry::BarrelParams> holdup_barrel(const scene::Scene& sc) {
+    for (const auto& m : sc.meshes) {
+        if (m.generator != "barrel" || m.motion != scene::MeshWallSpec::Motion::fixed) continue;
+        geometry::BarrelParams b;  // defaults as the generator's; the values were validated when it ran
+        for (const auto& [k, v] : m.generator_parameters) {
+            if (k == "x0") b.x0 = std::stod(v);
+            else if (k == "radius") b.radius = std::stod(v);
+            else if (k == "length") b.length = std::stod(v);
+        }
+        return b;
+    }
+    return std::nullopt;
+}
+
+/// summary.json value of a statistic: NaN (undefined, e.g. too few windows) becomes null.
+io::JsonValue statistic(double v) { return std::isfinite(v) ? io::JsonValue(v) : io::JsonValue(); }
+
 }  // namespace
 
 void check_case(const scene::Scene& sc, std::ostream& out) {
@@ -154,6 +175,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
                        {"removed_mass", "kg"},      {"neighbour_rebuilds", "1"},
                        {"box_walls_force_x", "N"},  {"box_walls_force_y", "N"}, {"box_walls_force_z", "N"}};
     ro.extra_series.push_back({"mass_present", "kg"});
+    const auto barrel = holdup_barrel(sc);
+    if (barrel) ro.extra_series.push_back({"holdup_barrel_mass", "kg"});
     for (std::size_t k = 0; k < sc.output.flow_planes.size(); ++k)
         ro.extra_series.push_back({"plane_" + std::to_string(k) + "_mass", "kg"});
     for (std::size_t k = 0; k < sim.mesh_count(); ++k)
@@ -180,6 +203,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
 
     double max_overlap_seen = 0.0;
     std::vector<double> removal_times, removal_masses;  // outlet discharge, for the feed-rate statistics
+    measure::HoldUpSeries holdup;                       // mass inside the barrel, for the mass balance
     // Net mass through the axial planes: each sample compares every particle's axial position with
     // its position at the previous sample (periodic axes: minimum-image displacement, every image
     // of a plane counts), so a particle moving less than half the box per sample is counted exactly.
@@ -189,6 +213,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     std::vector<double> plane_mass(planes.size(), 0.0);
     measure::PlaneCrossingSeries crossings;
     crossings.start = sim.time();
+    const double record_start = sim.time();  // 0, or the checkpoint's time after a restart
     crossings.plane_z = planes;
     auto count_crossings = [&] {
         if (planes.empty()) return;
@@ -264,6 +289,18 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         double mass_present = 0;
         for (double m : sim.particles().mass) mass_present += m;
         extra.push_back(mass_present);
+        if (barrel) {
+            const auto& p = sim.particles();
+            double inside = 0;
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                const Vec3& x = p.position[i];
+                if (x.x >= barrel->x0 && x.x <= barrel->x0 + barrel->length && x.y * x.y + x.z * x.z <= barrel->radius * barrel->radius)
+                    inside += p.mass[i];
+            }
+            extra.push_back(inside);
+            holdup.times.push_back(sim.time());
+            holdup.mass.push_back(inside);
+        }
         extra.insert(extra.end(), plane_mass.begin(), plane_mass.end());
         for (std::size_t k = 0; k < sim.mesh_count(); ++k) {
             const Vec3 f = sim.mesh_load(k).first;
@@ -404,18 +441,37 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     s.set("final_kinetic_energy", d.kinetic_energy);
     s.set("final_rotational_energy", d.rotational_energy);
     s.set("neighbour_rebuilds", sim.rebuild_count());
+    double feed_start = sc.output.startup_time;
+    std::string feed_line;  // printed with the run's last lines
     if (!sc.outlets.empty()) {
-        // Feed rate through the outlets (issue 4): τ from the first rotating mesh.
+        // Feed rate through the outlets (docs/feed-rate.md): τ from the first rotating mesh; the
+        // statistics start where steady state is detected unless output.startup_time > 0 is given.
         const double tau = rotation_period(sc);
         if (tau > 0) s.set("rotation_period", tau);
         measure::FeedRateOptions fo;
+        fo.start_up = sc.output.startup_time > 0 ? measure::FeedRateOptions::StartUp::given
+                                                 : measure::FeedRateOptions::StartUp::detect;
         fo.start_time = sc.output.startup_time;
+        fo.origin = record_start;
         fo.end_time = sim.time();
         fo.rotation_period = tau;
+        fo.holdup = std::move(holdup);
         if (tau == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
         const auto fr = measure::summarize_feed_rate(removal_times, removal_masses, fo);
-        for (const auto& [k, v] : fr.key_values()) s.set(k, v);
-        if (start_step > 0) s.set("feed_rate_note", "restarted run: statistics cover the discharge after the restart only");
+        feed_start = fr.start_time;
+        for (const auto& [k, v] : fr.key_values()) s.set(k, statistic(v));
+        for (const auto& [k, v] : fr.text_values()) s.set(k, v);
+        if (start_step > 0) s.set("feed_rate_restart_note", "restarted run: statistics cover the discharge after the restart only");
+        std::ostringstream line;
+        line << std::setprecision(4) << "feed rate " << fr.mean_rate << " kg/s";
+        if (std::isfinite(fr.mean_interval.half_width))
+            line << " +- " << std::setprecision(2) << fr.mean_interval.half_width << " (95 % CI, "
+                 << fr.mean_interval.samples << " batches of " << std::setprecision(3) << fr.batch_length << " s)";
+        line << std::setprecision(4) << " over " << fr.start_time << " .. " << fr.end_time << " s"
+             << (fr.start_detected ? " (steady-state start detected)" : " (start: output.startup_time)")
+             << (fr.steady ? "" : ", NOT steady");
+        feed_line = line.str();
+        if (!fr.steady) err << "warning: feed-rate statistics do not describe a steady state: " << fr.steady_note << "\n";
     }
     if (!planes.empty() && crossings.times.size() > 1) {
         // The first sample only initialises the positions: drop its (zero) interval.
@@ -424,13 +480,15 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         c.times.erase(c.times.begin());
         c.net_mass.erase(c.net_mass.begin(), c.net_mass.begin() + static_cast<std::ptrdiff_t>(planes.size()));
         measure::FeedRateOptions fo;
-        fo.start_time = sc.output.startup_time;
+        fo.start_time = feed_start;  // the outlet's (detected or given) start, so the rates compare
+        fo.origin = c.start;
         fo.end_time = sim.time();
         fo.rotation_period = rotation_period(sc);
         if (fo.rotation_period == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
         const auto per_plane = measure::summarize_plane_crossings(c, fo);
         for (std::size_t k = 0; k < per_plane.size(); ++k)
-            for (const auto& [key, v] : per_plane[k].key_values("plane_" + std::to_string(k) + "_")) s.set(key, v);
+            for (const auto& [key, v] : per_plane[k].key_values("plane_" + std::to_string(k) + "_"))
+                s.set(key, statistic(v));
     }
     if (!cgout.empty()) {
         s.set("cg_samples", cgout.samples());
@@ -445,6 +503,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     out << status << ": " << sim.step_count() << " steps, t = " << sim.time() << " s, " << human_seconds(wall)
         << " wall, " << std::setprecision(3) << particle_steps / std::max(wall, 1e-9) << " particle-steps/s\n"
         << "outputs in " << opt.out_dir << " (run.h5, run.xmf, summary.json, case.toml, checkpoints/)\n";
+    if (!feed_line.empty()) out << feed_line << "\n";
     if (sim.remover().lost_count() > 0)
         err << "warning: " << sim.remover().lost_count()
             << " particle(s) left the domain through its faces; they are recorded in run.h5 /outlet/removed (outlet = -1)\n";

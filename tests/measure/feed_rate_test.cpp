@@ -49,6 +49,14 @@ TEST(FeedRate, UniformDischargeGivesExactRateAndZeroCv) {
     EXPECT_EQ(kv.count("feed_rate_std_kg_per_s_window_0.25tau"), 1u);
     EXPECT_EQ(s.series.rate.size(), 320u);
     for (double r : s.series.rate) EXPECT_DOUBLE_EQ(r, q);
+    // Every batch of one revolution holds the same mass: the mean's interval has zero width, from
+    // 40 batches (10 s / 0.25 s > 30 batches, so batches of 2 τ: 20 of them).
+    EXPECT_EQ(s.batch_length, 0.5);
+    EXPECT_EQ(s.mean_interval.samples, 20);
+    EXPECT_EQ(s.mean_interval.half_width, 0.0);
+    EXPECT_EQ(kv.at("feed_rate_mean_ci95_low_kg_per_s"), q);
+    EXPECT_EQ(kv.at("feed_rate_cv_blocks_window_0.125tau"), 20.0);  // 16 windows per block
+    EXPECT_LT(kv.at("feed_rate_cv_ci95_high_window_0.125tau"), 1e-12);
 }
 
 // Rate Q + A sin(2 pi f t): events of mass m where the cumulative mass
@@ -168,29 +176,30 @@ TEST(FeedRate, StartUpBurstIsExcluded) {
     EXPECT_DOUBLE_EQ(r.mean_rate, 0.25);
 }
 
-TEST(FeedRate, EmptyHistoryGivesZerosAndAFlag) {
+// Nothing discharged in (t0, t1]: the mean is a measured 0 kg/s, but a CV (sd / 0) and a dominant
+// frequency do not exist — they are NaN (null in summary.json), never 0.
+TEST(FeedRate, EmptyHistoryGivesAFlagAndUndefinedStatistics) {
     FeedRateOptions o;
     o.start_time = 1.0;
     o.end_time = 5.0;
     o.rotation_period = 0.5;
     const auto r = summarize_feed_rate({}, {}, o);
     EXPECT_FALSE(r.valid);
+    EXPECT_FALSE(r.steady);
     EXPECT_FALSE(r.note.empty());
     const auto kv = as_map(r);
     EXPECT_EQ(kv.at("feed_rate_valid"), 0.0);
-    for (const auto& [k, v] : kv) {
-        EXPECT_TRUE(std::isfinite(v)) << k;
-        if (k != "feed_rate_start_time_s" && k != "feed_rate_end_time_s") {
-            EXPECT_EQ(v, 0.0) << k;
-        }
-    }
-    // Only start-up removals, and an end time before the start: both flagged, never NaN.
+    EXPECT_EQ(kv.at("feed_rate_mean_kg_per_s"), 0.0);
+    EXPECT_EQ(kv.at("feed_rate_std_kg_per_s_window_1tau"), 0.0);  // 8 windows, all empty
+    EXPECT_TRUE(std::isnan(kv.at("feed_rate_cv_window_1tau")));
+    EXPECT_TRUE(std::isnan(kv.at("dominant_frequency_hz")));
+    // Only start-up removals, and an end time before the start: both flagged.
     const std::vector<double> t{0.5}, m{1.0};
     EXPECT_FALSE(summarize_feed_rate(t, m, o).valid);
     o.end_time = 0.5;
     const auto bad = summarize_feed_rate(t, m, o);
     EXPECT_FALSE(bad.valid);
-    EXPECT_EQ(bad.mean_rate, 0.0);
+    EXPECT_TRUE(std::isnan(bad.mean_rate));
     EXPECT_THROW(summarize_feed_rate(t, std::vector<double>{}, o), std::invalid_argument);
 }
 

@@ -18,6 +18,18 @@
 ///   FFT on the series zero-padded to a power of two ≥ 4 n (a finer grid than the native
 ///   resolution 1 / (n Δ), which is what `resolution_hz` reports). The zero frequency is skipped.
 ///   Welch averaging (Welch 1967) is not used: it widens the bins, and a run holds few rotations.
+/// - steady-state start: given (output.startup_time) or detected by MSER-5 on the discharge rate
+///   and the hold-up (feed_rate_steady.hpp).
+/// - uncertainty (feed_rate_interval.hpp): the mean by batch means over batches of whole
+///   revolutions, L_b = τ · max(1, ⌈T / (30 τ)⌉) (T / 20 without rotation), so the flight pulsation
+///   cancels inside each batch; CV(W) by a block jackknife over blocks of ⌊L_b / W⌋ windows (at
+///   least one); the hold-up drift dH/dt by a straight line through the hold-up's batch means.
+///   Inflow into the barrel is Q + dH/dt by conservation; the mass balance agrees when the drift's
+///   interval contains 0. Undefined numbers (too few windows, batches or blocks) are NaN, which
+///   summary.json writes as null — never 0.
+
+#include "screwdem/measure/feed_rate_interval.hpp"
+#include "screwdem/measure/feed_rate_steady.hpp"
 
 #include <span>
 #include <string>
@@ -36,6 +48,13 @@ struct FeedRateOptions {
     std::vector<double> windows_in_periods = {0.125, 0.25, 0.5, 1.0, 2.0};
     /// Further averaging windows in seconds [s].
     std::vector<double> windows_in_seconds = {};
+    /// Where the statistics start: at start_time as given, or where detect_steady_start finds
+    /// steady state (start_time is then ignored).
+    enum class StartUp { given, detect };
+    StartUp start_up = StartUp::given;  ///< given start_time or detected steady state
+    double origin = 0.0;                ///< start of the record, for the detection [s]
+    HoldUpSeries holdup;                ///< hold-up inside the feeder (may be empty) [s, kg]
+    double confidence = 0.95;           ///< level of every interval [-]
 };
 
 /// Rate averaged over non-overlapping windows of one length.
@@ -44,8 +63,20 @@ struct WindowStatistics {
     double window = 0.0;     ///< W [s]
     int windows = 0;         ///< number of complete windows n in (t0, t1]; sd needs n >= 2
     double mean = 0.0;       ///< mean of the window rates [kg/s]
-    double std_dev = 0.0;    ///< sample standard deviation of the window rates [kg/s]; 0 if n < 2
-    double cv = 0.0;         ///< std_dev / mean [-]; 0 if the mean is 0
+    double std_dev = 0.0;    ///< sample standard deviation of the window rates [kg/s]; NaN if n < 2
+    double cv = 0.0;         ///< std_dev / mean [-]; NaN if n < 2 or the mean is 0
+    /// CV with its block-jackknife interval; samples = blocks (independent samples) [-].
+    Interval cv_interval;
+};
+
+/// Hold-up balance over the measurement interval: inflow into the barrel minus its outflow (the
+/// discharge) equals dH/dt, so steady state is where dH/dt = 0 within its interval.
+struct MassBalance {
+    bool measured = false;   ///< a hold-up series was given
+    double holdup_mean = 0.0;  ///< mean hold-up over (t0, t1] [kg]; NaN without samples
+    Interval drift;          ///< dH/dt: slope through the batch means of the hold-up [kg/s]
+    double inflow = 0.0;     ///< Q + dH/dt: mass entering the barrel per second [kg/s]
+    bool agrees = false;     ///< the drift's interval contains 0 (inflow = outflow)
 };
 
 /// Strongest non-zero frequency of the rate fluctuations.
@@ -68,7 +99,7 @@ struct RateSeries {
 
 /// Everything summarize_feed_rate measures.
 struct FeedRateSummary {
-    bool valid = false;       ///< false when no events fall in (t0, t1] or t1 <= t0; numbers are then 0
+    bool valid = false;       ///< false when no events fall in (t0, t1] or t1 <= t0; undefined numbers are then NaN
     std::string note;         ///< why not valid ("" when valid)
     double start_time = 0.0;  ///< t0 used [s]
     double end_time = 0.0;    ///< t1 used [s]
@@ -78,13 +109,34 @@ struct FeedRateSummary {
     RateSeries series;        ///< binned rate
     std::vector<WindowStatistics> windows;  ///< one per requested window, τ-windows first
     SpectrumPeak peak;        ///< dominant fluctuation frequency
+    bool start_detected = false;  ///< t0 came from detect_steady_start, not from the options
+    SteadyStart detection;    ///< what the detection found (run also when t0 is given)
+    /// Statistics describe a steady state: the detection found one, t0 is not before it, the mass
+    /// balance agrees (when a hold-up is given) and the mean has ≥ 2 batches.
+    bool steady = false;
+    std::string steady_note;  ///< why not steady ("" when steady)
+    double batch_length = 0.0;  ///< L_b of the batch means [s]
+    Interval mean_interval;   ///< mean rate with its batch-means interval; samples = batches [kg/s]
+    MassBalance balance;      ///< hold-up drift, inflow against outflow
 
     /// Flat (key, value) pairs for summary.json; keys start with `prefix` (e.g. "" or "plane_0_"):
     /// feed_rate_valid, feed_rate_events, feed_rate_total_mass_kg, feed_rate_start_time_s,
     /// feed_rate_end_time_s, feed_rate_mean_kg_per_s, feed_rate_bin_width_s, per window
     /// feed_rate_windows_window_<l>, feed_rate_std_kg_per_s_window_<l>, feed_rate_cv_window_<l>,
     /// then dominant_frequency_hz, dominant_frequency_per_rotation, dominant_frequency_resolution_hz.
+    /// The steady-state, interval and mass-balance keys follow (all ending in their unit, or a
+    /// count / flag / ratio): feed_rate_steady, feed_rate_start_detected,
+    /// feed_rate_steady_start_rate_s, feed_rate_steady_start_holdup_s,
+    /// feed_rate_mean_ci95_{low,high,half_width}_kg_per_s, feed_rate_mean_batches,
+    /// feed_rate_batch_length_s, per window feed_rate_cv_ci95_{low,high}_window_<l> and
+    /// feed_rate_cv_blocks_window_<l>, and with a hold-up holdup_mean_kg, holdup_drift_kg_per_s,
+    /// holdup_drift_ci95_half_width_kg_per_s, feed_inflow_kg_per_s, mass_balance_agrees,
+    /// mass_balance_imbalance_fraction. "ci95" follows the confidence (ci90 at 0.9). NaN = undefined.
     std::vector<std::pair<std::string, double>> key_values(const std::string& prefix = "") const;
+    /// Text keys: feed_rate_start_method, feed_rate_note (when not valid), feed_rate_steady_note
+    /// (when not steady).
+    std::vector<std::pair<std::string, std::string>> text_values(const std::string& prefix = "") const;
+    double confidence = 0.95;  ///< level of the intervals [-]
 };
 
 /// Summary of an event history: `times` [s] (any order) and `masses` [kg] of equal length.

@@ -1,0 +1,209 @@
+// Steady-state detection (MSER-5) and the feed-rate statistics built on it, on synthetic records
+// whose transient is known: a step, an exponential approach, a ramp that never levels off, and a
+// feeder-like discharge that starts late while its hold-up fills.
+#include "screwdem/measure/feed_rate.hpp"
+#include "screwdem/measure/feed_rate_steady.hpp"
+
+#include "screwdem/core/constants.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace screwdem::measure {
+namespace {
+
+double mean_from(const std::vector<double>& x, std::size_t d) {
+    double s = 0.0;
+    for (std::size_t i = d; i < x.size(); ++i) s += x[i];
+    return s / static_cast<double>(x.size() - d);
+}
+
+TEST(FeedRateSteady, MserCutsAStepAtTheStep) {
+    std::mt19937_64 rng(31);
+    std::normal_distribution<double> e(1.0, 0.2);
+    std::vector<double> x(1000, 0.0);
+    for (std::size_t i = 100; i < x.size(); ++i) x[i] = e(rng);
+    const MserResult r = mser_truncation(x, 5);
+    EXPECT_TRUE(r.steady);
+    // No zero may stay (they are 20 whole batches); noise may move the cut a few batches later.
+    EXPECT_GE(r.truncation, 100u);
+    EXPECT_LE(r.truncation, 150u);
+}
+
+// x_i = 1 + 2 exp(−i/50) + noise (σ = 0.1): the full-record mean is biased by ≈ 100/2000 = 0.05,
+// 20 standard errors; after the MSER truncation the bias must be below 3 standard errors.
+TEST(FeedRateSteady, MserRemovesTheBiasOfAnExponentialTransient) {
+    std::mt19937_64 rng(32);
+    std::normal_distribution<double> e(0.0, 0.1);
+    std::vector<double> x(2000);
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1.0 + 2.0 * std::exp(-static_cast<double>(i) / 50.0) + e(rng);
+    const MserResult r = mser_truncation(x, 5);
+    ASSERT_TRUE(r.steady);
+    const double se = 0.1 / std::sqrt(static_cast<double>(x.size() - r.truncation));
+    EXPECT_GT(std::abs(mean_from(x, 0) - 1.0), 10 * se);
+    EXPECT_LT(std::abs(mean_from(x, r.truncation) - 1.0), 3 * se);
+    EXPECT_GT(r.truncation, 150u);  // 2 e^{−i/50} > σ = 0.1 up to i = 50 ln 20 = 150
+}
+
+TEST(FeedRateSteady, MserSaysARampNeverBecomesSteady) {
+    std::mt19937_64 rng(33);
+    std::normal_distribution<double> e(0.0, 0.1);
+    std::vector<double> x(1000);
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = 0.002 * static_cast<double>(i) + e(rng);
+    EXPECT_FALSE(mser_truncation(x, 5).steady);
+    // Stationary noise is steady from the start (or nearly).
+    for (double& v : x) v = 1.0 + e(rng);
+    EXPECT_TRUE(mser_truncation(x, 5).steady);
+    // Fewer than 10 batches: too short to tell.
+    EXPECT_FALSE(mser_truncation(std::vector<double>(45, 1.0), 5).steady);
+}
+
+/// A feeder-like record: no discharge until t_on, then Q (1 + 0.3 sin(2π t/τ)) as Poisson removals
+/// of mass m, and a barrel hold-up H∞ (1 − e^{−t/t_fill}) plus noise, sampled every 0.01 s.
+struct LateFeeder {
+    double q = 0.02, m = 2e-5, tau = 0.5, t_on = 1.3, h_inf = 0.01, t_fill = 0.3, noise = 1e-4;
+    void events(double end, std::uint64_t seed, std::vector<double>& t, std::vector<double>& mass) const {
+        // Thinning (Lewis & Shedler 1979) of a Poisson process at the peak rate 1.3 Q / m.
+        std::mt19937_64 rng(seed);
+        const double peak = 1.3 * q / m;
+        std::exponential_distribution<double> gap(peak);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (double tk = t_on + gap(rng); tk <= end; tk += gap(rng))
+            if (u(rng) * peak <= q / m * (1.0 + 0.3 * std::sin(2 * pi * tk / tau))) {
+                t.push_back(tk);
+                mass.push_back(m);
+            }
+    }
+    HoldUpSeries holdup(double end, std::uint64_t seed, double drift = 0.0) const {
+        std::mt19937_64 rng(seed);
+        std::normal_distribution<double> e(0.0, noise);
+        HoldUpSeries h;
+        for (int i = 1; 0.01 * i <= end + 1e-12; ++i) {
+            const double t = 0.01 * i;
+            h.times.push_back(t);
+            h.mass.push_back(h_inf * (1.0 - std::exp(-t / t_fill)) + drift * t + e(rng));
+        }
+        return h;
+    }
+};
+
+TEST(FeedRateSteady, DetectedStartFollowsTheLateDischarge) {
+    const LateFeeder f;
+    std::vector<double> t, m;
+    f.events(20.0, 34, t, m);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::detect;
+    o.end_time = 20.0;
+    o.rotation_period = f.tau;
+    o.holdup = f.holdup(20.0, 35);
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    EXPECT_TRUE(s.start_detected);
+    EXPECT_TRUE(s.steady) << s.steady_note;
+    // The discharge starts at 1.3 s; MSER cuts within a batch of 5 bins of τ/8 after it.
+    EXPECT_GE(s.detection.rate_start, f.t_on - 1e-12);
+    EXPECT_LE(s.detection.rate_start, f.t_on + 5 * f.tau / 8);
+    // The hold-up transient 0.01 e^{−t/0.3} falls below the noise 1e-4 at t = 0.3 ln 100 = 1.4 s.
+    EXPECT_GT(s.detection.holdup_start, 0.5);
+    EXPECT_LT(s.detection.holdup_start, 3.0);
+    EXPECT_DOUBLE_EQ(s.start_time, std::max(s.detection.rate_start, s.detection.holdup_start));
+    // The mean of the sinusoid over whole periods is Q; the interval must hold it (seeded).
+    EXPECT_LE(s.mean_interval.low, f.q);
+    EXPECT_GE(s.mean_interval.high, f.q);
+    // T ≈ 37 τ > 30 τ: batches of two revolutions, one per second of the steady interval.
+    EXPECT_NEAR(s.batch_length, 2 * f.tau, 1e-12);
+    EXPECT_EQ(s.mean_interval.samples, static_cast<int>(std::floor((20.0 - s.start_time) / s.batch_length)));
+    EXPECT_TRUE(s.balance.agrees);
+    // A fixed start at 2 τ = 1 s (the old default) takes in 0.3 s of zeros: mean biased low by 1.7 %,
+    // which the detection does not miss.
+    FeedRateOptions fixed = o;
+    fixed.start_up = FeedRateOptions::StartUp::given;
+    fixed.start_time = 1.0;
+    const FeedRateSummary g = summarize_feed_rate(t, m, fixed);
+    EXPECT_FALSE(g.steady);
+    EXPECT_NE(g.steady_note.find("before the detected steady-state start"), std::string::npos) << g.steady_note;
+}
+
+TEST(FeedRateSteady, ShortRunIsMarkedNotSteadyAndHasNullIntervals) {
+    const LateFeeder f;
+    std::vector<double> t, m;
+    f.events(2.4, 36, t, m);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::detect;
+    o.end_time = 2.4;  // 38 bins of τ/8: 7 batches, fewer than MSER's 10
+    o.rotation_period = f.tau;
+    o.windows_in_periods = {0.25, 1.0, 2.0};
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    EXPECT_FALSE(s.steady);
+    EXPECT_FALSE(s.steady_note.empty());
+    // With a given start of 1.5 s there are 0.9 s = 1 batch of τ and no window of 2 τ.
+    o.start_up = FeedRateOptions::StartUp::given;
+    o.start_time = 1.5;
+    const FeedRateSummary g = summarize_feed_rate(t, m, o);
+    EXPECT_EQ(g.mean_interval.samples, 1);
+    EXPECT_TRUE(std::isnan(g.mean_interval.half_width));
+    EXPECT_FALSE(g.steady);
+    const auto& w2 = g.windows.back();
+    EXPECT_EQ(w2.windows, 0);
+    EXPECT_TRUE(std::isnan(w2.std_dev));
+    EXPECT_TRUE(std::isnan(w2.cv));
+    EXPECT_TRUE(std::isnan(w2.cv_interval.low));
+    const auto& w1 = g.windows[1];  // one window of τ: a mean but no spread
+    EXPECT_EQ(w1.windows, 1);
+    EXPECT_TRUE(std::isnan(w1.cv));
+    for (const auto& [k, v] : g.key_values())
+        if (k == "feed_rate_cv_window_1tau" || k == "feed_rate_mean_ci95_half_width_kg_per_s") {
+            EXPECT_TRUE(std::isnan(v)) << k;
+        }
+}
+
+// The barrel keeps filling at 5 % of the discharge: inflow exceeds outflow and the statistics must
+// say so, with the drift recovered inside its interval.
+TEST(FeedRateSteady, HoldUpDriftBreaksTheMassBalance) {
+    const LateFeeder f;
+    std::vector<double> t, m;
+    f.events(20.0, 37, t, m);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::given;
+    o.start_time = 2.0;
+    o.end_time = 20.0;
+    o.rotation_period = f.tau;
+    const double drift = 0.05 * f.q;
+    o.holdup = f.holdup(20.0, 38, drift);
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    ASSERT_TRUE(s.balance.measured);
+    EXPECT_FALSE(s.balance.agrees);
+    EXPECT_FALSE(s.steady);
+    EXPECT_LE(s.balance.drift.low, drift);
+    EXPECT_GE(s.balance.drift.high, drift);
+    EXPECT_NEAR(s.balance.inflow, s.mean_rate + s.balance.drift.value, 1e-15);
+    // Without the drift the same record balances.
+    o.holdup = f.holdup(20.0, 38, 0.0);
+    EXPECT_TRUE(summarize_feed_rate(t, m, o).balance.agrees);
+}
+
+// Coverage of the mean's interval on the feeder-like discharge: 200 independent records, 95 %.
+// Batches of whole revolutions make the flight pulsation cancel; bins of τ/4 treated as
+// independent samples would not (their sd holds the pulsation).
+TEST(FeedRateSteady, MeanIntervalCoversTheTrueRate) {
+    const LateFeeder f;
+    int covered = 0;
+    const int trials = 200;
+    for (int trial = 0; trial < trials; ++trial) {
+        std::vector<double> t, m;
+        f.events(11.3, 1000 + static_cast<std::uint64_t>(trial), t, m);
+        FeedRateOptions o;
+        o.start_time = f.t_on;
+        o.end_time = 11.3;  // 20 revolutions
+        o.rotation_period = f.tau;
+        const FeedRateSummary s = summarize_feed_rate(t, m, o);
+        if (s.mean_interval.low <= f.q && f.q <= s.mean_interval.high) ++covered;
+    }
+    EXPECT_GT(covered, 0.90 * trials);
+    EXPECT_LT(covered, 0.99 * trials);
+}
+
+}  // namespace
+}  // namespace screwdem::measure
