@@ -51,7 +51,7 @@ SteadyStart detect_steady_start(std::span<const double> times, std::span<const d
     s.holdup_start = std::numeric_limits<double>::quiet_NaN();
     s.holdup_steady = holdup.empty();
     if (!(end_time > origin)) return s;
-    const double width = rotation_period > 0.0 ? rotation_period / 8.0 : (end_time - origin) / 200.0;
+    const double width = rotation_period > 0.0 ? rotation_period / 16.0 : (end_time - origin) / 200.0;
     s.rate_bin_width = width;
     const auto bins = static_cast<std::size_t>(std::floor((end_time - origin) / width * (1.0 + 1e-12)));
     std::vector<double> rate(bins, 0.0);

@@ -102,7 +102,7 @@ TEST(FeedRateSteady, DetectedStartFollowsTheLateDischarge) {
     const FeedRateSummary s = summarize_feed_rate(t, m, o);
     EXPECT_TRUE(s.start_detected);
     EXPECT_TRUE(s.steady) << s.steady_note;
-    // The discharge starts at 1.3 s; MSER cuts within a batch of 5 bins of τ/8 after it.
+    // The discharge starts at 1.3 s; MSER cuts within two batches of 5 bins of τ/16 after it.
     EXPECT_GE(s.detection.rate_start, f.t_on - 1e-12);
     EXPECT_LE(s.detection.rate_start, f.t_on + 5 * f.tau / 8);
     // The hold-up transient 0.01 e^{−t/0.3} falls below the noise 1e-4 at t = 0.3 ln 100 = 1.4 s.
@@ -132,12 +132,14 @@ TEST(FeedRateSteady, ShortRunIsMarkedNotSteadyAndHasNullIntervals) {
     f.events(2.4, 36, t, m);
     FeedRateOptions o;
     o.start_up = FeedRateOptions::StartUp::detect;
-    o.end_time = 2.4;  // 38 bins of τ/8: 7 batches, fewer than MSER's 10
+    o.end_time = 1.5;  // 24 bins of τ/16: 4 batches, fewer than MSER's 10
     o.rotation_period = f.tau;
     o.windows_in_periods = {0.25, 1.0, 2.0};
     const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    EXPECT_FALSE(s.detection.rate_steady);
     EXPECT_FALSE(s.steady);
     EXPECT_FALSE(s.steady_note.empty());
+    o.end_time = 2.4;
     // With a given start of 1.5 s there are 0.9 s = 1 batch of τ and no window of 2 τ.
     o.start_up = FeedRateOptions::StartUp::given;
     o.start_time = 1.5;

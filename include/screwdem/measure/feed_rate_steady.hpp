@@ -55,8 +55,9 @@ struct SteadyStart {
 };
 
 /// Runs MSER-5 on the discharge rate — events (times [s], masses [kg]) binned from `origin` to
-/// `end_time` at τ/8 (a batch of 5 bins spans 5/8 of a revolution), or (end − origin)/200 without
-/// rotation (τ = 0) — and on the hold-up samples in (origin, end_time].
+/// `end_time` at τ/16 (a batch of 5 bins spans 5/16 of a revolution, and 10 batches, the least
+/// MSER judges, fit in 3.2 revolutions), or (end − origin)/200 without rotation (τ = 0) — and on
+/// the hold-up samples in (origin, end_time].
 SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
                                 const HoldUpSeries& holdup, double origin, double end_time,
                                 double rotation_period);
