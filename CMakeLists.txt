@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(screwdem VERSION 0.1.0 LANGUAGES C CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,18 @@ option(SCREWDEM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SCREWDEM_BUILD_BENCH "Build the Google Benchmark programs in bench/" OFF)
 option(SCREWDEM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SCREWDEM_NATIVE "Compile with -march=native (not portable)" OFF)
+# The Python module (python/) is built when Debian's pybind11 is found; OFF skips it. It is built
+# for Debian's /usr/bin/python3 (which has numpy and h5py) unless PYTHON_EXECUTABLE says otherwise.
+if(EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the screwdem module is built for")
+endif()
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND)
+  set(screwdem_python_default ON)
+else()
+  set(screwdem_python_default OFF)
+endif()
+option(SCREWDEM_PYTHON "Build the Python module screwdem (needs pybind11-dev, python3-dev)" ${screwdem_python_default})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
@@ -28,13 +41,22 @@ endif()
 add_library(screwdem_options INTERFACE)
 # -fno-math-errno: std::sqrt need not set errno, so it compiles to one instruction without a
 # libm fallback branch in the contact loops (nothing in screwdem reads errno).
-target_compile_options(screwdem_options INTERFACE -Wall -Wextra -fno-math-errno)
+# Warnings and code-generation flags are for screwdem's own build only (BUILD_INTERFACE): a
+# program using the installed package keeps its own.
+target_compile_options(screwdem_options INTERFACE $<BUILD_INTERFACE:-Wall -Wextra -fno-math-errno>)
+if(SCREWDEM_PYTHON)
+  # The Python module is a shared object that links the static module libraries, so they are
+  # position-independent (screwdem_module below); -fno-semantic-interposition keeps GCC inlining
+  # and calling their global functions directly, as in a non-PIC build. Executables are unchanged.
+  target_compile_options(screwdem_options INTERFACE
+    $<BUILD_INTERFACE:$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,STATIC_LIBRARY>:-fno-semantic-interposition>>)
+endif()
 if(SCREWDEM_NATIVE)
-  target_compile_options(screwdem_options INTERFACE -march=native)
+  target_compile_options(screwdem_options INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()
 if(SCREWDEM_SANITIZE)
-  target_compile_options(screwdem_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(screwdem_options INTERFACE -fsanitize=address,undefined)
+  target_compile_options(screwdem_options INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined -fno-omit-frame-pointer>)
+  target_link_options(screwdem_options INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
 endif()
 if(SCREWDEM_OPENMP)
   target_link_libraries(screwdem_options INTERFACE OpenMP::OpenMP_CXX)
@@ -51,7 +73,11 @@ function(screwdem_module name)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
   if(srcs)
     add_library(screwdem_${name} STATIC ${srcs})
-    target_include_directories(screwdem_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+    if(SCREWDEM_PYTHON)
+      set_target_properties(screwdem_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    endif()
+    target_include_directories(screwdem_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(screwdem_${name} PUBLIC screwdem_options ${M_LIBS})
     if(M_PRIVATE_LIBS)
       target_link_libraries(screwdem_${name} PRIVATE ${M_PRIVATE_LIBS})
@@ -61,12 +87,17 @@ function(screwdem_module name)
     endforeach()
   else()
     add_library(screwdem_${name} INTERFACE)
-    target_include_directories(screwdem_${name} INTERFACE ${PROJECT_SOURCE_DIR}/include)
+    target_include_directories(screwdem_${name} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(screwdem_${name} INTERFACE screwdem_options ${M_LIBS})
     foreach(d IN LISTS M_DEPS)
       target_link_libraries(screwdem_${name} INTERFACE screwdem_${d})
     endforeach()
   endif()
+  # Installed as screwdem::<module> (e.g. screwdem::theory); screwdem::screwdem aggregates all.
+  set_target_properties(screwdem_${name} PROPERTIES EXPORT_NAME ${name})
+  add_library(screwdem::${name} ALIAS screwdem_${name})
+  set_property(GLOBAL APPEND PROPERTY screwdem_modules screwdem_${name})
 endfunction()
 
 screwdem_module(core)
@@ -87,11 +118,20 @@ screwdem_module(app        DEPS sim theory LIBS CLI11::CLI11)
 
 add_library(screwdem_all INTERFACE)
 target_link_libraries(screwdem_all INTERFACE screwdem_app)
+set_target_properties(screwdem_all PROPERTIES EXPORT_NAME screwdem)
 add_library(screwdem::screwdem ALIAS screwdem_all)
 
 add_executable(screwdem src/main.cpp)
 target_link_libraries(screwdem PRIVATE screwdem_app)
-set_target_properties(screwdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_target_properties(screwdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} EXPORT_NAME cli)
+
+# Install: headers, module libraries, the CLI and a CMake package (find_package(screwdem); see
+# examples/ and docs/library.md).
+include(cmake/install.cmake)
+
+if(SCREWDEM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SCREWDEM_BUILD_TESTS)
   enable_testing()
@@ -127,6 +167,9 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME janssen_compare_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/janssen_compare
            --self-test --screwdem $<TARGET_FILE:screwdem>)
   set_tests_properties(janssen_compare_self_test PROPERTIES LABELS unit)
+  # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
+  set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test PROPERTIES
+                       ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})
 endif()
 
 if(SCREWDEM_BUILD_BENCH)
@@ -137,4 +180,12 @@ if(SCREWDEM_BUILD_BENCH)
     add_executable(bench_${bname} ${src})
     target_link_libraries(bench_${bname} PRIVATE screwdem_all benchmark::benchmark)
   endforeach()
+endif()
+
+if(SCREWDEM_BUILD_TESTS)
+  # The installed package: install to a scratch prefix, build examples/ against it, run it.
+  add_test(NAME install_find_package_example
+           COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/install_test -P ${PROJECT_SOURCE_DIR}/tests/install/find_package_example.cmake)
+  set_tests_properties(install_find_package_example PROPERTIES LABELS unit TIMEOUT 300)
 endif()

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
     auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
     mesh->add_option("part", part, "screw, barrel or hopper")->required()->check(CLI::IsMember({"screw", "barrel", "hopper"}));
     mesh->add_option("--set", sets, "generator parameter key=value in SI units (repeatable)");
-    mesh->add_option("--out", out_file, "output file (.stl, .off, .obj)")->required();
+    mesh->add_option("--out", out_file, "output file (.stl, .off, .obj, .ply)")->required();
+    mesh->footer("`screwdem mesh screw|barrel|hopper --help` lists that part's parameters with unit and default.");
 
     std::string which;
     auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit [--set k=v]... [--out FILE.csv]");
@@ -87,6 +88,13 @@ int main(int argc, char** argv) {
 
     try {
         cli.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        // `screwdem mesh PART --help`: the part's parameter table (the one --set is checked against).
+        if (mesh->parsed() && !part.empty()) {
+            std::cout << mesh->help() << "\n" << geometry::mesh_parameter_help(part);
+            return 0;
+        }
+        return cli.exit(e) == 0 ? 0 : 2;
     } catch (const CLI::ParseError& e) {
         return cli.exit(e) == 0 ? 0 : 2;
     }

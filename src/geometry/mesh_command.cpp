@@ -51,9 +51,11 @@ const std::vector<std::pair<std::string, HopperShape>> shapes{
 const std::vector<std::pair<std::string, SlotSide>> sides{
     {"none", SlotSide::none}, {"top", SlotSide::top}, {"bottom", SlotSide::bottom}};
 
-/// One settable key: its name, its default as text, its meaning, and how to apply a value.
+/// One settable key: its name, SI unit, default as text, meaning, and how to apply a value. The
+/// table of a part is the only list of its parameters: --help prints it, apply_settings checks
+/// against it.
 struct Key {
-    std::string name, default_value, doc;
+    std::string name, unit, default_value, doc;
     std::function<void(const std::string&)> set;
 };
 
@@ -62,14 +64,23 @@ std::string num(double v) {
     std::snprintf(b, sizeof b, "%.6g", v);
     return b;
 }
-Key real(const std::string& n, double& t, const std::string& doc) {
-    return {n, num(t), doc, [&t](const std::string& s) { t = parse_double(s); }};
+Key real(const std::string& n, double& t, const std::string& unit, const std::string& doc) {
+    return {n, unit, num(t), doc, [&t](const std::string& s) { t = parse_double(s); }};
 }
 Key integer(const std::string& n, int& t, const std::string& doc) {
-    return {n, std::to_string(t), doc, [&t](const std::string& s) { t = parse_int(s); }};
+    return {n, "1", std::to_string(t), doc, [&t](const std::string& s) { t = parse_int(s); }};
 }
 Key boolean(const std::string& n, bool& t, const std::string& doc) {
-    return {n, t ? "true" : "false", doc, [&t](const std::string& s) { t = parse_bool(s); }};
+    return {n, "-", t ? "true" : "false", doc, [&t](const std::string& s) { t = parse_bool(s); }};
+}
+template <class E>
+Key choice(const std::string& n, E& t, const std::vector<std::pair<std::string, E>>& names, const std::string& doc) {
+    std::string current, words;
+    for (const auto& [w, e] : names) {
+        if (e == t) current = w;
+        words += (words.empty() ? "" : "|") + w;
+    }
+    return {n, words, current, doc, [&t, &names](const std::string& s) { t = parse_enum(s, names); }};
 }
 
 /// All the parameter blocks a part may set, with the key table bound to them.
@@ -83,17 +94,17 @@ struct Settings {
     explicit Settings(const std::string& part) {
         if (part == "screw") {
             ScrewParams& p = screw;
-            keys = {real("x0", p.x0, "axial position of the shaft start [m]"),
-                    real("shaft_radius", p.shaft_radius, "shaft radius R_s [m]"),
-                    real("shaft_length", p.shaft_length, "shaft length [m]"),
-                    real("flight_radius", p.flight_radius, "outer flight radius R_f [m]"),
-                    real("pitch", p.pitch, "pitch at the flight start [m]"),
-                    real("pitch_end", p.pitch_end, "pitch at the flight end, linear in turns; 0 = constant [m]"),
-                    real("flight_thickness", p.flight_thickness, "flight thickness along the axis [m]"),
-                    real("turns", p.turns, "flight length in turns"),
+            keys = {real("x0", p.x0, "m", "axial position of the shaft start"),
+                    real("shaft_radius", p.shaft_radius, "m", "shaft radius R_s"),
+                    real("shaft_length", p.shaft_length, "m", "shaft length"),
+                    real("flight_radius", p.flight_radius, "m", "outer flight radius R_f"),
+                    real("pitch", p.pitch, "m", "pitch at the flight start"),
+                    real("pitch_end", p.pitch_end, "m", "pitch at the flight end, linear in turns; 0 = constant"),
+                    real("flight_thickness", p.flight_thickness, "m", "flight thickness along the axis"),
+                    real("turns", p.turns, "1", "flight length in turns"),
                     integer("starts", p.starts, "1 single, 2 double start"),
-                    real("flight_start", p.flight_start, "x of the flight mid-surface start, relative to x0 [m]"),
-                    real("phase", p.phase, "angle of the flight start from +y towards +z [rad]"),
+                    real("flight_start", p.flight_start, "m", "x of the flight mid-surface start, relative to x0"),
+                    real("phase", p.phase, "rad", "angle of the flight start from +y towards +z"),
                     integer("segments_per_turn", p.segments_per_turn, "flight segments per turn"),
                     integer("radial_segments", p.radial_segments, "flight segments from R_s to R_f"),
                     integer("shaft_segments", p.shaft_segments, "segments around the shaft"),
@@ -101,37 +112,34 @@ struct Settings {
         } else if (part == "barrel") {
             BarrelParams& b = barrel;
             HopperParams& h = b.inlet;
-            keys = {real("x0", b.x0, "inlet end of the barrel [m]"),
-                    real("radius", b.radius, "inner radius R_b [m]"),
-                    real("length", b.length, "length [m]"),
+            keys = {real("x0", b.x0, "m", "inlet end of the barrel"),
+                    real("radius", b.radius, "m", "inner radius R_b"),
+                    real("length", b.length, "m", "length"),
                     boolean("closed_start", b.closed_start, "end cap at x0"),
                     boolean("closed_end", b.closed_end, "end cap at x0 + length"),
-                    {"slot", "none", "exit slot at the outlet end: none, top, bottom",
-                     [&b](const std::string& s) { b.slot = parse_enum(s, sides); }},
-                    real("slot_length", b.slot_length, "axial slot length [m]"),
-                    real("slot_offset", b.slot_offset, "distance of the slot from the outlet end [m]"),
-                    real("slot_angle", b.slot_angle, "angular slot width [rad]"),
+                    choice("slot", b.slot, sides, "exit slot at the outlet end"),
+                    real("slot_length", b.slot_length, "m", "axial slot length"),
+                    real("slot_offset", b.slot_offset, "m", "distance of the slot from the outlet end"),
+                    real("slot_angle", b.slot_angle, "rad", "angular slot width"),
                     integer("segments", b.segments, "segments around"),
-                    real("max_axial_cell", b.max_axial_cell, "largest axial cell [m]"),
-                    {"inlet", "none", "opening for a hopper: none, conical, wedge",
-                     [&h](const std::string& s) { h.shape = parse_enum(s, shapes); }},
-                    real("inlet_x", h.x_center, "axial centre of the inlet [m]"),
-                    real("inlet_radius", h.bottom_radius, "conical inlet radius [m]"),
-                    real("inlet_length", h.bottom_length, "wedge inlet axial length [m]"),
-                    real("inlet_width", h.bottom_width, "wedge inlet width in y [m]"),
+                    real("max_axial_cell", b.max_axial_cell, "m", "largest axial cell"),
+                    choice("inlet", h.shape, shapes, "opening for a hopper"),
+                    real("inlet_x", h.x_center, "m", "axial centre of the inlet"),
+                    real("inlet_radius", h.bottom_radius, "m", "conical inlet radius"),
+                    real("inlet_length", h.bottom_length, "m", "wedge inlet axial length"),
+                    real("inlet_width", h.bottom_width, "m", "wedge inlet width in y"),
                     integer("inlet_segments", h.segments, "segments of the inlet outline (as the hopper's)")};
         } else if (part == "hopper") {
             HopperParams& h = hopper;
-            keys = {{"shape", "conical", "conical or wedge",
-                     [&h](const std::string& s) { h.shape = parse_enum(s, shapes); }},
-                    real("barrel_radius", h.barrel_radius, "radius of the barrel below [m]"),
-                    real("x_center", h.x_center, "axial position of the hopper centre [m]"),
-                    real("bottom_radius", h.bottom_radius, "conical: bottom opening radius [m]"),
-                    real("bottom_length", h.bottom_length, "wedge: axial length of the opening [m]"),
-                    real("bottom_width", h.bottom_width, "wedge: width (y) of the opening [m]"),
-                    real("neck_height", h.neck_height, "vertical neck above the barrel top [m]"),
-                    real("height", h.height, "height of the sloped walls [m]"),
-                    real("wall_angle", h.wall_angle, "wall inclination from the vertical [rad]"),
+            keys = {choice("shape", h.shape, shapes, "hopper shape (none is not a hopper)"),
+                    real("barrel_radius", h.barrel_radius, "m", "radius of the barrel below"),
+                    real("x_center", h.x_center, "m", "axial position of the hopper centre"),
+                    real("bottom_radius", h.bottom_radius, "m", "conical: bottom opening radius"),
+                    real("bottom_length", h.bottom_length, "m", "wedge: axial length of the opening"),
+                    real("bottom_width", h.bottom_width, "m", "wedge: width (y) of the opening"),
+                    real("neck_height", h.neck_height, "m", "vertical neck above the barrel top"),
+                    real("height", h.height, "m", "height of the sloped walls"),
+                    real("wall_angle", h.wall_angle, "rad", "wall inclination from the vertical"),
                     integer("segments", h.segments, "segments around (conical) or across (wedge)"),
                     integer("height_segments", h.height_segments, "segments up the walls")};
         }
@@ -157,10 +165,29 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-std::vector<std::string> mesh_command_keys(const std::string& part) {
+std::vector<MeshParameterInfo> mesh_parameters(const std::string& part) {
     Settings s(part);
-    std::vector<std::string> out;
-    for (const Key& k : s.keys) out.push_back(k.name + "  (" + k.default_value + ")  " + k.doc);
+    std::vector<MeshParameterInfo> out;
+    for (const Key& k : s.keys) out.push_back({k.name, k.unit, k.default_value, k.doc});
+    return out;
+}
+
+std::string mesh_parameter_help(const std::string& part) {
+    const std::vector<MeshParameterInfo> keys = mesh_parameters(part);
+    std::size_t wn = 3, wu = 4, wd = 7;
+    for (const auto& k : keys) {
+        wn = std::max(wn, k.key.size());
+        wu = std::max(wu, k.unit.size());
+        wd = std::max(wd, k.default_value.size());
+    }
+    auto row = [&](const std::string& a, const std::string& b, const std::string& c, const std::string& d) {
+        std::string line = "  " + a + std::string(wn - a.size() + 2, ' ') + b + std::string(wu - b.size() + 2, ' ') + c +
+                           std::string(wd - c.size() + 2, ' ') + d + "\n";
+        return line;
+    };
+    std::string out = "Parameters of `screwdem mesh " + part + "` (--set key=value, SI units):\n";
+    out += row("key", "unit", "default", "meaning");
+    for (const auto& k : keys) out += row(k.key, k.unit, k.default_value, k.description);
     return out;
 }
 
@@ -219,7 +246,7 @@ GeneratedMesh generate_part(const std::string& part, const std::vector<std::pair
 int run_mesh_command(const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
                      const std::string& out_file, std::ostream& out, std::ostream& err) {
     if (out_file.empty()) {
-        err << "error: no output file\n  fix: add --out FILE (.stl, .off or .obj)\n";
+        err << "error: no output file\n  fix: add --out FILE (.stl, .off, .obj or .ply)\n";
         return 2;
     }
     try {

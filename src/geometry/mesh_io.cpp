@@ -1,7 +1,10 @@
 /// \file
-/// STL / OFF / OBJ readers and writers (plain C++; no CGAL needed for file formats).
+/// STL / OFF / OBJ readers and writers in plain C++ (errors with file:line); PLY goes through CGAL
+/// (cgal_ply.cpp), the only format whose binary variant needs a full header parser.
 
 #include "screwdem/geometry/mesh_io.hpp"
+
+#include "cgal_ply.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -224,11 +227,13 @@ MeshFormat format_from_path(const std::string& path, bool ascii_stl) {
     if (e == ".stl") return ascii_stl ? MeshFormat::stl_ascii : MeshFormat::stl_binary;
     if (e == ".off") return MeshFormat::off;
     if (e == ".obj") return MeshFormat::obj;
-    fail(path, 0, "unknown mesh file extension '" + e + "'", "use .stl, .off or .obj");
+    if (e == ".ply") return MeshFormat::ply;
+    fail(path, 0, "unknown mesh file extension '" + e + "'", "use .stl, .off, .obj or .ply");
 }
 
 TriangleMesh read_mesh(const std::string& path) {
     const std::string name = std::filesystem::path(path).stem().string();
+    if (format_from_path(path) == MeshFormat::ply) return read_ply(path, name);  // CGAL's reader
     switch (format_from_path(path)) {
         case MeshFormat::off: return read_off(path, name);
         case MeshFormat::obj: return read_obj(path, name);
@@ -237,6 +242,7 @@ TriangleMesh read_mesh(const std::string& path) {
 }
 
 void write_mesh(const std::string& path, const TriangleMesh& m, MeshFormat format) {
+    if (format == MeshFormat::ply) return write_ply(path, m);  // CGAL's writer
     std::ofstream out(path, std::ios::binary);
     if (!out) fail(path, 0, "cannot write mesh file", "check that the directory exists and is writable");
     const std::string name = m.name.empty() ? "mesh" : m.name;
@@ -290,6 +296,7 @@ void write_mesh(const std::string& path, const TriangleMesh& m, MeshFormat forma
             }
             for (const auto& t : m.triangles) out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
             break;
+        case MeshFormat::ply: break;  // written above
     }
     if (!out) fail(path, 0, "error while writing mesh file", "check free disk space");
 }

@@ -58,7 +58,7 @@ void data_item(std::string& out, const std::string& indent, std::size_t rows, st
                const std::string& type, int precision, const std::string& h5_file, const std::string& path) {
     out += indent + "<DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"" +
            std::to_string(precision) + "\" Dimensions=\"" + std::to_string(rows) +
-           (cols > 1 ? " " + std::to_string(cols) : "") + "\">" + xml_escape(h5_file) + ":" +
+           (cols > 1 ? std::string(" ").append(std::to_string(cols)) : std::string()) + "\">" + xml_escape(h5_file) + ":" +
            xml_escape(path) + "</DataItem>\n";
 }
 

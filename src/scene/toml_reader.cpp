@@ -9,6 +9,16 @@
 
 namespace screwdem::scene::detail {
 
+namespace {
+/// 'key' for messages, built by appending: `"'" + std::string(key)` makes GCC 12 with -fPIC warn
+/// -Wrestrict on the inlined string insert (a false positive, GCC bug 105329).
+std::string quoted(std::string_view key) {
+    std::string s(1, '\'');
+    s.append(key).push_back('\'');
+    return s;
+}
+}  // namespace
+
 SourceLocation LoadContext::locate(std::string_view path, const toml::source_region& region) const {
     // The last override wins, so search from the back.
     for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
@@ -100,7 +110,7 @@ void TableReader::fail_here(const std::string& what, const std::string& fix) con
 }
 
 void TableReader::reject(std::string_view key, const std::string& reason, const std::string& fix) const {
-    if (has(key)) fail(key, "'" + std::string(key) + "' " + reason, fix);
+    if (has(key)) fail(key, quoted(key) + " " + reason, fix);
 }
 
 void TableReader::missing(std::string_view key, const std::string& fix) const {
@@ -109,7 +119,7 @@ void TableReader::missing(std::string_view key, const std::string& fix) const {
 
 void TableReader::wrong_type(std::string_view key, const std::string& expected, const std::string& example) const {
     const toml::node* n = node(key);
-    fail(key, "'" + std::string(key) + "' must be " + expected + ", not " + describe_type(*n), "write " + example);
+    fail(key, quoted(key) + " must be " + expected + ", not " + describe_type(*n), "write " + example);
 }
 
 std::optional<double> TableReader::number(std::string_view key) const {
@@ -117,7 +127,7 @@ std::optional<double> TableReader::number(std::string_view key) const {
     if (!n) return std::nullopt;
     if (!n->is_number()) wrong_type(key, "a number", std::string(key) + " = <number> (plain SI value: no quotes, no unit)");
     const double v = n->value<double>().value_or(0.0);
-    check(std::isfinite(v), key, "'" + std::string(key) + "' must be finite", "give a finite number");
+    check(std::isfinite(v), key, quoted(key) + " must be finite", "give a finite number");
     return v;
 }
 
@@ -132,13 +142,13 @@ std::optional<std::uint64_t> TableReader::count(std::string_view key) const {
     const std::string example = std::string(key) + " = 1000 (a whole number >= 0)";
     if (n->is_integer()) {
         const std::int64_t v = n->value<std::int64_t>().value_or(0);
-        check(v >= 0, key, "'" + std::string(key) + "' must be >= 0 (got " + std::to_string(v) + ")", "write " + example);
+        check(v >= 0, key, quoted(key) + " must be >= 0 (got " + std::to_string(v) + ")", "write " + example);
         return static_cast<std::uint64_t>(v);
     }
     if (n->is_floating_point()) {
         const double v = n->value<double>().value_or(0.0);
         check(std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1.8e19, key,
-              "'" + std::string(key) + "' must be a whole number >= 0 (got " + format_number(v) + ")", "write " + example);
+              quoted(key) + " must be a whole number >= 0 (got " + format_number(v) + ")", "write " + example);
         return static_cast<std::uint64_t>(v);
     }
     wrong_type(key, "an integer", example);
@@ -170,7 +180,7 @@ std::optional<Vec3> TableReader::vec3(std::string_view key) const {
     const toml::array* a = n->as_array();
     if (!a) wrong_type(key, "an array of three numbers", example);
     if (a->size() != 3)
-        fail(key, "'" + std::string(key) + "' must have 3 components, not " + std::to_string(a->size()), "write " + example);
+        fail(key, quoted(key) + " must have 3 components, not " + std::to_string(a->size()), "write " + example);
     Vec3 v;
     for (int i = 0; i < 3; ++i) {
         const toml::node& e = *a->get(static_cast<std::size_t>(i));
@@ -234,7 +244,7 @@ std::vector<TableReader> TableReader::tables(std::string_view key, const std::st
         const std::string hint = n->is_table() ? " (single brackets make one table; [[" + std::string(key) +
                                                      "]] adds an entry to the array)"
                                                : "";
-        fail(key, "'" + std::string(key) + "' must be an array of tables, not " + describe_type(*n) + hint,
+        fail(key, quoted(key) + " must be an array of tables, not " + describe_type(*n) + hint,
              "write each entry as [[" + std::string(key) + "]] followed by its keys");
     }
     for (std::size_t i = 0; i < a->size(); ++i) {

@@ -1,12 +1,17 @@
 // `screwdem mesh` back end: key handling and the file it writes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "screwdem/core/constants.hpp"
+#include "screwdem/geometry/barrel.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/geometry/mesh_io.hpp"
+#include "screwdem/geometry/screw.hpp"
 #include "screwdem/geometry/validation.hpp"
 
 using namespace screwdem;
@@ -50,4 +55,62 @@ TEST(MeshCommand, WritesTheScrewItDescribes) {
     const double exact = pi * Rs * Rs * L + N * t * pi * (Rf * Rf - Rs * Rs);
     EXPECT_NEAR(r.signed_volume / exact, 1.0, 2e-3);
     fs::remove(f);
+}
+
+TEST(MeshCommand, ParameterTableListsEveryKeyWithUnitAndTheStructDefault) {
+    // Defaults from the parameter structs themselves (screw.hpp, barrel.hpp), not from the table.
+    const ScrewParams sp;
+    const BarrelParams bp;
+    const HopperParams hp;
+    const std::map<std::string, std::map<std::string, double>> expected{
+        {"screw", {{"shaft_radius", sp.shaft_radius}, {"pitch", sp.pitch}, {"flight_radius", sp.flight_radius},
+                   {"flight_thickness", sp.flight_thickness}, {"turns", sp.turns}, {"starts", sp.starts},
+                   {"segments_per_turn", sp.segments_per_turn}, {"phase", sp.phase}}},
+        {"barrel", {{"radius", bp.radius}, {"length", bp.length}, {"slot_angle", bp.slot_angle},
+                    {"max_axial_cell", bp.max_axial_cell}, {"segments", bp.segments}}},
+        {"hopper", {{"wall_angle", hp.wall_angle}, {"height", hp.height}, {"bottom_radius", hp.bottom_radius},
+                    {"height_segments", hp.height_segments}}}};
+    for (const auto& [part, values] : expected) {
+        const std::vector<MeshParameterInfo> keys = mesh_parameters(part);
+        const std::string help = mesh_parameter_help(part);
+        ASSERT_GT(keys.size(), values.size()) << part;
+        std::vector<std::pair<std::string, std::string>> all_defaults;
+        for (const auto& k : keys) {
+            EXPECT_FALSE(k.unit.empty()) << part << "." << k.key;
+            EXPECT_FALSE(k.default_value.empty()) << part << "." << k.key;
+            EXPECT_NE(help.find("  " + k.key + " "), std::string::npos) << part << "." << k.key << "\n" << help;
+            all_defaults.emplace_back(k.key, k.default_value);
+        }
+        // Every listed key, at its listed default, is accepted by the validation (the same table).
+        EXPECT_NO_THROW(generate_part(part, all_defaults, {"test"})) << part;
+        for (const auto& [name, v] : values) {
+            auto it = std::find_if(keys.begin(), keys.end(), [&](const MeshParameterInfo& k) { return k.key == name; });
+            ASSERT_NE(it, keys.end()) << part << "." << name;
+            // printed with 6 significant digits
+            EXPECT_NEAR(std::stod(it->default_value), v, 1e-5 * std::max(1.0, std::abs(v))) << part << "." << name;
+        }
+    }
+    auto unit_of = [](const std::string& part, const std::string& key) {
+        for (const auto& k : mesh_parameters(part))
+            if (k.key == key) return k.unit;
+        return std::string("?");
+    };
+    EXPECT_EQ(unit_of("screw", "pitch"), "m");
+    EXPECT_EQ(unit_of("hopper", "wall_angle"), "rad");
+    EXPECT_EQ(unit_of("barrel", "slot"), "none|top|bottom");
+    EXPECT_TRUE(mesh_parameters("barel").empty());
+}
+
+TEST(MeshCommand, HelpOfThePartPrintsItsTable) {
+    const std::string bin = std::string(SCREWDEM_BINARY_DIR) + "/screwdem";
+    if (!fs::exists(bin)) GTEST_SKIP() << "no " << bin;
+    for (const std::string part : {"screw", "barrel", "hopper"}) {
+        FILE* pipe = ::popen((bin + " mesh " + part + " --help").c_str(), "r");
+        ASSERT_NE(pipe, nullptr);
+        std::string text;
+        char buf[512];
+        while (std::fgets(buf, sizeof buf, pipe)) text += buf;
+        EXPECT_EQ(::pclose(pipe), 0) << text;
+        EXPECT_NE(text.find(mesh_parameter_help(part)), std::string::npos) << text;
+    }
 }

@@ -13,7 +13,7 @@
 namespace screwdem::geometry {
 
 /// Applies key=value settings (SI units: m, rad) to the part's parameters, generates it, writes
-/// FILE (.stl binary, .off, .obj; ascii=true for ASCII STL) and prints triangle count, volume and
+/// FILE (.stl binary, .off, .obj, .ply; ascii=true for ASCII STL) and prints triangle count, volume and
 /// deviation from the exact surface to `out`. Returns 0 on success, 2 on bad input (unknown key
 /// with a did-you-mean and the valid keys, bad value, invalid geometry), messages on `err`.
 int run_mesh_command(const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
@@ -24,7 +24,18 @@ int run_mesh_command(const std::string& part, const std::vector<std::pair<std::s
 GeneratedMesh generate_part(const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
                             const SourceLocation& where);
 
-/// The keys `part` accepts, each "name  (default) description", for --help texts.
-std::vector<std::string> mesh_command_keys(const std::string& part);
+/// One generator parameter of a mesh part, as `screwdem mesh PART --help` lists it.
+struct MeshParameterInfo {
+    std::string key;            ///< name used in --set key=value and in a [[mesh]] generator block
+    std::string unit;           ///< SI unit, "1" for counts, "-" for flags, or the accepted words a|b|c
+    std::string default_value;  ///< default, as text
+    std::string description;    ///< one line
+};
+
+/// The parameters `part` accepts ("screw", "barrel", "hopper"; empty for another part), from the
+/// same table that validates --set and [[mesh]] generator keys.
+std::vector<MeshParameterInfo> mesh_parameters(const std::string& part);
+/// mesh_parameters(part) as an aligned text table (key, unit, default, meaning) for --help.
+std::string mesh_parameter_help(const std::string& part);
 
 }  // namespace screwdem::geometry

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
-/// Reading and writing triangle meshes: STL (ASCII and binary), OFF, OBJ. Polygons are fan-
+/// Reading and writing triangle meshes: STL (ASCII and binary), OFF, OBJ, and PLY (ASCII or binary,
+/// through CGAL's reader and writer). Polygons are fan-
 /// triangulated; STL's per-facet vertex copies are merged by exact coordinate equality (the
 /// LIGGGHTS reference writer prints each shared vertex with the same digits). Parse errors throw
-/// InputError with file:line.
+/// InputError with file:line (PLY: with the file; CGAL's reader reports no line).
 
 #include <string>
 
@@ -12,12 +13,12 @@
 namespace screwdem::geometry {
 
 /// File format, chosen from the extension by format_from_path.
-enum class MeshFormat { stl_ascii, stl_binary, off, obj };
+enum class MeshFormat { stl_ascii, stl_binary, off, obj, ply };
 
-/// .stl → stl_binary (or stl_ascii if ascii_stl), .off, .obj; throws InputError otherwise.
+/// .stl → stl_binary (or stl_ascii if ascii_stl), .off, .obj, .ply; throws InputError otherwise.
 MeshFormat format_from_path(const std::string& path, bool ascii_stl = false);
 
-/// Reads an STL (ASCII or binary, detected from the content), OFF or OBJ file. name = file stem.
+/// Reads an STL (ASCII or binary, detected from the content), OFF, OBJ or PLY file. name = file stem.
 TriangleMesh read_mesh(const std::string& path);
 /// Writes mesh in the given format; throws InputError if the file cannot be written.
 void write_mesh(const std::string& path, const TriangleMesh& mesh, MeshFormat format);
