@@ -129,10 +129,6 @@ set_target_properties(screwdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # examples/ and docs/library.md).
 include(cmake/install.cmake)
 
-if(SCREWDEM_PYTHON)
-  add_subdirectory(python)
-endif()
-
 if(SCREWDEM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -188,4 +184,9 @@ if(SCREWDEM_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWORK_DIR=${PROJECT_BINARY_DIR}/install_test -P ${PROJECT_SOURCE_DIR}/tests/install/find_package_example.cmake)
   set_tests_properties(install_find_package_example PROPERTIES LABELS unit TIMEOUT 300)
+endif()
+
+# The Python module (after enable_testing(), so its pytest suite is registered with ctest).
+if(SCREWDEM_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -68,7 +68,8 @@ TEST(Ply, RoundTripOfAGeneratedScrewKeepsEveryVertex) {
     for (std::size_t i = 0; i < back.vertices.size(); ++i)
         for (int c = 0; c < 3; ++c) EXPECT_EQ(back.vertices[i][c], g.mesh.vertices[i][c]) << i;  // 17 digits
     EXPECT_EQ(back.triangles, g.mesh.triangles);
-    EXPECT_NEAR(validate_mesh(back).signed_volume / g.exact_volume, 1.0, 2e-3);
+    EXPECT_EQ(signed_volume(back), signed_volume(g.mesh));
+    EXPECT_TRUE(validate_mesh(back).valid_solid());
     fs::remove(p);
 }
 
