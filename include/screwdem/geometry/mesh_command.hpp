@@ -33,8 +33,6 @@ ScrewParams screw_parameters(const std::vector<std::pair<std::string, std::strin
 /// The barrel parameters of a [[mesh]] generator block (inlet.barrel_radius = radius, as generated).
 BarrelParams barrel_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where);
 
-/// The keys `part` accepts, each "name  (default) description", for --help texts.
-std::vector<std::string> mesh_command_keys(const std::string& part);
 
 /// One generator parameter of a mesh part, as `screwdem mesh PART --help` lists it.
 struct MeshParameterInfo {
