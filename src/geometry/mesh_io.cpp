@@ -1,7 +1,10 @@
 /// \file
-/// STL / OFF / OBJ readers and writers (plain C++; no CGAL needed for file formats).
+/// STL / OFF / OBJ readers and writers in plain C++ (errors with file:line); PLY goes through CGAL
+/// (cgal_ply.cpp), the only format whose binary variant needs a full header parser.
 
 #include "screwdem/geometry/mesh_io.hpp"
+
+#include "cgal_ply.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -66,6 +69,15 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
     std::uint32_t n = 0;
     if (data.size() >= 84) std::memcpy(&n, data.data() + 80, 4);
     const bool binary = data.size() >= 84 && data.size() == 84 + 50ull * n;
+    // A binary header may begin with "solid" too: text is recognised by its keywords.
+    const bool text = data.compare(0, 5, "solid") == 0 &&
+                      (data.find("facet") != std::string::npos || data.find("endsolid") != std::string::npos);
+    if (!binary && !text && data.size() >= 84)
+        fail(path, 0,
+             "binary STL announces " + std::to_string(n) + " triangles (84 + 50 x " + std::to_string(n) + " = " +
+                 std::to_string(84 + 50ull * n) + " bytes) but the file has " + std::to_string(data.size()) +
+                 " bytes: it is truncated or padded",
+             "copy or export the mesh file again");
     if (binary) {
         corners.reserve(3ull * n);
         for (std::uint32_t f = 0; f < n; ++f) {
@@ -81,14 +93,21 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
     std::istringstream in(data);
     std::string line;
     int lineno = 0;
-    bool seen_solid = false;
-    int in_loop = 0;
+    bool seen_solid = false, seen_end = false, in_facet = false;
+    int in_loop = 0, facet_line = 0;
     while (std::getline(in, line)) {
         ++lineno;
         std::istringstream ls(line);
         std::string word;
         if (!(ls >> word)) continue;
         if (word == "solid") seen_solid = true;
+        else if (word == "endsolid") seen_end = true;
+        else if (word == "facet") {
+            if (in_facet) fail(path, lineno, "STL facet opened inside the facet of line " + std::to_string(facet_line),
+                               "each facet must end with 'endfacet'");
+            in_facet = true;
+            facet_line = lineno;
+        } else if (word == "endfacet") in_facet = false;
         else if (word == "vertex") {
             double x, y, z;
             if (!(ls >> x >> y >> z)) fail(path, lineno, "malformed STL vertex line", "expected 'vertex x y z'");
@@ -103,6 +122,11 @@ TriangleMesh read_stl(const std::string& path, const std::string& name) {
         }
     }
     if (!seen_solid) fail(path, 0, "empty or truncated STL file");
+    if (in_facet || in_loop != 0)
+        fail(path, lineno, "truncated ASCII STL: the file ends inside the facet that begins at line " + std::to_string(facet_line),
+             "copy or export the mesh file again");
+    if (!seen_end)
+        fail(path, lineno, "truncated ASCII STL: no 'endsolid' line after the last facet", "copy or export the mesh file again");
     return from_soup(corners, name);
 }
 
@@ -224,19 +248,32 @@ MeshFormat format_from_path(const std::string& path, bool ascii_stl) {
     if (e == ".stl") return ascii_stl ? MeshFormat::stl_ascii : MeshFormat::stl_binary;
     if (e == ".off") return MeshFormat::off;
     if (e == ".obj") return MeshFormat::obj;
-    fail(path, 0, "unknown mesh file extension '" + e + "'", "use .stl, .off or .obj");
+    if (e == ".ply") return MeshFormat::ply;
+    fail(path, 0, "unknown mesh file extension '" + e + "'", "use .stl, .off, .obj or .ply");
 }
 
 TriangleMesh read_mesh(const std::string& path) {
     const std::string name = std::filesystem::path(path).stem().string();
+    if (format_from_path(path) == MeshFormat::ply) return read_ply(path, name);  // CGAL's reader
+    TriangleMesh m;
     switch (format_from_path(path)) {
-        case MeshFormat::off: return read_off(path, name);
-        case MeshFormat::obj: return read_obj(path, name);
-        default: return read_stl(path, name);
+        case MeshFormat::off: m = read_off(path, name); break;
+        case MeshFormat::obj: m = read_obj(path, name); break;
+        default: m = read_stl(path, name); break;
     }
+    if (m.triangles.empty())
+        fail(path, 0, "the mesh file holds no triangles", "export the wall surface again (a wall needs at least one triangle)");
+    for (const auto& t : m.triangles)
+        for (std::uint32_t i : t)
+            if (i < m.vertices.size() && !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) &&
+                                           std::isfinite(m.vertices[i].z)))
+                fail(path, 0, "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
+                     "repair or export the mesh again");
+    return m;
 }
 
 void write_mesh(const std::string& path, const TriangleMesh& m, MeshFormat format) {
+    if (format == MeshFormat::ply) return write_ply(path, m);  // CGAL's writer
     std::ofstream out(path, std::ios::binary);
     if (!out) fail(path, 0, "cannot write mesh file", "check that the directory exists and is writable");
     const std::string name = m.name.empty() ? "mesh" : m.name;
@@ -290,6 +327,7 @@ void write_mesh(const std::string& path, const TriangleMesh& m, MeshFormat forma
             }
             for (const auto& t : m.triangles) out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
             break;
+        case MeshFormat::ply: break;  // written above
     }
     if (!out) fail(path, 0, "error while writing mesh file", "check free disk space");
 }

@@ -63,10 +63,15 @@ struct Checkpoint {
     /// coarse-graining windows, so that a restart continues without rebuilding at the restart step.
     std::map<std::string, std::vector<double>> arrays;
     std::string case_hash;            ///< hash of the resolved case; a restart checks it matches
+    /// The resolved case (case.toml as the run wrote it) followed by a [content_hashes] table of
+    /// the imported particle and mesh files; a restart compares it key by key with its own case
+    /// and names the first key that differs. Empty in checkpoints of format versions 1 and 2.
+    std::string case_text;
 };
 
 /// Current checkpoint format version written by write_checkpoint. Version 2 added the mesh
-/// history section, version 3 the named arrays; older files are still read (without them).
+/// history section, version 3 the named arrays and the case text; older files are still read
+/// (with an empty mesh history, no arrays, an empty case text).
 inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 /// Writes `c` to `path` atomically (temp + fsync + rename). Throws std::invalid_argument when the
