@@ -73,7 +73,7 @@ start = 0.0
 every = 7
 [time]
 rayleigh_fraction = 0.2
-end_time = 0.12
+end_time = 0.2
 [output]
 timeseries_interval = 0.002
 snapshot_interval = 0.01
@@ -182,10 +182,11 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     // Killed 20 times at random moments, restarted from the newest checkpoint each time.
     const fs::path killed = dir / "killed";
     std::mt19937 rng(2024);
-    std::uniform_int_distribution<int> delay_ms(30, 400);
+    std::uniform_int_distribution<int> delay_ms(0, 40);
     std::vector<std::uint64_t> restart_steps;
     int kills = 0;
-    for (int attempt = 0; attempt < 200 && kills < 20; ++attempt) {
+    bool finished = false;
+    for (int attempt = 0; attempt < 60 && kills < 20 && !finished; ++attempt) {
         const std::uint64_t from = newest_checkpoint_step(killed);
         std::vector<std::string> args = {"run", c, "--out", killed.string(), "--threads", "1"};
         if (from > 0) {
@@ -196,17 +197,26 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
             fs::remove_all(killed);  // killed before its first checkpoint: start afresh
         }
         const pid_t pid = start(args, dir / "killed.log");
-        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-        if (::kill(pid, SIGKILL) == 0) {
-            const int status = wait_for(pid);
-            if (WIFSIGNALED(status)) ++kills;
-            else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) break;  // it finished first
-            else FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
+        // Kill at a random moment after the run has made progress (a newer checkpoint), so every
+        // restart continues from another step, however loaded the machine is.
+        int status = 0;
+        const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+        bool exited = false;
+        while (newest_checkpoint_step(killed) <= from && std::chrono::steady_clock::now() < give_up)
+            if (::waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
+            else std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (!exited) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+            ::kill(pid, SIGKILL);
+            status = wait_for(pid);
         }
+        if (WIFSIGNALED(status)) ++kills;
+        else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) finished = true;  // it finished first
+        else FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
     }
     EXPECT_GE(kills, 20);
     // To the end from the newest checkpoint (unless the last attempt finished by itself).
-    if (!fs::exists(killed / "summary.json") || slurp(killed / "summary.json").find("\"finished\"") == std::string::npos)
+    if (!finished)
         ASSERT_EQ(run({"run", c, "--out", killed.string(), "--threads", "1", "--restart", killed.string()},
                       dir / "killed.log"),
                   0)
