@@ -6,6 +6,8 @@
 #include "screwdem/theory/janssen_fit.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -451,7 +453,11 @@ ScrewChannelSolution solve_screw_channel(const ScrewChannelParams& P, const Newt
         double expo = 0.0;
         const double Y0 = (A - q[0]) * P.flight_pressure;
         for (int j = 0; j <= L.Nz; ++j) {
-            if (!(A - q[j] > 0.0)) throw std::runtime_error("screw: the helical shear stress outweighs the pressure in the slice balance");
+            if (!(A - q[j] > 0.0))
+                throw std::runtime_error(
+                    "screw: the axial part of the helical shear stress on a slice, c int tau_eta dr, outweighs "
+                    "the pressure term (R_b^2 - R_s^2) P / 2: the P(zeta) closure fails (steep flights with "
+                    "flight friction; see docs/theory.md 5.6); lower mu_flight or the pitch");
             if (j > 0) expo += 0.5 * L.hz * (G[j - 1] / (A - q[j - 1]) + G[j] / (A - q[j]));
             Pn[j] = Y0 * std::exp(-expo) / (A - q[j]);
         }
@@ -470,11 +476,16 @@ ScrewChannelSolution solve_screw_channel(const ScrewChannelParams& P, const Newt
         S.pressure = Pn;
         S.outer_change = change;
         spread();
+        if (std::getenv("SCREW_TRACE")) std::fprintf(stderr, "sweep %d change %g\n", S.outer_iterations, change);
         if (change < P.outer_tolerance) break;
     }
     if (S.outer_iterations > P.max_outer_iterations)
+    {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3g", S.outer_change);
         throw std::runtime_error("screw: velocity/pressure sweeps did not converge (last relative change " +
-                                 std::to_string(S.outer_change) + ")");
+                                 std::string(buf) + ")");
+    }
     // Final velocity with the final pressure and phi (consistent outputs).
     S.velocity = solve_screw_velocity(vp, S.velocity, options);
     const auto& V = S.velocity;

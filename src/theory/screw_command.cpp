@@ -1,6 +1,7 @@
 // `screwdem theory screw`; see screw_command.hpp and docs/theory.md section 5.
 #include "screwdem/theory/screw_command.hpp"
 
+#include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace screwdem::theory {
@@ -124,9 +126,17 @@ int run(ScrewCommand& c, const std::string& csv, std::ostream& out) {
         for (const double x : xs) {
             ScrewChannelParams q = p;
             q.pitch = 2.0 * x * p.barrel_radius;
-            const auto r = solve_screw_channel(q);
             std::ostringstream key;
             key << "sweep_feed_ratio_x" << x;
+            ScrewChannelSolution r;
+            try {
+                r = solve_screw_channel(q);
+            } catch (const std::runtime_error& e) {
+                // Outside the range where the closure works (docs/theory.md 5.6): say so, go on.
+                out << key.str() << "=nan\n" << "sweep_failed_x" << x << '=' << e.what() << '\n';
+                if (f.is_open()) f << x << ',' << q.pitch << ",nan," << pi * x / (pi * pi + x * x) << ",nan,nan,nan,nan\n";
+                continue;
+            }
             kv(out, key.str(), r.feed_ratio);
             if (f.is_open())
                 f << x << ',' << q.pitch << ',' << r.feed_ratio << ',' << r.plug_feed_ratio << ',' << r.mass_feed_rate << ','

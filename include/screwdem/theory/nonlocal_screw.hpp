@@ -71,8 +71,8 @@ struct ScrewChannelParams {
     double regularisation = 1e-6;     ///< eps: gamma_dot -> sqrt(gamma_dot^2 + (eps omega)^2), same in sign(U) [-]
     int intervals_r = 24;             ///< grid intervals from shaft to barrel
     int intervals_zeta = 24;          ///< grid intervals across the channel
-    int max_outer_iterations = 40;    ///< velocity / pressure / phi sweeps
-    double outer_tolerance = 1e-10;   ///< relative change of P and U that ends the sweeps
+    int max_outer_iterations = 100;   ///< velocity / pressure / phi sweeps
+    double outer_tolerance = 1e-8;    ///< relative change of P and U that ends the sweeps
 };
 
 /// Equations of the velocity problem, for manufactured-solution sources.
