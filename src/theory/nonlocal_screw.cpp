@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -476,7 +475,6 @@ ScrewChannelSolution solve_screw_channel(const ScrewChannelParams& P, const Newt
         S.pressure = Pn;
         S.outer_change = change;
         spread();
-        if (std::getenv("SCREW_TRACE")) std::fprintf(stderr, "sweep %d change %g\n", S.outer_iterations, change);
         if (change < P.outer_tolerance) break;
     }
     if (S.outer_iterations > P.max_outer_iterations)
