@@ -73,22 +73,26 @@ def test_cg_fields_conserve_mass(free_fall_run):
 
 def test_feed_rate_series_of_a_uniform_discharge(tmp_path):
     # A table written as screwdem does (/outlet/removed, committed rows in attribute "rows"):
-    # 1 g removed every 10 ms from t = 5 ms: the rate in 0.1 s bins is 0.1 kg/s.
+    # 1 g removed every 10 ms from t = 5 ms: the rate in 0.1 s bins is 0.1 kg/s. Also one particle
+    # lost through an open box face (outlet -1, not fed) and, after the committed rows, the row of
+    # a killed writer (1 kg at t = 1.0 s) that readers must not see.
     import h5py
 
     n = 200
+    rows = np.zeros((n + 2, 11))
+    rows[:n, 0] = 0.005 + 0.01 * np.arange(n)
+    rows[:n, 2] = 1e-3
+    rows[n] = [0.5, n, 1e-3, 0, 0, 0, 0, 0, 0, 0, -1]   # lost through a box face
+    rows[n + 1] = [1.0, n + 1, 1.0, 0, 0, 0, 0, 0, 0, 0, 0]  # uncommitted
+    rows[:, 1] = np.arange(n + 2)
     with h5py.File(tmp_path / "run.h5", "w") as f:
         f.create_group("timeseries").attrs["rows"] = 0
-        rows = np.zeros((n + 1, 11))
-        rows[:, 0] = 0.005 + 0.01 * np.arange(n + 1)
-        rows[:, 1] = np.arange(n + 1)
-        rows[:, 2] = 1e-3
-        rows[-1, 10] = -1  # the uncommitted row after a kill, and a particle lost through a box face
         d = f.create_dataset("outlet/removed", data=rows)
         d.attrs["columns"] = "time,id,mass,radius,x,y,z,vx,vy,vz,outlet"
         d.attrs["units"] = "s,1,kg,m,m,m,m,m/s,m/s,m/s,1"
-        d.attrs["rows"] = n
+        d.attrs["rows"] = n + 1
     run = screwdem.RunFile(str(tmp_path))
+    assert len(run.table()["time"]) == n + 1
     removed = run.removed()
     assert len(removed["time"]) == n and removed.units["mass"] == "kg"
     t, q = run.feed_rate_series(0.1, start_time=0.0, end_time=2.0)
