@@ -49,6 +49,8 @@ TEST(FeedRateInterval, BatchMeansCoverTheMeanOfACorrelatedSeries) {
         const Interval naive = batch_means_interval(x, 1);  // treats every sample as independent
         if (naive.low <= mu && mu <= naive.high) ++covered_naive;
     }
+    RecordProperty("covered", covered);  // --gtest_output=xml shows the measured coverage
+    RecordProperty("covered_naive", covered_naive);
     EXPECT_GT(covered, 0.915 * trials);
     EXPECT_LT(covered, 0.985 * trials);
     EXPECT_LT(covered_naive, 0.6 * trials);  // the test can tell: ignoring correlation fails
@@ -73,6 +75,7 @@ TEST(FeedRateInterval, JackknifeCoversTheCvOfIndependentWindows) {
         EXPECT_EQ(r.samples, 20);
         if (r.low <= 0.1 && 0.1 <= r.high) ++covered;
     }
+    RecordProperty("covered", covered);
     // The jackknife of a ratio is approximate; 60 values keep it within a few per cent of 95 %.
     EXPECT_GT(covered, 0.88 * trials);
     EXPECT_LT(covered, 0.99 * trials);
@@ -100,6 +103,7 @@ TEST(FeedRateInterval, SlopeIntervalCoversTheTrueSlope) {
         const Interval r = slope_interval(x, y);
         if (r.low <= -0.3 && -0.3 <= r.high) ++covered;
     }
+    RecordProperty("covered", covered);
     EXPECT_GT(covered, 0.915 * trials);
     EXPECT_LT(covered, 0.985 * trials);
     const std::vector<double> x2{0.0, 1.0}, y2{1.0, 3.0};

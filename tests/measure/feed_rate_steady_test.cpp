@@ -41,6 +41,7 @@ TEST(FeedRateSteady, MserRemovesTheBiasOfAnExponentialTransient) {
     std::vector<double> x(2000);
     for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1.0 + 2.0 * std::exp(-static_cast<double>(i) / 50.0) + e(rng);
     const MserResult r = mser_truncation(x, 5);
+    RecordProperty("truncation", static_cast<int>(r.truncation));
     ASSERT_TRUE(r.steady);
     const double se = 0.1 / std::sqrt(static_cast<double>(x.size() - r.truncation));
     EXPECT_GT(std::abs(mean_from(x, 0) - 1.0), 10 * se);
@@ -100,6 +101,8 @@ TEST(FeedRateSteady, DetectedStartFollowsTheLateDischarge) {
     o.rotation_period = f.tau;
     o.holdup = f.holdup(20.0, 35);
     const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    RecordProperty("rate_start", std::to_string(s.detection.rate_start));
+    RecordProperty("holdup_start", std::to_string(s.detection.holdup_start));
     EXPECT_TRUE(s.start_detected);
     EXPECT_TRUE(s.steady) << s.steady_note;
     // The discharge starts at 1.3 s; MSER cuts within two batches of 5 bins of τ/16 after it.
@@ -203,6 +206,7 @@ TEST(FeedRateSteady, MeanIntervalCoversTheTrueRate) {
         const FeedRateSummary s = summarize_feed_rate(t, m, o);
         if (s.mean_interval.low <= f.q && f.q <= s.mean_interval.high) ++covered;
     }
+    RecordProperty("covered", covered);
     EXPECT_GT(covered, 0.90 * trials);
     EXPECT_LT(covered, 0.99 * trials);
 }
