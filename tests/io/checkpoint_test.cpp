@@ -228,6 +228,9 @@ TEST(Checkpoint, VersionOneFilesWithoutMeshHistoryAreStillRead) {
     ASSERT_NE(at, std::string::npos);
     ASSERT_EQ(bytes.find(needle, at + 1), std::string::npos) << "marker not unique";
     bytes.erase(at, needle.size());
+    // Version 3 appended the case text (empty here: its uint64 length 0, just before the checksum).
+    ASSERT_EQ(bytes.substr(bytes.size() - 16, 8), std::string(8, '\0'));
+    bytes.erase(bytes.size() - 16, 8);
     const std::uint32_t v1 = 1;
     std::memcpy(bytes.data() + 8, &v1, 4);
     const std::uint64_t payload = bytes.size() - 24 - 8;
@@ -259,4 +262,28 @@ TEST(Checkpoint, Fnv1aMatchesPublishedTestVectors) {
     EXPECT_EQ(fnv1a64("", 0), 0xcbf29ce484222325ull);
     EXPECT_EQ(fnv1a64("a", 1), 0xaf63dc4c8601ec8cull);
     EXPECT_EQ(fnv1a64("foobar", 6), 0x85944171f73967e8ull);
+}
+
+TEST(Checkpoint, CaseTextRoundTripsAndVersionTwoFilesReadWithoutIt) {
+    Checkpoint c = make_checkpoint(10);
+    c.case_text = "[time]\nend_time = 1.0\n[content_hashes]\n\"mesh.0\" = \"fnv1a64:0123456789abcdef (12 bytes)\"\n";
+    const auto dir = fresh_dir("ckpt_v3");
+    write_checkpoint((dir / "v3.ckpt").string(), c);
+    EXPECT_EQ(read_checkpoint((dir / "v3.ckpt").string()).case_text, c.case_text);
+    // Version 2: the same payload without the case-text string (its length and bytes).
+    c.case_text.clear();
+    write_checkpoint((dir / "v3empty.ckpt").string(), c);
+    std::string bytes = read_bytes(dir / "v3empty.ckpt");
+    bytes.erase(bytes.size() - 16, 8);
+    const std::uint32_t v2 = 2;
+    std::memcpy(bytes.data() + 8, &v2, 4);
+    const std::uint64_t payload = bytes.size() - 24 - 8;
+    std::memcpy(bytes.data() + 16, &payload, 8);
+    const std::uint64_t sum = fnv1a64(bytes.data() + 24, payload);
+    std::memcpy(bytes.data() + 24 + payload, &sum, 8);
+    write_bytes(dir / "v2.ckpt", bytes);
+    const Checkpoint r = read_checkpoint((dir / "v2.ckpt").string());
+    EXPECT_TRUE(r.case_text.empty());
+    EXPECT_EQ(r.accumulators, c.accumulators);
+    std::filesystem::remove_all(dir);
 }

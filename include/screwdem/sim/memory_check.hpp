@@ -12,8 +12,10 @@
 namespace screwdem::sim {
 
 /// Bytes per particle of a running simulation: the particle arrays (5 vectors of 3 doubles,
-/// 5 doubles, a material index and an id: 172 B), the neighbour list and the contact history,
-/// times 2 because arrays grow by doubling (their capacity, not their size, is allocated).
+/// 5 doubles, a material index and an id: 172 B), the neighbour list and the contact history.
+/// Simulation::memory_bytes() (what `check` prints) measured at the start: 340 B per particle in
+/// cases/demo_settle.toml (2000), 477 B in cases/bench/box.toml (20000), 193 B in
+/// cases/feeder_demo.toml; about 2× that covers a bed whose contacts grow as it settles.
 inline constexpr double bytes_per_particle = 1024.0;
 
 /// Particles a case will hold at most, and the block that contributes most.
