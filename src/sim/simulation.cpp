@@ -114,7 +114,7 @@ void warn_dropped_triangles(const walls::MeshWall& wall, const scene::MeshWallSp
     if (wall.triangle_count() == 0)
         throw InputError(spec.where, "mesh", what + ": no triangle is left",
                          "repair the mesh (every triangle is degenerate), or remove this [[mesh]]");
-    std::cerr << "warning: " << what << "; particles pass through where they were\n";
+    std::cerr << "warning: " << what << "; particles cannot touch them\n";
 }
 
 walls::WallMotion motion_of(const scene::MeshWallSpec& spec) {

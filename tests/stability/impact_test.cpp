@@ -72,7 +72,9 @@ ShotResult fire(const Shot& shot) {
     char buf[2][64];
     std::snprintf(buf[0], sizeof buf[0], "time.max_impact_speed=%.17g", v);
     std::snprintf(buf[1], sizeof buf[1], "time.dt=%.17g", dt);
-    const auto sc = load_stability_case(shot.case_file, {buf[0], buf[1]});
+    // The shot is stepped here, not run: no outputs (their intervals could fall below this dt).
+    const auto sc = load_stability_case(shot.case_file, {buf[0], buf[1], "output.snapshot_interval=0",
+                                                         "output.timeseries_interval=0"});
     sim::Simulation s(sc, 1);  // throws if dt were above the stability limit at v
     ShotResult r;
     r.speed = v;
