@@ -468,7 +468,9 @@ void RunFile::write_dataset(const std::string& path, const std::vector<std::size
         throw std::invalid_argument("RunFile::write_dataset: " + path + " has " + std::to_string(data.size()) +
                                     " values for shape of " + std::to_string(n));
     m.ensure_space(8.0 * static_cast<double>(n));
-    if (h5::exists(m.file.get(), path)) h5::check(H5Ldelete(m.file.get(), path.c_str(), H5P_DEFAULT), "unlink " + path);
+    // Rewriting replaces: a kill during an earlier rewrite can leave the link's object header
+    // beyond the end of the file, which cannot be unlinked; discard_link then moves it aside.
+    if (h5::exists(m.file.get(), path)) m.discard_link(path);
     h5::Handle d = h5::write_dataset(m.file.get(), path, hd, data.data());
     for (const Attribute& a : attributes) write_attribute(d.get(), a);
     m.commit(d.get(), "complete", 1);

@@ -343,7 +343,9 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     std::vector<double> plane_mass(planes.size(), 0.0);
     measure::PlaneCrossingSeries crossings;
     crossings.start = sim.time();
-    const double record_start = sim.time();  // 0, or the checkpoint's time after a restart
+    // The discharge record starts at t = 0, also after a restart that carried it over (checkpoints
+    // of older screwdem versions did not: then at the checkpoint's time).
+    const double record_start = restored_discharge ? 0.0 : sim.time();
     crossings.plane_z = planes;
     if (restored_flow["outlet.removal_times"].size() == restored_flow["outlet.removal_masses"].size()) {
         removal_times = restored_flow["outlet.removal_times"];

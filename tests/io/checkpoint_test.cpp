@@ -228,9 +228,10 @@ TEST(Checkpoint, VersionOneFilesWithoutMeshHistoryAreStillRead) {
     ASSERT_NE(at, std::string::npos);
     ASSERT_EQ(bytes.find(needle, at + 1), std::string::npos) << "marker not unique";
     bytes.erase(at, needle.size());
-    // Version 3 appended the case text (empty here: its uint64 length 0, just before the checksum).
-    ASSERT_EQ(bytes.substr(bytes.size() - 16, 8), std::string(8, '\0'));
-    bytes.erase(bytes.size() - 16, 8);
+    // Version 3 appended the named arrays and the case text (both empty here: the uint64 array
+    // count 0 and the uint64 text length 0, just before the checksum).
+    ASSERT_EQ(bytes.substr(bytes.size() - 24, 16), std::string(16, '\0'));
+    bytes.erase(bytes.size() - 24, 16);
     const std::uint32_t v1 = 1;
     std::memcpy(bytes.data() + 8, &v1, 4);
     const std::uint64_t payload = bytes.size() - 24 - 8;
@@ -270,11 +271,14 @@ TEST(Checkpoint, CaseTextRoundTripsAndVersionTwoFilesReadWithoutIt) {
     const auto dir = fresh_dir("ckpt_v3");
     write_checkpoint((dir / "v3.ckpt").string(), c);
     EXPECT_EQ(read_checkpoint((dir / "v3.ckpt").string()).case_text, c.case_text);
-    // Version 2: the same payload without the case-text string (its length and bytes).
+    // Version 2: the same payload without the named arrays and the case-text string (both empty:
+    // their two uint64 counts just before the checksum).
     c.case_text.clear();
+    c.arrays.clear();
     write_checkpoint((dir / "v3empty.ckpt").string(), c);
     std::string bytes = read_bytes(dir / "v3empty.ckpt");
-    bytes.erase(bytes.size() - 16, 8);
+    ASSERT_EQ(bytes.substr(bytes.size() - 24, 16), std::string(16, '\0'));
+    bytes.erase(bytes.size() - 24, 16);
     const std::uint32_t v2 = 2;
     std::memcpy(bytes.data() + 8, &v2, 4);
     const std::uint64_t payload = bytes.size() - 24 - 8;
