@@ -136,6 +136,12 @@ set_target_properties(screwdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # examples/ and docs/library.md).
 include(cmake/install.cmake)
 
+# bench/step0_forces: step-0 forces of a case as CSV for bench/step0_vs_liggghts (no Google
+# Benchmark, so it is built with the normal build).
+add_executable(step0_forces bench/step0_forces.cpp)
+target_link_libraries(step0_forces PRIVATE screwdem_all)
+set_target_properties(step0_forces PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
 if(SCREWDEM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -180,6 +186,7 @@ endif()
 if(SCREWDEM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
+  list(FILTER bench_srcs EXCLUDE REGEX "/step0_forces\\.cpp$")  # a plain program, built above
   foreach(src IN LISTS bench_srcs)
     get_filename_component(bname ${src} NAME_WE)
     add_executable(bench_${bname} ${src})
