@@ -476,8 +476,9 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     };
     auto write_checkpoint = [&] {
         write_removed();  // every record up to the checkpoint is in run.h5 before it exists
-        write_wall_stress();
-        if (!cgout.empty()) cgout.write(rf, opt.out_dir, sim.time());
+        // The averaged fields and wall stresses are written at the end of the run (also a stopped
+        // or failed one), not here: their sums are in the checkpoint, and rewriting datasets at
+        // every checkpoint gave a kill many chances to leave a group that can no longer be written.
         auto c = sim.checkpoint();
         cgout.save(c);
         if (!planes.empty()) {

@@ -180,31 +180,49 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     ASSERT_EQ(run({"run", c, "--out", full.string(), "--threads", "1"}, dir / "full.log"), 0) << slurp(dir / "full.log");
 
     // Killed 20 times at random moments, restarted from the newest checkpoint each time.
-    const fs::path killed = dir / "killed";
+    // A kill in the middle of an HDF5 write can leave run.h5 with an object that can be neither
+    // opened nor removed; the restart then refuses to continue that file (exit 2) and names the way
+    // out, a restart into a new folder (docs/output.md, "Faults and exit codes"), which is taken here.
+    fs::path killed = dir / "killed";
+    int folders = 1;
+    auto restart_args = [&](const fs::path& from_dir, const fs::path& out) {
+        return std::vector<std::string>{"run", c, "--out", out.string(), "--threads", "1", "--restart", from_dir.string()};
+    };
+    auto refused_in_place = [&](int status) {
+        return WIFEXITED(status) && WEXITSTATUS(status) == 2 &&
+               slurp(dir / "killed.log").find("run.h5 cannot be continued") != std::string::npos;
+    };
     std::mt19937 rng(2024);
     std::uniform_int_distribution<int> delay_ms(0, 40);
     std::vector<std::uint64_t> restart_steps;
     int kills = 0;
     bool finished = false;
-    for (int attempt = 0; attempt < 60 && kills < 20 && !finished; ++attempt) {
-        const std::uint64_t from = newest_checkpoint_step(killed);
+    fs::path source = killed;  // folder of the newest checkpoint
+    for (int attempt = 0; attempt < 80 && kills < 20 && !finished; ++attempt) {
+        if (newest_checkpoint_step(killed) > 0) source = killed;
+        const std::uint64_t from = newest_checkpoint_step(source);
+        const fs::path out = killed;
         std::vector<std::string> args = {"run", c, "--out", killed.string(), "--threads", "1"};
         if (from > 0) {
-            args.push_back("--restart");
-            args.push_back(killed.string());
+            args = restart_args(source, killed);
             restart_steps.push_back(from);
         } else {
             fs::remove_all(killed);  // killed before its first checkpoint: start afresh
         }
-        const pid_t pid = start(args, dir / "killed.log");
+        fs::remove(dir / "killed.log");
+        pid_t pid = start(args, dir / "killed.log");
         // Kill at a random moment after the run has made progress (a newer checkpoint), so every
         // restart continues from another step, however loaded the machine is.
         int status = 0;
         const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
         bool exited = false;
-        while (newest_checkpoint_step(killed) <= from && std::chrono::steady_clock::now() < give_up)
+        while (newest_checkpoint_step(out) <= from && std::chrono::steady_clock::now() < give_up)
             if (::waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
             else std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (exited && refused_in_place(status)) {
+            killed = dir / ("killed" + std::to_string(++folders));
+            continue;  // the next attempt restarts from the old folder's checkpoint into the new one
+        }
         if (!exited) {
             std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
             ::kill(pid, SIGKILL);
@@ -216,11 +234,18 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     }
     EXPECT_GE(kills, 20);
     // To the end from the newest checkpoint (unless the last attempt finished by itself).
-    if (!finished)
-        ASSERT_EQ(run({"run", c, "--out", killed.string(), "--threads", "1", "--restart", killed.string()},
-                      dir / "killed.log"),
-                  0)
-            << slurp(dir / "killed.log");
+    if (!finished) {
+        if (newest_checkpoint_step(killed) > 0) source = killed;
+        fs::remove(dir / "killed.log");
+        const int code = run(restart_args(source, killed), dir / "killed.log");
+        if (code == 2 && slurp(dir / "killed.log").find("run.h5 cannot be continued") != std::string::npos) {
+            const fs::path next = dir / ("killed" + std::to_string(++folders));
+            ASSERT_EQ(run(restart_args(killed, next), dir / "killed.log"), 0) << slurp(dir / "killed.log");
+            killed = next;
+        } else {
+            ASSERT_EQ(code, 0) << slurp(dir / "killed.log");
+        }
+    }
     std::sort(restart_steps.begin(), restart_steps.end());
     restart_steps.erase(std::unique(restart_steps.begin(), restart_steps.end()), restart_steps.end());
     EXPECT_GE(restart_steps.size(), 10u) << "too few distinct restart steps: the kills did not spread";
@@ -242,10 +267,16 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     ASSERT_GE(g, 0);
     const auto t_killed = h5read::dataset(f, "/timeseries/time").values;
     const auto t_full = h5read::dataset(g, "/timeseries/time").values;
-    EXPECT_EQ(t_killed, t_full);
+    // After a switch to a new folder its run.h5 starts at that restart: compare the rows it has.
+    ASSERT_LE(t_killed.size(), t_full.size());
+    if (folders == 1) EXPECT_EQ(t_killed.size(), t_full.size());
+    const std::size_t skip = t_full.size() - t_killed.size();
+    auto tail = [skip](std::vector<double> v) { return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(skip), v.end()); };
+    EXPECT_EQ(t_killed, tail(t_full));
     for (std::size_t k = 1; k < t_killed.size(); ++k) EXPECT_GT(t_killed[k], t_killed[k - 1]) << "row " << k;
     for (const char* q : {"/timeseries/kinetic_energy", "/timeseries/neighbour_rebuilds", "/timeseries/removed_count"})
-        EXPECT_EQ(h5read::dataset(f, q).values, h5read::dataset(g, q).values) << q;
+        EXPECT_EQ(h5read::dataset(f, q).values, tail(h5read::dataset(g, q).values)) << q;
+    RecordProperty("run_h5_folders", folders);
     // The window spans every restart: same samples, same fields.
     for (const char* q : {"/fields/box/volume_fraction", "/fields/box/velocity", "/fields/box/stress"}) {
         const auto u = h5read::dataset(f, q).values, w = h5read::dataset(g, q).values;
