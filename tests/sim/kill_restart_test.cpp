@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -80,7 +81,12 @@ snapshot_interval = 0.01
 checkpoint_interval = 0.0005
 )";
 
-std::string binary() { return std::string(SCREWDEM_BINARY_DIR) + "/screwdem"; }
+/// The program under test: this build's, or SCREWDEM_TEST_BINARY (e.g. an older build, to see the
+/// test fail on it).
+std::string binary() {
+    const char* other = std::getenv("SCREWDEM_TEST_BINARY");
+    return other && *other ? std::string(other) : std::string(SCREWDEM_BINARY_DIR) + "/screwdem";
+}
 
 /// Starts `screwdem args...` with output to `log`; returns its pid.
 pid_t start(const std::vector<std::string>& args, const fs::path& log) {
