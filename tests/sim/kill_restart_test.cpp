@@ -2,8 +2,7 @@
 // checkpoint ends in the state of an uninterrupted run that wrote no checkpoint, snapshot or field,
 // bit for bit; its run.h5 has every time-series row once, on the absolute output grid, and the
 // coarse-grained fields of a window spanning the restarts equal those of an uninterrupted run.
-// Case: beads fed at a rate into a box draining into an outlet (insertions and removals change the
-// slots), one thread.
+// Case: test_scenes::feed_and_drain (insertions and removals change the slots), one thread.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -24,46 +23,15 @@
 #include <vector>
 
 #include "../io/h5_read.hpp"
+#include "test_scenes.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* case_text = R"(
-[domain]
-lo = [0.0, 0.0, 0.0]
-hi = [0.03, 0.03, 0.05]
-boundary = ["walls", "walls", "open"]
-wall_material = "glass"
-gravity = [0.0, 0.0, -9.81]
-[[materials]]
-name = "glass"
-youngs_modulus = 5e6
-poisson_ratio = 0.3
-density = 2500.0
-[[interactions]]
-a = "glass"
-b = "glass"
-restitution = 0.5
-friction = 0.4
-[[insertion]]
-kind = "fill"
-material = "glass"
-size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
-region = { kind = "box", lo = [0.0, 0.0, 0.004], hi = [0.03, 0.03, 0.03] }
-count = 200
-seed = 4
-[[insertion]]
-kind = "rate"
-material = "glass"
-size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
-region = { kind = "box", lo = [0.0, 0.0, 0.035], hi = [0.03, 0.03, 0.05] }
-mass_rate = 0.2
-seed = 9
-[[outlet]]
-name = "bottom"
-region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.004] }
-[[cg]]
+/// The drain scene with a coarse-graining window over the whole run and every output on.
+std::string case_text() {
+    return screwdem::test_scenes::feed_and_drain(0.2) + R"([[cg]]
 name = "box"
 grid = "cartesian"
 width = 0.003
@@ -72,14 +40,12 @@ y = [0.0, 0.03, 0]
 z = [0.0, 0.05, 5]
 start = 0.0
 every = 7
-[time]
-rayleigh_fraction = 0.2
-end_time = 0.2
 [output]
 timeseries_interval = 0.002
 snapshot_interval = 0.01
 checkpoint_interval = 0.0005
 )";
+}
 
 /// The program under test: this build's, or SCREWDEM_TEST_BINARY (e.g. an older build, to see the
 /// test fail on it).
@@ -171,7 +137,7 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     fs::remove_all(dir);
     fs::create_directories(dir);
     const fs::path case_file = dir / "drain.toml";
-    std::ofstream(case_file) << case_text;
+    std::ofstream(case_file) << case_text();
     const std::string c = case_file.string();
 
     // Reference: no checkpoints, no snapshots, no fields (the final state is still written).
@@ -275,7 +241,9 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     const auto t_full = h5read::dataset(g, "/timeseries/time").values;
     // After a switch to a new folder its run.h5 starts at that restart: compare the rows it has.
     ASSERT_LE(t_killed.size(), t_full.size());
-    if (folders == 1) EXPECT_EQ(t_killed.size(), t_full.size());
+    if (folders == 1) {
+        EXPECT_EQ(t_killed.size(), t_full.size());
+    }
     const std::size_t skip = t_full.size() - t_killed.size();
     auto tail = [skip](std::vector<double> v) { return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(skip), v.end()); };
     EXPECT_EQ(t_killed, tail(t_full));

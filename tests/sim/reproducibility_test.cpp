@@ -26,17 +26,13 @@
 #include "screwdem/io/checkpoint.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/simulation.hpp"
+#include "test_scenes.hpp"
 
 using namespace screwdem;
+using test_scenes::feed_and_drain;
+using test_scenes::soft_glass;
 
 namespace {
-
-const std::string soft_glass = R"([[materials]]
-name = "glass"
-youngs_modulus = 5e6
-poisson_ratio = 0.3
-density = 2500.0
-)";
 
 /// A frictional bed falling onto the floor of a box, periodic in x. `extra` goes into the
 /// glass–glass interaction (e.g. rolling resistance).
@@ -61,44 +57,6 @@ size = { kind = "uniform", min_radius = )" + std::to_string(min_radius) + ", max
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.04, 0.03, 0.05] }
 count = )" + std::to_string(count) + R"(
 seed = 3
-[time]
-rayleigh_fraction = 0.2
-end_time = 1.0
-)";
-}
-
-/// Beads fed at a rate into a box with a floor; an outlet in one corner of the floor drains the
-/// pile: insertions and removals change the slots every few steps.
-std::string feed_and_drain() {
-    return R"(
-[domain]
-lo = [0.0, 0.0, 0.0]
-hi = [0.03, 0.03, 0.05]
-boundary = "walls"
-wall_material = "glass"
-gravity = [0.0, 0.0, -9.81]
-)" + soft_glass + R"([[interactions]]
-a = "glass"
-b = "glass"
-restitution = 0.5
-friction = 0.4
-[[insertion]]
-kind = "fill"
-material = "glass"
-size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
-region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.03] }
-count = 150
-seed = 4
-[[insertion]]
-kind = "rate"
-material = "glass"
-size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
-region = { kind = "box", lo = [0.0, 0.0, 0.035], hi = [0.03, 0.03, 0.05] }
-mass_rate = 0.2
-seed = 9
-[[outlet]]
-name = "corner"
-region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.012, 0.012, 0.005] }
 [time]
 rayleigh_fraction = 0.2
 end_time = 1.0

@@ -1,0 +1,53 @@
+#pragma once
+// Scenes shared by the reproducibility tests (in-process and through the CLI).
+
+#include <string>
+
+namespace screwdem::test_scenes {
+
+/// The soft glass of the LIGGGHTS reference cases (E = 5 MPa, ν = 0.3, ρ = 2500 kg/m³).
+inline const std::string soft_glass = R"([[materials]]
+name = "glass"
+youngs_modulus = 5e6
+poisson_ratio = 0.3
+density = 2500.0
+)";
+
+/// Beads fed at a rate into a box with a floor; an outlet in one corner of the floor drains the
+/// pile: insertions and removals change the slots every few steps. Runs to `end_time` [s].
+inline std::string feed_and_drain(double end_time = 1.0) {
+    return R"(
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [0.03, 0.03, 0.05]
+boundary = "walls"
+wall_material = "glass"
+gravity = [0.0, 0.0, -9.81]
+)" + soft_glass + R"([[interactions]]
+a = "glass"
+b = "glass"
+restitution = 0.5
+friction = 0.4
+[[insertion]]
+kind = "fill"
+material = "glass"
+size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
+region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.03] }
+count = 150
+seed = 4
+[[insertion]]
+kind = "rate"
+material = "glass"
+size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
+region = { kind = "box", lo = [0.0, 0.0, 0.035], hi = [0.03, 0.03, 0.05] }
+mass_rate = 0.2
+seed = 9
+[[outlet]]
+name = "corner"
+region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.012, 0.012, 0.005] }
+[time]
+rayleigh_fraction = 0.2
+end_time = )" + std::to_string(end_time) + "\n";
+}
+
+}  // namespace screwdem::test_scenes
