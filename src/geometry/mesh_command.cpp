@@ -10,6 +10,7 @@
 #include <functional>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/suggest.hpp"
 #include "screwdem/geometry/barrel.hpp"
 #include "screwdem/geometry/mesh_io.hpp"
 #include "screwdem/geometry/screw.hpp"
@@ -155,22 +156,6 @@ struct Settings {
     }
 };
 
-/// Levenshtein edit distance (Levenshtein 1966), for did-you-mean suggestions.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diag = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            diag = up;
-        }
-    }
-    return row[b.size()];
-}
-
 }  // namespace
 
 std::vector<MeshParameterInfo> mesh_parameters(const std::string& part) {
@@ -213,12 +198,10 @@ void apply_settings(Settings& s, const std::string& part,
         const std::string& value = kv.second;
         auto it = std::find_if(s.keys.begin(), s.keys.end(), [&](const Key& k) { return k.name == key; });
         if (it == s.keys.end()) {
-            const Key* best = nullptr;
-            std::size_t best_d = 1000;
-            for (const Key& k : s.keys)
-                if (const std::size_t d = edit_distance(key, k.name); d < best_d) best_d = d, best = &k;
+            std::vector<std::string> names;
+            for (const Key& k : s.keys) names.push_back(k.name);
             std::string fix;
-            if (best && best_d <= std::max<std::size_t>(2, key.size() / 3)) fix = "did you mean '" + best->name + "'? ";
+            if (const auto best = core::closest_match(key, names)) fix = "did you mean '" + *best + "'? ";
             fix += "valid keys:";
             for (const Key& k : s.keys) fix += " " + k.name;
             throw InputError(where, key, "unknown key '" + key + "' for mesh " + part, fix);

@@ -1,27 +1,13 @@
 #pragma once
 /// \file
-/// "Did you mean ...?" suggestions for misspelt keys, choices and material names (private to the
-/// scene module). Closest match by optimal-string-alignment distance (Damerau 1964: a transposition
-/// of two neighbouring letters counts as one edit, so 'restitutoin' is one edit from 'restitution').
+/// The scene reader's did-you-mean helpers: the shared ones of core/suggest.hpp.
 
-#include <optional>
-#include <string>
-#include <string_view>
-#include <vector>
+#include "screwdem/core/suggest.hpp"
 
 namespace screwdem::scene::detail {
 
-/// Optimal-string-alignment edit distance between a and b (case-sensitive).
-std::size_t edit_distance(std::string_view a, std::string_view b);
-
-/// The candidate closest to `word`, if it is close enough to be a plausible typo
-/// (distance <= max(1, |word| / 3), or one is a prefix of the other).
-std::optional<std::string> closest_match(std::string_view word, const std::vector<std::string>& candidates);
-
-/// "'a', 'b', 'c'" — a quoted, comma-separated list for messages.
-std::string quoted_list(const std::vector<std::string>& items);
-
-/// "did you mean 'x'?" when a close match exists, else "valid <what>: 'a', 'b', ...".
-std::string suggestion(std::string_view word, const std::vector<std::string>& candidates, std::string_view what);
+using core::closest_match;
+using core::quoted_list;
+using core::suggestion;
 
 }  // namespace screwdem::scene::detail

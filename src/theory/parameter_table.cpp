@@ -2,6 +2,7 @@
 #include "screwdem/theory/parameter_table.hpp"
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/suggest.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -25,33 +26,7 @@ bool parse_real(const std::string& t, double& v) {
     return ec == std::errc() && p == e && std::isfinite(v);
 }
 
-// Optimal-string-alignment distance: Levenshtein plus adjacent transpositions, the commonest typo.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-    const std::size_t n = a.size(), m = b.size();
-    std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-    for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-    for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-    for (std::size_t i = 1; i <= n; ++i)
-        for (std::size_t j = 1; j <= m; ++j) {
-            const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-        }
-    return d[n][m];
-}
-
 }  // namespace
-
-std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
-    std::string best;
-    std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
-    for (const auto& c : candidates) {
-        const std::size_t d = edit_distance(word, c);
-        if (d < best_d) { best_d = d; best = c; }
-    }
-    return best;
-}
 
 void ParameterTable::add_entry(const std::string& key, const std::string& unit,
                                const std::string& description, const std::string& expected,
@@ -126,7 +101,7 @@ void ParameterTable::set(const std::string& key, const std::string& value) {
     }
     std::vector<std::string> keys;
     for (const auto& e : entries_) keys.push_back(e.info.key);
-    const std::string guess = closest_match(key, keys);
+    const std::string guess = core::closest_match(key, keys).value_or("");
     throw InputError(where, key, "unknown parameter",
                      (guess.empty() ? std::string() : "did you mean '" + guess + "'? ") +
                          "valid keys: " + key_list());

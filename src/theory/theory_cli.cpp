@@ -3,6 +3,7 @@
 
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/suggest.hpp"
 #include "screwdem/theory/janssen_fit.hpp"
 #include "screwdem/theory/nonlocal_couette.hpp"
 #include "screwdem/theory/nonlocal_couette_unsteady.hpp"
@@ -414,7 +415,7 @@ int run_theory_command(const std::string& which, const std::vector<std::pair<std
     if (!known) {
         std::string list;
         for (const auto& n : theory_command_names()) list += (list.empty() ? "" : ", ") + n;
-        const std::string guess = closest_match(which, theory_command_names());
+        const std::string guess = core::closest_match(which, theory_command_names()).value_or("");
         err << "theory: error: unknown command '" << which << "'\n  fix: "
             << (guess.empty() ? std::string() : "did you mean '" + guess + "'? ") << "valid commands: " << list
             << '\n';

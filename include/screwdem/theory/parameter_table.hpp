@@ -62,7 +62,4 @@ private:
     std::vector<Entry> entries_;
 };
 
-/// Candidate closest to word by edit distance, or "" when none is within max(2, |word|/3) edits.
-std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
-
 }  // namespace screwdem::theory

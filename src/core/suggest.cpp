@@ -1,8 +1,8 @@
-#include "suggest.hpp"
+#include "screwdem/core/suggest.hpp"
 
 #include <algorithm>
 
-namespace screwdem::scene::detail {
+namespace screwdem::core {
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     // Optimal string alignment (restricted Damerau-Levenshtein), three rolling rows.
@@ -56,4 +56,4 @@ std::string suggestion(std::string_view word, const std::vector<std::string>& ca
     return "valid " + std::string(what) + ": " + quoted_list(candidates);
 }
 
-}  // namespace screwdem::scene::detail
+}  // namespace screwdem::core
