@@ -33,3 +33,11 @@ def require_core(screwdem):
                          "  fix: install pybind11-dev and python3-dev (tools/setup does) and run tools/build "
                          "(CMake option SCREWDEM_PYTHON=ON)")
     return screwdem
+
+
+def save_figure(fig, path):
+    """Writes a figure as PNG (300 dpi) and PDF next to it (screwdem.plotting.save_figure)."""
+    screwdem_module()
+    from screwdem.plotting import save_figure as save
+
+    return save(fig, path)

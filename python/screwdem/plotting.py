@@ -64,7 +64,7 @@ class Spectrum:
         res = f"Δf = {self.resolution_hz:.3g} Hz"
         if tau > 0:
             res += f" = {self.resolution_hz * tau:.3g}/τ"
-        return f"{self.window} {method}; {res}"
+        return f"{self.window.capitalize()} {method}; {res}"
 
 
 def _taper(n, window):

@@ -112,15 +112,15 @@ CASE_KEY_UNITS = {
 
 
 def _unit_from_name(key):
-    """Unit implied by a flat summary name's suffix ('' when it implies none)."""
-    last = key.split(".")[-1]
+    """Unit implied by a flat summary name's suffix, or by the last component of a case key
+    ('' when neither implies one). Flat names may hold dots (feed_rate_cv_window_0.25tau)."""
     for suffix, unit in (("_kg_per_s", "kg/s"), ("_kg", "kg"), ("_hz", "Hz"), ("_seconds", "s"), ("_s", "s"),
-                         ("_m", "m"), ("_pa", "Pa"), ("_j", "J")):
-        if last.endswith(suffix) or f"{suffix}_window_" in last:
+                         ("_pa", "Pa"), ("_j", "J")):
+        if key.endswith(suffix) or f"{suffix}_window_" in key:
             return unit
-    if last.startswith("feed_rate_cv") or "_cv_" in last or last.endswith("_cv"):
+    if key.startswith("feed_rate_cv") or "_cv_" in key or key.endswith("_cv"):
         return "-"
-    return CASE_KEY_UNITS.get(last, "")
+    return CASE_KEY_UNITS.get(key.split(".")[-1], "")
 
 
 def axis_label(key, units=None):
