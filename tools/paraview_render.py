@@ -9,7 +9,7 @@ Arguments: RUN_DIR OUT_PREFIX COLOUR TIME WIDTH HEIGHT (TIME < 0: the last snaps
 import os
 import sys
 
-from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetScalarBar, Glyph,
+from paraview.simple import (CellCenters, ColorBy, CreateView, GetColorTransferFunction, GetScalarBar, Glyph,
                              Render, ResetCamera, SaveScreenshot, Show, Text, XDMFReader)
 
 # Unit and label of the point arrays screwdem writes (docs/output.md); vectors are shown by magnitude.
@@ -73,12 +73,16 @@ def report(path):
     return r
 
 
-def colour_bar(view, display, array, association, component_magnitude):
+def colour_bar(view, display, source, array, association, component_magnitude):
     label, unit = QUANTITIES.get(array, (array, "see docs/output.md"))
     ColorBy(display, (association, array, "Magnitude") if component_magnitude else (association, array))
     display.RescaleTransferFunctionToDataRange(True, False)
     display.SetScalarBarVisibility(view, True)
     lut = GetColorTransferFunction(array)
+    data = (source.PointData if association == "POINTS" else source.CellData)[array]
+    low, high = data.GetRange(-1 if component_magnitude else 0)
+    if 0 <= low < 0.05 * high:
+        lut.RescaleTransferFunction(0.0, high)  # a speed or fraction scale starts at 0, not at 1e-20
     bar = GetScalarBar(lut, view)
     bar.Title = f"{label} [{unit}]"
     bar.ComponentTitle = ""
@@ -136,7 +140,7 @@ def main(run, out, colour, when, width, height):
     if colour not in names:
         raise SystemExit(f"paraview_snapshot: no point array '{colour}' in run.xmf (present: {', '.join(names)})")
     ncomp = particles.PointData[colour].GetNumberOfComponents()
-    colour_bar(view, gd, colour, "POINTS", ncomp > 1)
+    colour_bar(view, gd, particles, colour, "POINTS", ncomp > 1)
     count = particles.GetDataInformation().GetNumberOfPoints()
     caption(view, f"{os.path.basename(run)}: t = {t:.4g} s, {count} particles (spheres of their radius)")
     up = view_up(run)
@@ -160,10 +164,33 @@ def main(run, out, colour, when, width, height):
             v2.UseColorPaletteForBackground = 0
         except AttributeError:
             pass
-        d2 = Show(g, v2)
-        if "volume_fraction" in g.CellData.keys():
-            colour_bar(v2, d2, "volume_fraction", "CELLS", False)
-        caption(v2, f"{os.path.basename(run)}: coarse-grained fields (cells), last window")
+        # Cell centres as spheres: a grid averaged over a full turn has flat cells that a surface
+        # view does not show, its centres always are.
+        centres = CellCenters(Input=g)
+        centres.VertexCells = 1
+        centres.UpdatePipeline()
+        b = g.GetDataInformation().GetBounds()
+        cells = max(1, g.GetDataInformation().GetNumberOfCells())
+        spans = [b[1] - b[0], b[3] - b[2], b[5] - b[4]]
+        extent = max(spans)
+        dim = max(1, sum(1 for x in spans if x > 0.1 * extent))
+        import re
+
+        grids = max(1, len(set(re.findall(r'<Grid Name="([^"]+)" GridType="Uniform"', open(fields).read()))))
+        dots = Glyph(Input=centres, GlyphType="Sphere")
+        dots.ScaleArray = ["POINTS", "No scale array"]
+        dots.ScaleFactor = 0.8 * extent / max(2.0, (cells / grids) ** (1.0 / dim))  # ~ the cell spacing
+        dots.GlyphMode = "All Points"
+        dots.OrientationArray = ["POINTS", "No orientation array"]
+        dots.UpdatePipeline()
+        d2 = Show(dots, v2)
+        if "volume_fraction" in centres.PointData.keys():
+            colour_bar(v2, d2, centres, "volume_fraction", "POINTS", False)
+        caption(v2, f"{os.path.basename(run)}: coarse-grained volume fraction at the cell centres "
+                    f"({grids} grid(s) of fields.xmf, {cells} cells)")
+        v2.CameraFocalPoint = [0.0, 0.0, 0.0]
+        v2.CameraPosition = [side[i] + 0.6 * up[i] for i in range(3)]
+        v2.CameraViewUp = up
         ResetCamera(v2)
         Render(v2)
         SaveScreenshot(out + "_fields.png", v2, ImageResolution=[width, height])
