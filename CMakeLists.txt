@@ -179,7 +179,7 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME feed_rate_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/feed_rate --self-test)
   set_tests_properties(feed_rate_self_test PROPERTIES LABELS unit)
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
-  set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test PROPERTIES
+  set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test feed_rate_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})
 endif()
 

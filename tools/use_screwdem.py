@@ -15,8 +15,9 @@ def screwdem_module():
     """The screwdem package, from this repository's build; SystemExit with the fix if absent."""
     build = os.environ.get("SCREWDEM_BUILD_DIR", os.path.join(_ROOT, "build"))
     for path in (os.path.join(build, "python"), os.path.join(_ROOT, "python")):
-        if os.path.isfile(os.path.join(path, "screwdem", "__init__.py")) and path not in sys.path:
-            sys.path.insert(0, path)
+        if os.path.isfile(os.path.join(path, "screwdem", "__init__.py")):
+            if path not in sys.path:  # already there (PYTHONPATH): keep it first, add no fallback
+                sys.path.insert(0, path)
             break
     try:
         import screwdem
