@@ -5,18 +5,78 @@
     q = s["feed_rate_mean_kg_per_s"]                # or summary_value(s, "feed_rate_mean_kg_per_s")
 
 `flat_summary` turns a summary.json object into one dict keyed by the flat names the tools use
-(docs/output.md lists them); undefined statistics (JSON null) stay None. A grouped summary
-(nested objects, quantities as {"value": v, "unit": u}) is flattened and its entries are also
-found under their flat names (FLAT_NAMES), so the tools read both layouts through this module
-alone. `summary_unit` gives the unit of a key when the file states one.
+(feed_rate_mean_kg_per_s, feed_rate_cv_window_1tau, ...); undefined statistics (JSON null) stay
+None. Two layouts are read:
+- flat: one level of keys with the unit in the name (written by screwdem up to version 0.1);
+- grouped: nested objects, every number a quantity {"value": v, "unit": u}, e.g.
+  feed_rate.mean, feed_rate.mean_interval.low, feed_rate.windows.<label>.cv. Its entries appear
+  under their dotted paths (labels such as "0.25tau" keep their dots) and also under the flat
+  names (`_flat_aliases`), so a tool reads either layout through this module alone.
+`summary_unit` gives the unit of a key when the file states one.
 """
 
 import json
 import os
 
-# Flat name -> dotted path in a grouped summary.json (filled from the grouped layout; a path not
-# listed is found by the rule in _flat_alias).
-FLAT_NAMES = {}
+# Flat name -> dotted path of the grouped layout: the run-wide entries.
+FLAT_NAMES = {
+    "steps": "run.steps", "simulated_time": "run.simulated_time", "dt": "run.dt", "end_time": "run.end_time",
+    "rayleigh_time": "run.rayleigh_time", "contact_time": "run.contact_time", "threads": "run.threads",
+    "neighbour_rebuilds": "run.neighbour_rebuilds", "wall_seconds": "timing.loop_wall_time",
+    "particle_steps_per_second": "timing.particle_steps_per_second",
+    "particles_present": "particles.present", "particles_inserted": "particles.inserted",
+    "particles_removed": "particles.removed", "particles_lost": "particles.lost",
+    "max_overlap_ratio": "particles.max_overlap_ratio", "final_kinetic_energy": "particles.kinetic_energy",
+    "final_rotational_energy": "particles.rotational_energy", "rotation_period": "feed_rate.rotation_period",
+    "contact_law": "case.contact_law", "effects": "case.effects",
+}
+# Flat suffix -> member of a feed-rate group (feed_rate, flow_planes.plane_<k>).
+_RATE_MEMBERS = {
+    "feed_rate_valid": "valid", "feed_rate_steady": "steady", "feed_rate_start_detected": "start_detected",
+    "feed_rate_start_method": "start_method", "feed_rate_steady_note": "steady_note",
+    "feed_rate_steady_start_rate_s": "steady_start_rate", "feed_rate_steady_start_holdup_s": "steady_start_holdup",
+    "feed_rate_events": "events", "feed_rate_total_mass_kg": "total_mass", "feed_rate_start_time_s": "start_time",
+    "feed_rate_end_time_s": "end_time", "feed_rate_mean_kg_per_s": "mean",
+    "feed_rate_mean_ci95_low_kg_per_s": "mean_interval.low", "feed_rate_mean_ci95_high_kg_per_s": "mean_interval.high",
+    "feed_rate_mean_ci95_half_width_kg_per_s": "mean_interval.half_width",
+    "feed_rate_mean_batches": "mean_interval.batches", "feed_rate_batch_length_s": "mean_interval.batch_length",
+    "feed_rate_bin_width_s": "bin_width", "dominant_frequency_hz": "spectrum.dominant_frequency",
+    "dominant_frequency_per_rotation": "spectrum.dominant_frequency_per_rotation",
+    "dominant_frequency_resolution_hz": "spectrum.resolution", "dominant_frequency_relative_power": "spectrum.relative_power",
+}
+# Flat name (with the window label appended) -> member of feed_rate.windows.<label>.
+_WINDOW_MEMBERS = {
+    "feed_rate_windows_window_": "count", "feed_rate_std_kg_per_s_window_": "std", "feed_rate_cv_window_": "cv",
+    "feed_rate_cv_ci95_low_window_": "cv_low", "feed_rate_cv_ci95_high_window_": "cv_high",
+    "feed_rate_cv_blocks_window_": "cv_blocks", "feed_rate_mean_kg_per_s_window_": "mean",
+}
+# The outlet's mass balance (feed_rate.mass_balance.<member>).
+_BALANCE_MEMBERS = {
+    "holdup_mean_kg": "holdup_mean", "holdup_drift_kg_per_s": "holdup_drift",
+    "holdup_drift_ci95_half_width_kg_per_s": "holdup_drift_half_width", "feed_inflow_kg_per_s": "inflow",
+    "mass_balance_agrees": "agrees", "mass_balance_imbalance_fraction": "imbalance_fraction",
+}
+
+
+def _flat_aliases(tree):
+    """{flat name: dotted path} for the feed-rate groups present in a grouped summary object."""
+    aliases = dict(FLAT_NAMES)
+    groups = []
+    if isinstance(tree.get("feed_rate"), dict):
+        groups.append(("", "feed_rate", tree["feed_rate"]))
+    for name, g in (tree.get("flow_planes") or {}).items():
+        if isinstance(g, dict):
+            groups.append((f"{name}_", f"flow_planes.{name}", g))
+    for flat_prefix, path, g in groups:
+        for flat, member in _RATE_MEMBERS.items():
+            aliases[flat_prefix + flat] = f"{path}.{member}"
+        for label in (g.get("windows") or {}):
+            for flat, member in _WINDOW_MEMBERS.items():
+                aliases[f"{flat_prefix}{flat}{label}"] = f"{path}.windows.{label}.{member}"
+        if flat_prefix == "":
+            for flat, member in _BALANCE_MEMBERS.items():
+                aliases[flat] = f"{path}.mass_balance.{member}"
+    return aliases
 
 
 def _is_quantity(v):
@@ -51,7 +111,8 @@ def flat_summary(summary):
         return summary
     values, units = {}, {}
     _walk(summary, "", values, units)
-    for flat, dotted in FLAT_NAMES.items():
+    grouped = any(isinstance(v, dict) for v in summary.values())
+    for flat, dotted in (_flat_aliases(summary) if grouped else {}).items():
         if dotted in values and flat not in values:
             values[flat] = values[dotted]
             if dotted in units:
