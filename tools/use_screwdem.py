@@ -42,3 +42,11 @@ def save_figure(fig, path):
     from screwdem.plotting import save_figure as save
 
     return save(fig, path)
+
+
+def read_summary(path):
+    """RUN_DIR/summary.json by flat key, either layout (screwdem.summary_keys.read_summary)."""
+    screwdem_module()
+    from screwdem.summary_keys import read_summary as read
+
+    return read(path)
