@@ -133,3 +133,12 @@ def test_save_figure_writes_300_dpi_png_and_pdf(tmp_path):
     assert open(pdf, "rb").read(5) == b"%PDF-"
     width, height = plt.imread(png).shape[1], plt.imread(png).shape[0]
     assert (width, height) == (600, 300)
+
+
+def test_axis_labels_state_tau():
+    from screwdem.plotting import frequency_axis_label, time_axis_label
+
+    assert "t / τ [-]" in time_axis_label(0.5) and "τ = 0.5 s" in time_axis_label(0.5)
+    assert time_axis_label(0.0) == "time t [s]"
+    assert "f τ [-]" in frequency_axis_label(0.5) and "τ = 0.5 s" in frequency_axis_label(0.5)
+    assert frequency_axis_label(0.0) == "frequency f [Hz]"
