@@ -95,6 +95,31 @@ def colour_bar(view, display, source, array, association, component_magnitude):
     bar.Position = [0.88, 0.25]
 
 
+def spacing(source):
+    """Median distance from a point to its nearest neighbour (over up to 400 sampled points) [m]."""
+    import numpy as np
+    from paraview import servermanager
+    from vtk.numpy_interface import dataset_adapter as dsa
+
+    data = servermanager.Fetch(source)
+    pts = []
+    it = data.NewIterator() if data.IsA("vtkCompositeDataSet") else None
+    if it is None:
+        pts.append(dsa.WrapDataObject(data).Points)
+    else:
+        it.InitTraversal()
+        while not it.IsDoneWithTraversal():
+            pts.append(dsa.WrapDataObject(it.GetCurrentDataObject()).Points)
+            it.GoToNextItem()
+    p = np.unique(np.vstack([np.asarray(a) for a in pts if a is not None and len(a)]), axis=0)
+    if len(p) < 2:
+        return 1e-3
+    sample = p[:: max(1, len(p) // 400)]
+    d = np.sqrt(((sample[:, None, :] - p[None, :, :]) ** 2).sum(axis=2))
+    d[d == 0] = np.inf
+    return float(np.median(d.min(axis=1)))
+
+
 def caption(view, text):
     t = Text(Text=text)
     d = Show(t, view)
@@ -169,20 +194,21 @@ def main(run, out, colour, when, width, height):
         centres = CellCenters(Input=g)
         centres.VertexCells = 1
         centres.UpdatePipeline()
-        b = g.GetDataInformation().GetBounds()
         cells = max(1, g.GetDataInformation().GetNumberOfCells())
-        spans = [b[1] - b[0], b[3] - b[2], b[5] - b[4]]
-        extent = max(spans)
-        dim = max(1, sum(1 for x in spans if x > 0.1 * extent))
         import re
 
         grids = max(1, len(set(re.findall(r'<Grid Name="([^"]+)" GridType="Uniform"', open(fields).read()))))
         dots = Glyph(Input=centres, GlyphType="Sphere")
         dots.ScaleArray = ["POINTS", "No scale array"]
-        dots.ScaleFactor = 0.8 * extent / max(2.0, (cells / grids) ** (1.0 / dim))  # ~ the cell spacing
+        dots.ScaleFactor = 0.8 * spacing(centres)  # spheres a little smaller than the cell spacing
         dots.GlyphMode = "All Points"
         dots.OrientationArray = ["POINTS", "No orientation array"]
         dots.UpdatePipeline()
+        v2.ViewTime = t
+        w2 = Show(walls, v2)  # the same wall meshes for orientation
+        w2.Opacity = 0.18
+        w2.AmbientColor = w2.DiffuseColor = [0.55, 0.55, 0.6]
+        ColorBy(w2, ("POINTS", None))
         d2 = Show(dots, v2)
         if "volume_fraction" in centres.PointData.keys():
             colour_bar(v2, d2, centres, "volume_fraction", "POINTS", False)
