@@ -15,8 +15,9 @@ def screwdem_module():
     """The screwdem package, from this repository's build; SystemExit with the fix if absent."""
     build = os.environ.get("SCREWDEM_BUILD_DIR", os.path.join(_ROOT, "build"))
     for path in (os.path.join(build, "python"), os.path.join(_ROOT, "python")):
-        if os.path.isfile(os.path.join(path, "screwdem", "__init__.py")) and path not in sys.path:
-            sys.path.insert(0, path)
+        if os.path.isfile(os.path.join(path, "screwdem", "__init__.py")):
+            if path not in sys.path:  # already there (PYTHONPATH): keep it first, add no fallback
+                sys.path.insert(0, path)
             break
     try:
         import screwdem
@@ -33,3 +34,19 @@ def require_core(screwdem):
                          "  fix: install pybind11-dev and python3-dev (tools/setup does) and run tools/build "
                          "(CMake option SCREWDEM_PYTHON=ON)")
     return screwdem
+
+
+def save_figure(fig, path):
+    """Writes a figure as PNG (300 dpi) and PDF next to it (screwdem.plotting.save_figure)."""
+    screwdem_module()
+    from screwdem.plotting import save_figure as save
+
+    return save(fig, path)
+
+
+def read_summary(path):
+    """RUN_DIR/summary.json by flat key, either layout (screwdem.summary_keys.read_summary)."""
+    screwdem_module()
+    from screwdem.summary_keys import read_summary as read
+
+    return read(path)
