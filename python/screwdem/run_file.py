@@ -44,12 +44,53 @@ class TimeSeries(dict):
 
 class Snapshot(dict):
     """One particle snapshot: id, position (N x 3) [m], velocity [m/s], angular_velocity [rad/s],
-    radius [m], material; attributes `time` [s] and `step`."""
+    radius [m], material, and force (N x 3) [N] and torque [N m] when the case wrote them
+    (output.snapshot_fields); attributes `time` [s], `step` and `units` (name -> unit)."""
 
-    def __init__(self, arrays, time, step):
+    def __init__(self, arrays, time, step, units=None):
         super().__init__(arrays)
         self.time = time
         self.step = step
+        self.units = units or {}
+
+
+class Contacts(dict):
+    """The contact list of one snapshot (output.snapshot_contacts; docs/output.md): id_i, id_j
+    (-1 for a wall), wall (index into `wall_names`, -1 for a pair), point (C x 3) [m], force on
+    id_i (C x 3) [N], branch and branch_j (C x 3) [m] (lever arms from the centres of id_i and
+    id_j: torque = branch x force, for pairs x_j - x_i = branch - branch_j), overlap (C) [m]; attributes
+    `time` [s], `step`, `wall_names` and `units`."""
+
+    def __init__(self, arrays, time, step, wall_names, units):
+        super().__init__(arrays)
+        self.time = time
+        self.step = step
+        self.wall_names = wall_names
+        self.units = units
+
+    def __len__(self):
+        return len(self["overlap"]) if "overlap" in self else 0
+
+    def wall_contacts(self):
+        """Boolean mask of the particle-wall rows."""
+        return self["id_j"] < 0
+
+    def pair_contacts(self):
+        """Boolean mask of the particle-particle rows."""
+        return self["id_j"] >= 0
+
+    def force_on_particles(self, ids):
+        """Sum of the contact forces on each particle of `ids` (N x 3) [N]: + force where it is
+        id_i, - force where it is id_j (Newton's third law). Equals the snapshot's `force`."""
+        ids = np.asarray(ids)
+        row = {int(i): k for k, i in enumerate(ids.tolist())}
+        out = np.zeros((len(ids), 3))
+        f = self["force"]
+        for c in range(len(self)):
+            out[row[int(self["id_i"][c])]] += f[c]
+            if self["id_j"][c] >= 0:
+                out[row[int(self["id_j"][c])]] -= f[c]
+        return out
 
 
 class Table(dict):
@@ -139,8 +180,36 @@ class RunFile:
             if not 0 <= k < count:
                 raise IndexError(f"{self.h5_path}: snapshot {k} not committed ({count} snapshots)")
             g = f["snapshots"]["%06d" % k]
-            arrays = {name: g[name][:] for name in g.keys()}
-            return Snapshot(arrays, float(g.attrs["time"]), int(g.attrs["step"]))
+            import h5py
+
+            names = [n for n in g.keys() if isinstance(g[n], h5py.Dataset)]  # not the contacts group
+            arrays = {n: g[n][:] for n in names}
+            units = {n: _text(g[n].attrs.get("units", "")) for n in names}
+            return Snapshot(arrays, float(g.attrs["time"]), int(g.attrs["step"]), units)
+
+    def contacts(self, k=-1):
+        """Contact list of snapshot k (negative: from the end); None when that snapshot has none
+        (the case did not ask for contacts, or its step recorded none: docs/output.md)."""
+        with self._open() as f:
+            count = int(f["snapshots"].attrs["count"]) if "snapshots" in f else 0
+            if k < 0:
+                k += count
+            if not 0 <= k < count:
+                raise IndexError(f"{self.h5_path}: snapshot {k} not committed ({count} snapshots)")
+            g = f["snapshots"]["%06d" % k]
+            if "contacts" not in g:
+                return None
+            c = g["contacts"]
+            arrays = {n: c[n][:] for n in c.keys()}
+            units = {n: _text(c[n].attrs.get("units", "")) for n in c.keys()}
+            names = str(_text(c.attrs.get("wall_names", "")))
+            return Contacts(arrays, float(g.attrs["time"]), int(g.attrs["step"]), names.split(",") if names else [], units)
+
+    def snapshot_steps(self):
+        """Step numbers of the committed snapshots."""
+        with self._open() as f:
+            count = int(f["snapshots"].attrs["count"]) if "snapshots" in f else 0
+            return np.array([int(f["snapshots"]["%06d" % k].attrs["step"]) for k in range(count)], dtype=np.int64)
 
     def snapshot_times(self):
         """Times [s] of the committed snapshots."""

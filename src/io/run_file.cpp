@@ -10,6 +10,7 @@
 #include "screwdem/io/atomic_file.hpp"
 #include "screwdem/io/hdf5_support.hpp"
 #include "screwdem/io/xdmf.hpp"
+#include "snapshot_extras.hpp"
 
 namespace screwdem::io {
 
@@ -281,7 +282,12 @@ void RunFile::Impl::resume() {
         if (kept) {
             std::vector<hsize_t> dims;
             h5::read_all<double>(g.get(), "radius", &dims);
-            xdmf.add_particles(h5::read_double_attribute(g.get(), "time", 0.0), particle_grid(name, dims.at(0)));
+            XdmfGrid grid = particle_grid(name, dims.at(0));
+            const detail::ExistingExtras x = detail::existing_extras(file.get(), name);
+            detail::add_particle_arrays(grid, name, x.force, x.torque);
+            std::vector<XdmfGrid> companions;
+            if (x.contacts) companions.push_back(detail::contact_grid(name, x.contact_count));
+            xdmf.add_particles(h5::read_double_attribute(g.get(), "time", 0.0), std::move(grid), std::move(companions));
             ++snapshots;
         } else {
             g.reset();
@@ -373,9 +379,15 @@ RunFile::RunFile(RunFile&&) noexcept = default;
 RunFile& RunFile::operator=(RunFile&&) noexcept = default;
 
 void RunFile::append_snapshot(double time, std::uint64_t step, const particles::ParticleStore& p) {
+    append_snapshot(time, step, p, SnapshotExtras{});
+}
+
+void RunFile::append_snapshot(double time, std::uint64_t step, const particles::ParticleStore& p,
+                              const SnapshotExtras& extras) {
     Impl& m = *impl_;
     m.require_open();
-    m.ensure_space(92.0 * static_cast<double>(p.size()) + 1024.0 * static_cast<double>(m.snapshots + 1));  // + run.xmf
+    m.ensure_space(92.0 * static_cast<double>(p.size()) + detail::snapshot_extras_bytes(p.size(), extras) +
+                   1024.0 * static_cast<double>(m.snapshots + 1));  // + run.xmf
     const std::string name = "/snapshots/" + frame_name(m.snapshots);
     h5::Handle g = h5::open_or_create_group(m.file.get(), name);
     h5::write_attribute(g.get(), "time", time);
@@ -388,12 +400,17 @@ void RunFile::append_snapshot(double time, std::uint64_t step, const particles::
     units(h5::write_dataset(g.get(), "angular_velocity", {n, 3}, as_doubles(p.angular_velocity)), "rad/s");
     units(h5::write_dataset(g.get(), "radius", {n}, p.radius.data()), "m");
     units(h5::write_dataset(g.get(), "material", {n}, p.material.data()), "1");
+    const std::size_t extra_objects = detail::write_snapshot_extras(g.get(), p, extras);
     g.reset();
     ++m.snapshots;
     m.commit(m.snapshots_group.get(), "count", static_cast<std::int64_t>(m.snapshots));
-    m.created(7);
+    m.created(7 + extra_objects);
 
-    m.xdmf.add_particles(time, particle_grid(name, p.size()));
+    XdmfGrid grid = particle_grid(name, p.size());
+    detail::add_particle_arrays(grid, name, extras.force, extras.torque);
+    std::vector<XdmfGrid> companions;
+    if (extras.contacts) companions.push_back(detail::contact_grid(name, extras.contacts->size()));
+    m.xdmf.add_particles(time, std::move(grid), std::move(companions));
     m.write_xdmf();
 }
 

@@ -22,11 +22,11 @@ std::string xml_escape(const std::string& s) {
     return out;
 }
 
-void XdmfSeries::add_particles(double time, XdmfGrid grid) {
+void XdmfSeries::add_particles(double time, XdmfGrid grid, std::vector<XdmfGrid> companions) {
     if (!particles_.empty() && time < particles_.back().time)
         throw std::invalid_argument("XdmfSeries: particle snapshot times must not decrease");
     invalidate_from(time);
-    particles_.push_back({time, std::move(grid)});
+    particles_.push_back({time, std::move(grid), std::move(companions)});
 }
 
 void XdmfSeries::add_mesh(double time, XdmfGrid grid) {
@@ -39,7 +39,7 @@ void XdmfSeries::add_mesh(double time, XdmfGrid grid) {
         throw std::invalid_argument("XdmfSeries: frame times of mesh '" + grid.name + "' must not decrease");
     }
     invalidate_from(time);
-    it->push_back({time, std::move(grid)});
+    it->push_back({time, std::move(grid), {}});
 }
 
 void XdmfSeries::invalidate_from(double time) {
@@ -119,6 +119,9 @@ std::string XdmfSeries::render(const std::string& h5_file) const {
         // An empty snapshot has no points; a zero-sized grid only confuses the readers.
         if (p >= 0 && particles_[static_cast<std::size_t>(p)].grid.points > 0)
             grid_xml(out, particles_[static_cast<std::size_t>(p)].grid, h5_file);
+        if (p >= 0)
+            for (const XdmfGrid& c : particles_[static_cast<std::size_t>(p)].companions)
+                if (c.points > 0) grid_xml(out, c, h5_file);
         for (const auto& m : meshes_) {
             const long k = latest_at(m, t);
             if (k >= 0) grid_xml(out, m[static_cast<std::size_t>(k)].grid, h5_file);

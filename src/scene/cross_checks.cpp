@@ -23,6 +23,15 @@ void cross_checks(const TableReader& root, const Scene& scene) {
     if (scene.insertions.empty() && scene.imports.empty())
         root.fail_here("the case has no particles", "add an [[insertion]] (or an [[import]]) block");
     if (scene.time.dt > 0) check_output_intervals(scene.output, scene.time.dt, "time.dt");
+    if (!scene.output.snapshot_times.empty() && scene.output.snapshot_times.back() > scene.time.end_time) {
+        const auto output = root.table("output", "output");
+        const std::vector<double>& t = scene.output.snapshot_times;
+        std::size_t k = 0;
+        while (t[k] <= scene.time.end_time) ++k;
+        output->fail("snapshot_times", "element " + std::to_string(k) + " of 'snapshot_times' (" + format_number(t[k]) +
+                                           " s) lies after time.end_time = " + format_number(scene.time.end_time) + " s",
+                     "list times from 0 to time.end_time, or run longer (time.end_time)");
+    }
 
     // Every pair of materials that can touch needs coefficients: particle-particle among all particle
     // materials, particle-wall between each particle material and each wall material.

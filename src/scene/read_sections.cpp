@@ -231,6 +231,66 @@ NeighbourSpec read_neighbour(const TableReader& root) {
     return n;
 }
 
+namespace {
+
+/// The snapshot schedule beyond snapshot_interval and what snapshots hold (docs/case-format.md,
+/// [output]). The range of snapshot_times against time.end_time is checked by cross_checks.
+void read_snapshot_options(const TableReader& r, OutputSpec& o) {
+    if (r.has("snapshot_every_steps")) {
+        o.snapshot_every_steps = *r.count("snapshot_every_steps");
+        r.check(o.snapshot_every_steps > 0, "snapshot_every_steps", "snapshot_every_steps must be >= 1 step (got 0)",
+                "give a step count, e.g. snapshot_every_steps = 1000, or remove the key");
+        r.check(!(o.snapshot_interval > 0), "snapshot_every_steps",
+                "snapshot_every_steps cannot be combined with snapshot_interval = " + format_number(o.snapshot_interval) +
+                    " s: both set the regular spacing of snapshots",
+                "give either snapshot_interval (s) or snapshot_every_steps (steps), not both; snapshot_times may be "
+                "added to either");
+    }
+    o.snapshot_times = r.numbers("snapshot_times").value_or(std::vector<double>{});
+    for (std::size_t k = 0; k < o.snapshot_times.size(); ++k) {
+        const double t = o.snapshot_times[k];
+        r.check(t >= 0.0, "snapshot_times",
+                "element " + std::to_string(k) + " of 'snapshot_times' is negative" + got(t),
+                "give simulated times in s from 0 to time.end_time");
+        if (k > 0)
+            r.check(t > o.snapshot_times[k - 1], "snapshot_times",
+                    "snapshot_times must be strictly increasing: element " + std::to_string(k) + " (" + format_number(t) +
+                        " s) does not follow element " + std::to_string(k - 1) + " (" +
+                        format_number(o.snapshot_times[k - 1]) + " s)",
+                    t == o.snapshot_times[k - 1] ? "remove the repeated time" : "sort the times in increasing order");
+    }
+    r.check(o.snapshot_times.size() <= 100000, "snapshot_times", "at most 100000 listed times",
+            "use snapshot_interval or snapshot_every_steps for regular snapshots");
+    if (const toml::node* n = r.node("snapshot_fields")) {
+        const std::vector<std::string> fields{"force", "torque"};
+        const std::string example = "snapshot_fields = [\"force\", \"torque\"]";
+        const toml::array* a = n->as_array();
+        if (!a) r.fail("snapshot_fields", "'snapshot_fields' must be an array of strings, not " + describe_type(*n),
+                       "write " + example);
+        for (std::size_t k = 0; k < a->size(); ++k) {
+            const toml::node& e = *a->get(k);
+            const std::string path = r.key_path("snapshot_fields");
+            auto fail = [&](const std::string& what, const std::string& fix) {
+                throw InputError(r.context().locate(path, e.source()), path, what, fix);
+            };
+            if (!e.is_string())
+                fail("element " + std::to_string(k) + " of 'snapshot_fields' must be a string, not " + describe_type(e),
+                     "write " + example);
+            const std::string v = *e.value<std::string>();
+            if (v == "contacts")
+                fail("'contacts' is not a per-particle field", "set snapshot_contacts = true for the contact list");
+            if (v != "force" && v != "torque")
+                fail("'" + v + "' is not a snapshot field", suggestion(v, fields, "fields"));
+            bool& flag = v == "force" ? o.snapshot_force : o.snapshot_torque;
+            if (flag) fail("snapshot field '" + v + "' is listed twice", "list each field once");
+            flag = true;
+        }
+    }
+    o.snapshot_contacts = r.boolean("snapshot_contacts").value_or(false);
+}
+
+}  // namespace
+
 OutputSpec read_output(const TableReader& root) {
     OutputSpec o;
     auto r = root.table("output", "output");
@@ -250,6 +310,7 @@ OutputSpec read_output(const TableReader& root) {
     o.flow_axis = r->choice<int>("flow_axis", {{"x", 0}, {"y", 1}, {"z", 2}}, 0);
     o.flow_planes = r->numbers("flow_planes").value_or(std::vector<double>{});
     r->check(o.flow_planes.size() <= 1000, "flow_planes", "at most 1000 planes", "give fewer planes");
+    read_snapshot_options(*r, o);
     return o;
 }
 

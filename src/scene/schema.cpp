@@ -42,7 +42,7 @@ std::vector<Section> make_sections() {
         {"time", "[time]", {"dt", "rayleigh_fraction", "end_time", "max_impact_speed"}},
         {"neighbour", "[neighbour]", {"skin", "sort_every"}},
         {"output", "[output]", {"snapshot_interval", "timeseries_interval", "checkpoint_interval", "log_interval", "startup_time", "flow_axis",
-                               "flow_planes"}},
+                               "flow_planes", "snapshot_every_steps", "snapshot_times", "snapshot_fields", "snapshot_contacts"}},
     };
 }
 

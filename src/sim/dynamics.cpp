@@ -85,14 +85,21 @@ public:
             walls::MeshContactLaw<Law> law{&s.store, &s.table, s.params};
             walls::WallContactStats ms;
             if (record) {
-                // Sampling steps only: the same law, plus a record of each contact for coarse-graining.
-                auto recording = [&law, record](std::size_t slot, const Vec3& c, const Vec3& n, double delta,
+                // Sampling steps only: the same law, plus a record of each contact (coarse-graining,
+                // snapshot contact lists) naming the mesh it touches.
+                struct Recording {
+                    walls::MeshContactLaw<Law>& law;
+                    std::vector<contact::RecordedContact>* record;
+                    std::int32_t wall = 0;
+                    void begin_wall(std::size_t w) { wall = contact::box_face_count + static_cast<std::int32_t>(w); }
+                    walls::WallForce operator()(std::size_t slot, const Vec3& c, const Vec3& n, double delta,
                                                 const Vec3& wall_velocity, walls::MeshContactHistory& h,
                                                 walls::WallMaterialPair m) {
-                    const walls::WallForce f = law(slot, c, n, delta, wall_velocity, h, m);
-                    record->push_back({static_cast<std::uint32_t>(slot), -1, c, f.force});
-                    return f;
-                };
+                        const walls::WallForce f = law(slot, c, n, delta, wall_velocity, h, m);
+                        record->push_back({static_cast<std::uint32_t>(slot), -1, c, f.force, delta, wall});
+                        return f;
+                    }
+                } recording{law, record};
                 ms = s.meshes.evaluate(s.store, recording, s.step, s.sampling);
             } else {
                 ms = s.meshes.evaluate(s.store, law, s.step, s.sampling, mesh_threads(s.store.size()));

@@ -26,6 +26,8 @@
 #include "screwdem/sim/case_warnings.hpp"
 #include "screwdem/sim/simulation.hpp"
 #include "cg_output.hpp"
+#include "schedule.hpp"
+#include "snapshot_output.hpp"
 
 #ifdef SCREWDEM_HAVE_OPENMP
 #include <omp.h>
@@ -72,26 +74,6 @@ std::string newest_checkpoint(const std::string& dir) {
             best = e.path().string();
     return best;
 }
-
-/// Periodic output times on the absolute grid k·interval, k = 0, 1, ... (interval 0: never), so a
-/// restarted run writes at the times the uninterrupted one would. Closed form: no loop can hang,
-/// whatever the interval.
-struct Schedule {
-    double interval = 0.0;
-    double next = 0.0;  ///< next grid time [s]
-    /// Starts with the first grid time at or after t (`after`: strictly after t, for a restart
-    /// whose step t had its outputs written by the run that wrote the checkpoint).
-    Schedule(double interval_, double t, double dt, bool after) : interval(interval_) {
-        if (interval <= 0) return;
-        if (after) advance(t, dt);
-        else next = std::ceil((t - 0.5 * dt) / interval) * interval;
-    }
-    bool due(double t, double dt) const { return interval > 0 && t >= next - 0.5 * dt; }
-    /// Moves to the first grid time after the step at t.
-    void advance(double t, double dt) {
-        if (interval > 0) next = (std::floor((t + 0.5 * dt) / interval) + 1.0) * interval;
-    }
-};
 
 /// τ = 2π/|ω| of the first rotating mesh (the screw), 0 when nothing rotates [s].
 double rotation_period(const scene::Scene& sc) {
@@ -317,8 +299,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     const double end = sc.time.end_time, dt = sim.dt();
     // A restart continues the grid after its step; a fresh run starts with t = 0 (no checkpoint at 0).
     const bool restarted = start_step > 0;
-    Schedule snap(sc.output.snapshot_interval, sim.time(), dt, restarted),
-        series(sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : end / 100, sim.time(), dt, restarted),
+    SnapshotOutput snapshots(sc, sim, restarted);
+    Schedule series(sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : end / 100, sim.time(), dt, restarted),
         ckpt(sc.output.checkpoint_interval, sim.time(), dt, true);
     const double log_every = sc.output.log_interval > 0 ? sc.output.log_interval : 5.0;
     if (!(end / dt < 1e15))
@@ -515,7 +497,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     auto snapshot = [&] {
         if (sim.step_count() == last_snapshot_step) return;  // never the same snapshot twice
         last_snapshot_step = sim.step_count();
-        rf.append_snapshot(sim.time(), sim.step_count(), sim.particles());
+        snapshots.write(rf, sim);
         for (std::size_t k = 0; k < sim.mesh_count(); ++k) rf.add_mesh_frame(sim.mesh_in_world(k), sim.time());
     };
     // The state at the start: a fresh run samples t = 0 (the set-up evaluation has the elastic
@@ -526,7 +508,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         series.advance(sim.time(), dt);
     }
     if (!resume) snapshot();
-    if (snap.due(sim.time(), dt)) snap.advance(sim.time(), dt);
+    snapshots.advance(sim);
 
     const auto wall0 = std::chrono::steady_clock::now();
     auto last_log = wall0;
@@ -545,15 +527,16 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             if (series.due(t_next, dt)) sim.request_energy();
             const bool cg_step = !cgout.empty() && cgout.due_next(sim);
             if (cg_step) sim.request_contacts();
+            snapshots.prepare(sim, total_steps);
             sim.step();
             if (cg_step) cgout.sample(sim);
             particle_steps += static_cast<double>(sim.particle_count());
             const double t = sim.time();
             if (series.due(t, dt)) { sample(); series.advance(t, dt); }
             else if (sim.step_count() % 200 == 0) write_removed();
-            if (snap.due(t, dt)) {
+            if (snapshots.due(sim)) {
                 snapshot();
-                snap.advance(t, dt);
+                snapshots.advance(sim);
             }
             if (ckpt.due(t, dt)) { write_checkpoint(); ckpt.advance(t, dt); }
             if ((sim.step_count() & 63) == 0) {

@@ -73,7 +73,7 @@ struct SimState {
     bool observed_at_full_step = false;
     std::vector<Vec3> half_step_velocity, half_step_angular_velocity;
     bool sampling = false;              ///< this step's forces feed the wall stress bins
-    bool record_contacts = false;       ///< this step's force stage records every contact (CG)
+    bool record_contacts = false;       ///< this step's force stage records every contact (CG, snapshot contact lists)
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step
     std::unique_ptr<Dynamics> dynamics;
     contact::ContactStats last_stats, last_wall_stats;

@@ -349,7 +349,11 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     s.meshes.rebuild(s.store, s.skin, s.step);
     if (s.meshes.size() > 0) s.mesh_build_time = s.meshes[0].wall.time();
     s.dynamics->after_rebuild(s, {}, {});
+    // A run whose snapshots hold contact lists has those of step 0 recorded by this evaluation
+    // (recording leaves the forces as they are: docs/output.md, "Reproducibility").
+    s.record_contacts = scene.output.snapshot_contacts && restart == nullptr;
     s.last_stats = evaluate_at_rest(s);
+    s.record_contacts = false;
 }
 
 Simulation::~Simulation() = default;

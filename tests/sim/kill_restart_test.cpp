@@ -43,6 +43,9 @@ every = 7
 [output]
 timeseries_interval = 0.002
 snapshot_interval = 0.01
+snapshot_times = [0.0153]
+snapshot_fields = ["force", "torque"]
+snapshot_contacts = true
 checkpoint_interval = 0.0005
 )";
 }
@@ -129,6 +132,18 @@ std::map<std::uint64_t, std::array<double, 6>> last_snapshot(const fs::path& h5)
     return m;
 }
 
+/// Step numbers of the committed snapshots of an open run.h5.
+std::vector<std::uint64_t> snapshot_steps(hid_t f) {
+    std::vector<std::uint64_t> steps;
+    const auto count = static_cast<std::size_t>(h5read::attr_double(f, "/snapshots", "count"));
+    for (std::size_t k = 0; k < count; ++k) {
+        char g[32];
+        std::snprintf(g, sizeof g, "/snapshots/%06zu", k);
+        steps.push_back(static_cast<std::uint64_t>(h5read::attr_double(f, g, "step")));
+    }
+    return steps;
+}
+
 }  // namespace
 
 TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
@@ -140,10 +155,12 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     std::ofstream(case_file) << case_text();
     const std::string c = case_file.string();
 
-    // Reference: no checkpoints, no snapshots, no fields (the final state is still written).
+    // Reference: no checkpoints, no snapshots, no fields, no forces or contacts (the final state
+    // is still written).
     const fs::path ref = dir / "reference";
     ASSERT_EQ(run({"run", c, "--out", ref.string(), "--threads", "1", "--set", "output.checkpoint_interval=0", "--set",
-                   "output.snapshot_interval=0", "--set", "cg.0.start=1.0"},
+                   "output.snapshot_interval=0", "--set", "output.snapshot_times=[]", "--set", "output.snapshot_fields=[]",
+                   "--set", "output.snapshot_contacts=false", "--set", "cg.0.start=1.0"},
                   dir / "reference.log"),
               0)
         << slurp(dir / "reference.log");
@@ -257,6 +274,27 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
         ASSERT_EQ(u.size(), w.size()) << q;
         ASSERT_FALSE(u.empty()) << q;
         EXPECT_EQ(u, w) << q;
+    }
+    // Snapshots: each scheduled step once (a new folder starts at its restart step), and the
+    // forces and contact list of every one equal to the uninterrupted run's.
+    const auto steps_killed = snapshot_steps(f), steps_full = snapshot_steps(g);
+    ASSERT_LE(steps_killed.size(), steps_full.size());
+    EXPECT_GE(steps_full.size(), 6u);  // 0, 0.01, 0.0153, 0.02 s, ... and the end
+    for (std::size_t k = 1; k < steps_killed.size(); ++k) EXPECT_GT(steps_killed[k], steps_killed[k - 1]);
+    const std::size_t first = steps_full.size() - steps_killed.size();
+    for (std::size_t k = 0; k < steps_killed.size(); ++k) {
+        if (k == 0 && folders > 1) continue;  // the first snapshot of a new folder: its restart step
+        ASSERT_EQ(steps_killed[k], steps_full[first + k]) << "snapshot " << k;
+        char p[64];
+        std::snprintf(p, sizeof p, "/snapshots/%06zu/", k);
+        char q[64];
+        std::snprintf(q, sizeof q, "/snapshots/%06zu/", first + k);
+        for (const char* name : {"force", "torque", "contacts/id_i", "contacts/id_j", "contacts/force", "contacts/overlap"}) {
+            const auto u = h5read::dataset(f, std::string(p) + name), w = h5read::dataset(g, std::string(q) + name);
+            ASSERT_TRUE(w.ok) << q << name;
+            EXPECT_TRUE(u.ok) << p << name;
+            EXPECT_EQ(u.values, w.values) << p << name;
+        }
     }
     H5Fclose(f);
     H5Fclose(g);

@@ -46,7 +46,14 @@ struct RecordedContact {
     std::int64_t j = -1;     ///< slot of the partner, -1 for a wall
     Vec3 point;              ///< contact point [m] (for walls: on the wall surface)
     Vec3 force_on_i;         ///< force on particle i [N]
+    double overlap = 0.0;    ///< overlap δ [m]
+    /// Which wall (j = -1): box face 2·axis + side (0..5; side 0 is the face at domain.lo), or
+    /// box_face_count + mesh index; -1 for a particle pair.
+    std::int32_t wall = -1;
 };
+
+/// Number of box-face indices before the mesh indices in RecordedContact::wall.
+inline constexpr std::int32_t box_face_count = 6;
 
 /// Contact statistics of one force evaluation.
 struct ContactStats {
@@ -243,7 +250,7 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
             max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
             if constexpr (WantEnergy) {
                 energy += r.energy;
-                if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force});
+                if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force, cs.overlap, -1});
             }
         }
         force[i] += fi;
@@ -303,7 +310,7 @@ inline void record_batch(const HertzMindlinBatch& b, int nb, const Vec3* x, std:
     for (int q = 0; q < nb; ++q) {
         const Vec3 d{b.dx[q], b.dy[q], b.dz[q]};
         const double lever = (b.ri[q] - 0.5 * b.overlap[q]) / std::sqrt(b.dist2[q]);
-        record.push_back({b.i[q], b.j[q], x[b.i[q]] - d * lever, Vec3{b.fx[q], b.fy[q], b.fz[q]}});
+        record.push_back({b.i[q], b.j[q], x[b.i[q]] - d * lever, Vec3{b.fx[q], b.fy[q], b.fz[q]}, b.overlap[q], -1});
     }
 }
 
@@ -413,7 +420,7 @@ void pair_range_batched(const particles::ParticleStore& s, const neighbour::Neig
                     max_ratio = std::max(max_ratio, cs.overlap * inv_min_radius);
                     if constexpr (WantEnergy) {
                         energy += r.energy;
-                        if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force});
+                        if (st.record) st.record->push_back({i, j, xi - cs.normal * (ri - 0.5 * cs.overlap), r.force, cs.overlap, -1});
                     }
                     continue;
                 }

@@ -87,7 +87,8 @@ void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces
             if constexpr (WantEnergy) {
                 st.elastic_energy += c.energy;
                 if (st.record)
-                    st.record->push_back({static_cast<std::uint32_t>(i), -1, s.position[i] - n * (r - overlap), c.force});
+                    st.record->push_back({static_cast<std::uint32_t>(i), -1, s.position[i] - n * (r - overlap), c.force,
+                                          overlap, 2 * face.axis + face.side});
             }
         }
     }

@@ -18,6 +18,7 @@
 
 #include "screwdem/core/triangle_mesh.hpp"
 #include "screwdem/core/vec3.hpp"
+#include "screwdem/io/contact_output.hpp"
 #include "screwdem/particles/particle_store.hpp"
 
 namespace screwdem::io {
@@ -83,6 +84,10 @@ public:
     /// Appends /snapshots/NNNNNN (time [s], step) with id, position, velocity, angular_velocity,
     /// radius and material of every particle; rewrites run.xmf; flushes.
     void append_snapshot(double time, std::uint64_t step, const particles::ParticleStore& particles);
+    /// As above, with the optional force and torque arrays and contact list of `extras` in the
+    /// snapshot group (and in run.xmf: point attributes of the particles, a grid "contacts").
+    void append_snapshot(double time, std::uint64_t step, const particles::ParticleStore& particles,
+                         const SnapshotExtras& extras);
 
     /// Appends one row to every /timeseries dataset; `extras` holds the registered extra columns in
     /// registration order (its size must match). Flushes.

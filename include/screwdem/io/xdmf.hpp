@@ -40,8 +40,9 @@ struct XdmfGrid {
 /// The evolving set of frames; render() produces the whole XML document.
 class XdmfSeries {
 public:
-    /// Adds a particle snapshot at time t [s]; times must not decrease.
-    void add_particles(double time, XdmfGrid grid);
+    /// Adds a particle snapshot at time t [s]; times must not decrease. `companions` are shown
+    /// with it at the same time levels (e.g. its contact list); empty ones are left out.
+    void add_particles(double time, XdmfGrid grid, std::vector<XdmfGrid> companions = {});
     /// Adds a frame of mesh `grid.name` at time t [s]; times of one mesh must not decrease.
     void add_mesh(double time, XdmfGrid grid);
     /// The XDMF document; `h5_file` is the data file name as seen from the XML (e.g. "run.h5").
@@ -51,6 +52,7 @@ private:
     struct Frame {
         double time;
         XdmfGrid grid;
+        std::vector<XdmfGrid> companions;
     };
     void invalidate_from(double time);
     std::vector<Frame> particles_;

@@ -150,6 +150,14 @@ struct OutputSpec {
     double startup_time = 0.0;        ///< feed-rate statistics ignore discharge before this time [s]
     int flow_axis = 0;                ///< axis (0 x, 1 y, 2 z) normal to the flow_planes
     std::vector<double> flow_planes;  ///< positions [m] of planes whose net mass flux is recorded
+    /// Snapshots also at every step k·N, k = 0, 1, ... (0: off; excludes snapshot_interval).
+    std::uint64_t snapshot_every_steps = 0;
+    /// Snapshots also at these times [s]: strictly increasing, within [0, time.end_time]; each is
+    /// written at the step nearest to it.
+    std::vector<double> snapshot_times;
+    bool snapshot_force = false;     ///< snapshots hold each particle's force of its step [N]
+    bool snapshot_torque = false;    ///< snapshots hold each particle's torque of its step [N m]
+    bool snapshot_contacts = false;  ///< snapshots hold the contact list of their step
     SourceLocation where;
     /// Where each interval given in the case was written (key, e.g. "output.snapshot_interval"),
     /// so that an interval found below the time step once dt is known can be reported there.

@@ -65,12 +65,16 @@ public:
     }
     /// Clears the wall loads and adds all particle–wall forces. On sampling steps the stress bins
     /// accumulate and close one sample. `threads` > 1: see evaluate_wall_contacts (the law must be
-    /// safe to call concurrently for different particles). Returns the summed statistics.
+    /// safe to call concurrently for different particles). A law with a member begin_wall(w) has it
+    /// called before wall w's contacts. Returns the summed statistics.
     template <class Law>
     WallContactStats evaluate(particles::ParticleStore& p, Law& law, std::uint64_t step, bool sampling = false,
                               int threads = 1) {
         WallContactStats total;
-        for (auto& s : walls_) {
+        for (std::size_t w = 0; w < walls_.size(); ++w) {
+            auto& s = walls_[w];
+            // A law that records contacts is told which wall comes next (no cost for the others).
+            if constexpr (requires { law.begin_wall(w); }) law.begin_wall(w);
             s.wall.clear_loads();
             WallStressBins* bins = sampling && s.stress ? &*s.stress : nullptr;
             const WallContactStats st =
