@@ -68,7 +68,9 @@ class Contacts(dict):
         self.wall_names = wall_names
         self.units = units
 
-    def __len__(self):
+    @property
+    def count(self):
+        """Number of contacts C."""
         return len(self["overlap"]) if "overlap" in self else 0
 
     def wall_contacts(self):
@@ -86,7 +88,7 @@ class Contacts(dict):
         row = {int(i): k for k, i in enumerate(ids.tolist())}
         out = np.zeros((len(ids), 3))
         f = self["force"]
-        for c in range(len(self)):
+        for c in range(self.count):
             out[row[int(self["id_i"][c])]] += f[c]
             if self["id_j"][c] >= 0:
                 out[row[int(self["id_j"][c])]] -= f[c]

@@ -33,13 +33,13 @@ kind = "fill"
 material = "glass"
 size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.002 }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.02] }
-count = 60
+count = 120
 seed = 5
 [time]
 dt = 2e-5
-end_time = 0.06
+end_time = 0.12
 [output]
-snapshot_times = [0.03, 0.05]
+snapshot_times = [0.08, 0.1]
 snapshot_fields = ["force", "torque"]
 snapshot_contacts = true
 """
@@ -54,20 +54,20 @@ def bed_run(tmp_path_factory):
 
 
 def test_snapshot_steps_are_first_listed_and_last(bed_run):
-    # 0.03 s and 0.05 s at dt = 2e-5 s are steps 1500 and 2500; the run ends at step 3000.
-    assert bed_run.snapshot_steps().tolist() == [0, 1500, 2500, 3000]
+    # 0.08 s and 0.1 s at dt = 2e-5 s are steps 4000 and 5000; the run ends at step 6000.
+    assert bed_run.snapshot_steps().tolist() == [0, 4000, 5000, 6000]
 
 
 def test_readers_return_forces_torques_and_contacts_with_units(bed_run):
     s = bed_run.snapshot(1)
     c = bed_run.contacts(1)
-    assert c is not None and c.step == s.step == 1500 and c.time == pytest.approx(0.03)
+    assert c is not None and c.step == s.step == 4000 and c.time == pytest.approx(0.08)
     assert s["force"].shape == s["torque"].shape == s["position"].shape
     assert s.units["force"] == "N" and s.units["torque"] == "N m"
     assert c.units == {"id_i": "1", "id_j": "1", "wall": "1", "point": "m", "force": "N", "branch": "m",
                        "branch_j": "m", "overlap": "m"}
     assert c.wall_names[:6] == ["box_x_lo", "box_x_hi", "box_y_lo", "box_y_hi", "box_z_lo", "box_z_hi"]
-    assert len(c) > 60 and c["force"].shape == (len(c), 3) and np.all(c["overlap"] > 0)
+    assert c.count > 100 and c["force"].shape == (c.count, 3) and np.all(c["overlap"] > 0)
     assert np.all(c["wall"][c.pair_contacts()] == -1) and np.all(c["wall"][c.wall_contacts()] >= 0)
 
 
@@ -76,11 +76,11 @@ def test_contact_forces_sum_to_particle_forces(bed_run):
         s, c = bed_run.snapshot(k), bed_run.contacts(k)
         assert c is not None
         summed = c.force_on_particles(s["id"])
-        scale = np.abs(c["force"]).sum() / max(len(c), 1) + 1e-300
+        scale = np.abs(c["force"]).sum() / max(c.count, 1) + 1e-300
         assert np.abs(summed - s["force"]).max() <= 1e-10 * scale
         # Newton's third law: the pair forces cancel, what the particles feel in total is the walls'.
         walls = c["force"][c.wall_contacts()].sum(axis=0)
-        assert np.abs(s["force"].sum(axis=0) - walls).max() <= 1e-10 * scale * max(len(c), 1)
+        assert np.abs(s["force"].sum(axis=0) - walls).max() <= 1e-10 * scale * max(c.count, 1)
 
 
 def test_torque_is_branch_cross_force(bed_run):
@@ -88,7 +88,7 @@ def test_torque_is_branch_cross_force(bed_run):
     s, c = bed_run.snapshot(2), bed_run.contacts(2)
     row = {int(i): k for k, i in enumerate(s["id"].tolist())}
     torque = np.zeros_like(s["torque"])
-    for q in range(len(c)):
+    for q in range(c.count):
         i = row[int(c["id_i"][q])]
         torque[i] += np.cross(c["branch"][q], c["force"][q])
         if c["id_j"][q] >= 0:
@@ -118,9 +118,12 @@ def test_xdmf_names_every_array_with_its_shape(bed_run):
             dims = tuple(int(d) for d in item.attrib["Dimensions"].split())
             assert path in f, path
             assert f[path].shape == dims, path
-        for level in levels:
+        for k, level in enumerate(levels):
             grids = {g.attrib["Name"]: g for g in level.findall("Grid")}
-            assert set(grids) == {"particles", "contacts"}
+            contacts = bed_run.contacts(k).count
+            assert set(grids) == ({"particles", "contacts"} if contacts > 0 else {"particles"})  # empty grids left out
+            if contacts == 0:
+                continue
             names = {a.attrib["Name"] for a in grids["particles"].findall("Attribute")}
             assert {"force", "torque", "velocity", "radius"} <= names
             contact_names = {a.attrib["Name"]: a.attrib["AttributeType"] for a in grids["contacts"].findall("Attribute")}
@@ -134,22 +137,19 @@ def test_xdmf_names_every_array_with_its_shape(bed_run):
 
 PARAVIEW_SCRIPT = r"""
 import json, sys
-from paraview.simple import Xdmf3ReaderS, UpdatePipeline, servermanager
-r = Xdmf3ReaderS(FileName=[sys.argv[1]])
+from paraview.simple import XDMFReader, UpdatePipeline, servermanager
+r = XDMFReader(FileNames=[sys.argv[1]])
 r.UpdatePipelineInformation()
 times = list(r.TimestepValues)
 UpdatePipeline(time=times[-1], proxy=r)
 d = servermanager.Fetch(r)
 blocks = {}
-it = d.NewIterator()
-it.InitTraversal()
-while not it.IsDoneWithTraversal():
-    b = it.GetCurrentDataObject()
-    name = it.GetCurrentMetaData().Get(d.NAME())
+for k in range(d.GetNumberOfBlocks()):
+    b = d.GetBlock(k)
+    name = d.GetMetaData(k).Get(d.NAME()).split("[")[0]
     pd = b.GetPointData()
-    arrays = {pd.GetArrayName(k): pd.GetArray(k).GetNumberOfComponents() for k in range(pd.GetNumberOfArrays())}
+    arrays = {pd.GetArrayName(i): pd.GetArray(i).GetNumberOfComponents() for i in range(pd.GetNumberOfArrays())}
     blocks[name] = {"points": b.GetNumberOfPoints(), "arrays": arrays}
-    it.GoToNextItem()
 print(json.dumps({"times": times, "blocks": blocks}))
 """
 
@@ -163,10 +163,10 @@ def test_paraview_reads_particles_and_contacts(bed_run, tmp_path):
                           text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout.strip().splitlines()[-1])
-    assert result["times"] == pytest.approx([0.0, 0.03, 0.05, 0.06])
+    assert result["times"] == pytest.approx([0.0, 0.08, 0.1, 0.12])
     s, c = bed_run.snapshot(-1), bed_run.contacts(-1)
     blocks = result["blocks"]
     assert blocks["particles"]["points"] == len(s["id"])
     assert blocks["particles"]["arrays"]["force"] == 3 and blocks["particles"]["arrays"]["torque"] == 3
-    assert blocks["contacts"]["points"] == len(c)
+    assert blocks["contacts"]["points"] == c.count
     assert blocks["contacts"]["arrays"]["force"] == 3 and blocks["contacts"]["arrays"]["overlap"] == 1
