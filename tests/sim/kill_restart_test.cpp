@@ -148,7 +148,7 @@ std::vector<std::uint64_t> snapshot_steps(hid_t f) {
 
 TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     ASSERT_TRUE(fs::exists(binary())) << binary();
-    const fs::path dir = fs::temp_directory_path() / "screwdem_kill_restart_test";
+    const fs::path dir = fs::temp_directory_path() / ("screwdem_kill_restart_test_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     const fs::path case_file = dir / "drain.toml";

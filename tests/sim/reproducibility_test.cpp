@@ -11,6 +11,7 @@
 // (the composed law), a screw spinning up in a closed barrel (mesh contacts), a rate insertion
 // draining into an outlet (slots change), and the bed on two threads.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -185,7 +186,8 @@ TEST(Reproducibility, WatchingNeverChangesTheTrajectory) {
 }
 
 TEST(Reproducibility, RestartAtTwentyRandomStepsContinuesBitForBit) {
-    const auto dir = std::filesystem::temp_directory_path() / "screwdem_reproducibility_test";
+    // Per process: other builds' test runs on the same machine must not overwrite these files.
+    const auto dir = std::filesystem::temp_directory_path() / ("screwdem_reproducibility_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     for (const Scenario& c : all_scenarios()) {
         SCOPED_TRACE(c.name);

@@ -11,6 +11,7 @@
 // restart from a checkpoint between the snapshots writes exactly the snapshots (steps, forces,
 // contact lists) of the uninterrupted run.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -92,7 +93,22 @@ void run(const scene::Scene& sc, const fs::path& dir, bool restart = false) {
     ASSERT_EQ(sim::run_case(sc, opt, out, err), 0) << err.str();
 }
 
-fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("screwdem_snapshot_output_" + name); }
+/// The folders this process writes (one per process: ctest runs the tests of this file in
+/// parallel processes, and other builds may run them at the same time); removed at exit.
+struct TempFolders {
+    std::set<fs::path> made;
+    ~TempFolders() {
+        std::error_code ec;
+        for (const auto& p : made) fs::remove_all(p, ec);
+    }
+};
+TempFolders temp_folders;
+
+fs::path temp(const std::string& name) {
+    const fs::path p = fs::temp_directory_path() / ("screwdem_snapshot_output_" + name + "_" + std::to_string(::getpid()));
+    temp_folders.made.insert(p);
+    return p;
+}
 
 /// The drain scene of the reproducibility tests (fill, rate insertion, outlet, walls, friction
 /// without rolling resistance) with a denser fill (280 beads: contacts from the start), dt =
@@ -204,75 +220,110 @@ snapshot_contacts = true
     EXPECT_NEAR(max_overlap, peak, 0.02 * peak);
 }
 
+/// Contacts seen by check_contact_sums, by kind.
+struct ContactCounts {
+    std::size_t pairs = 0, box_walls = 0, meshes = 0;
+};
+
+/// Checks one snapshot's contact list against its particles (file comment); `box_hi` is the upper
+/// corner of the scene's box (its lower corner is the origin), for the box-wall contact points.
+void check_contact_sums(const Snap& s, const Vec3& box_hi, ContactCounts& n) {
+    ASSERT_TRUE(s.data.count("force") && s.data.count("torque")) << "step " << s.step;
+    ASSERT_TRUE(s.has_contacts) << "step " << s.step;
+    std::map<double, std::size_t> slot_of;  // id -> row
+    for (std::size_t k = 0; k < s.particles(); ++k) slot_of[s.scalar("id", k)] = k;
+    std::vector<Vec3> force(s.particles()), torque(s.particles());
+    std::vector<double> scale(s.particles(), 0.0), torque_scale(s.particles(), 0.0);
+    Vec3 on_walls;
+    for (std::size_t c = 0; c < s.contacts(); ++c) {
+        const std::size_t i = slot_of.at(s.scalar("contacts/id_i", c));
+        const Vec3 f = s.vec("contacts/force", c), b = s.vec("contacts/branch", c), x = s.vec("contacts/point", c);
+        const double delta = s.scalar("contacts/overlap", c);
+        ASSERT_GT(delta, 0.0);
+        const Vec3 xi = s.vec("position", i);
+        const double ri = s.scalar("radius", i);
+        // The lever arm of the law: R − δ/2 from the centre towards the contact point.
+        EXPECT_NEAR(norm(b), ri - 0.5 * delta, 1e-15);
+        EXPECT_NEAR(dot(b, x - xi), norm(b) * norm(x - xi), 1e-13 * ri * ri);  // towards the contact point
+        force[i] += f;
+        torque[i] += cross(b, f);
+        scale[i] += norm(f);
+        torque_scale[i] += norm(b) * norm(f);
+        if (s.scalar("contacts/id_j", c) < 0) {
+            on_walls += f;
+            EXPECT_EQ(norm(s.vec("contacts/branch_j", c)), 0.0);
+            const int w = static_cast<int>(s.scalar("contacts/wall", c));
+            ASSERT_GE(w, 0);
+            // The contact point is on the wall surface, R − δ from the centre.
+            EXPECT_NEAR(norm(x - xi), ri - delta, 1e-14) << "wall " << w;
+            if (w >= 6) {
+                ++n.meshes;
+                continue;
+            }
+            ++n.box_walls;
+            const int axis = w / 2;
+            const double plane = w % 2 == 0 ? 0.0 : box_hi[axis];
+            EXPECT_NEAR(x[axis], plane, 1e-15) << "contact point on wall " << w;
+            EXPECT_NEAR(delta, ri - std::fabs(xi[axis] - plane), 1e-15);
+        } else {
+            ++n.pairs;
+            EXPECT_EQ(s.scalar("contacts/wall", c), -1.0);
+            const std::size_t j = slot_of.at(s.scalar("contacts/id_j", c));
+            const Vec3 xj = s.vec("position", j), bj = s.vec("contacts/branch_j", c);
+            EXPECT_NEAR(delta, ri + s.scalar("radius", j) - norm(xi - xj), 1e-15);
+            EXPECT_LE(norm(x - b - xi), 1e-15);  // the contact point is where both levers end
+            EXPECT_LE(norm(x - bj - xj), 1e-15);
+            EXPECT_LE(norm(b - bj - (xj - xi)), 1e-15);  // the branch vector x_j − x_i
+            force[j] -= f;  // Newton's third law: the partner gets the reaction
+            torque[j] += cross(bj, -f);
+            scale[j] += norm(f);
+            torque_scale[j] += norm(bj) * norm(f);
+        }
+    }
+    Vec3 total;
+    double total_scale = 0.0;
+    for (std::size_t k = 0; k < s.particles(); ++k) {
+        EXPECT_LE(norm(force[k] - s.vec("force", k)), 1e-12 * scale[k] + 1e-300) << "step " << s.step << " row " << k;
+        EXPECT_LE(norm(torque[k] - s.vec("torque", k)), 1e-12 * torque_scale[k] + 1e-300)
+            << "step " << s.step << " row " << k;
+        total += s.vec("force", k);
+        total_scale += scale[k];
+    }
+    // The pair forces cancel in the particles' own force sums: only the walls remain.
+    EXPECT_LE(norm(total - on_walls), 1e-12 * total_scale + 1e-300) << "step " << s.step;
+}
+
 TEST(SnapshotOutput, ContactListSumsToTheWrittenForcesAndTorques) {
     const auto& snaps = watched_drain();
     ASSERT_GT(snaps.size(), 100u);
-    std::size_t checked = 0, wall_contacts = 0, pair_contacts = 0;
+    ContactCounts n;
     for (const Snap& s : snaps) {
-        ASSERT_TRUE(s.data.count("force") && s.data.count("torque")) << "step " << s.step;
-        ASSERT_TRUE(s.has_contacts) << "step " << s.step;
         EXPECT_EQ(s.wall_names, "box_x_lo,box_x_hi,box_y_lo,box_y_hi,box_z_lo,box_z_hi");
-        std::map<double, std::size_t> slot_of;  // id -> row
-        for (std::size_t k = 0; k < s.particles(); ++k) slot_of[s.scalar("id", k)] = k;
-        std::vector<Vec3> force(s.particles()), torque(s.particles());
-        std::vector<double> scale(s.particles(), 0.0), torque_scale(s.particles(), 0.0);
-        Vec3 on_walls;
-        for (std::size_t c = 0; c < s.contacts(); ++c) {
-            const std::size_t i = slot_of.at(s.scalar("contacts/id_i", c));
-            const Vec3 f = s.vec("contacts/force", c), b = s.vec("contacts/branch", c), x = s.vec("contacts/point", c);
-            const double delta = s.scalar("contacts/overlap", c);
-            ASSERT_GT(delta, 0.0);
-            const Vec3 xi = s.vec("position", i);
-            const double ri = s.scalar("radius", i);
-            // The lever arm of the law: R − δ/2 from the centre towards the contact point.
-            EXPECT_NEAR(norm(b), ri - 0.5 * delta, 1e-15);
-            EXPECT_NEAR(dot(b, x - xi), norm(b) * norm(x - xi), 1e-13 * ri * ri);  // towards the contact point
-            force[i] += f;
-            torque[i] += cross(b, f);
-            scale[i] += norm(f);
-            torque_scale[i] += norm(b) * norm(f);
-            if (s.scalar("contacts/id_j", c) < 0) {
-                ++wall_contacts;
-                on_walls += f;
-                const int w = static_cast<int>(s.scalar("contacts/wall", c));
-                ASSERT_GE(w, 0);
-                ASSERT_LT(w, 6);
-                const int axis = w / 2;
-                const double plane = w % 2 == 0 ? 0.0 : (axis == 2 ? 0.05 : 0.03);  // the box of the scene
-                EXPECT_NEAR(x[axis], plane, 1e-15) << "contact point on wall " << w;
-                EXPECT_NEAR(delta, ri - std::fabs(xi[axis] - plane), 1e-15);
-                EXPECT_EQ(norm(s.vec("contacts/branch_j", c)), 0.0);
-            } else {
-                ++pair_contacts;
-                EXPECT_EQ(s.scalar("contacts/wall", c), -1.0);
-                const std::size_t j = slot_of.at(s.scalar("contacts/id_j", c));
-                const Vec3 xj = s.vec("position", j), bj = s.vec("contacts/branch_j", c);
-                EXPECT_NEAR(delta, ri + s.scalar("radius", j) - norm(xi - xj), 1e-15);
-                EXPECT_LE(norm(x - b - xi), 1e-15);  // the contact point is where both levers end
-                EXPECT_LE(norm(x - bj - xj), 1e-15);
-                EXPECT_LE(norm(b - bj - (xj - xi)), 1e-15);  // the branch vector x_j − x_i
-                force[j] -= f;  // Newton's third law: the partner gets the reaction
-                torque[j] += cross(bj, -f);
-                scale[j] += norm(f);
-                torque_scale[j] += norm(bj) * norm(f);
-            }
-        }
-        Vec3 total;
-        double total_scale = 0.0;
-        for (std::size_t k = 0; k < s.particles(); ++k) {
-            EXPECT_LE(norm(force[k] - s.vec("force", k)), 1e-12 * scale[k] + 1e-300) << "step " << s.step << " row " << k;
-            EXPECT_LE(norm(torque[k] - s.vec("torque", k)), 1e-12 * torque_scale[k] + 1e-300)
-                << "step " << s.step << " row " << k;
-            total += s.vec("force", k);
-            total_scale += scale[k];
-        }
-        // The pair forces cancel in the particles' own force sums: only the walls remain.
-        EXPECT_LE(norm(total - on_walls), 1e-12 * total_scale + 1e-300) << "step " << s.step;
-        ++checked;
+        check_contact_sums(s, {0.03, 0.03, 0.05}, n);
     }
-    EXPECT_GT(pair_contacts, 3000u);
-    EXPECT_GT(wall_contacts, 2000u);
-    RecordProperty("snapshots_checked", static_cast<int>(checked));
+    EXPECT_GT(n.pairs, 3000u);
+    EXPECT_GT(n.box_walls, 2000u);
+}
+
+TEST(SnapshotOutput, MeshContactsNameTheirMeshAndSumToTheWrittenForces) {
+    // Beads landing in a closed barrel around a screw that turns from the start: contacts with
+    // both meshes (indices 6 and 7 after the six box faces), friction on the rotating flights.
+    const auto sc = scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_closed_barrel.toml",
+                                     {"insertion.0.count=250", "time.end_time=0.12", "output.snapshot_interval=0", "output.snapshot_times=[0.1]",
+                                      "output.snapshot_fields=[\"force\", \"torque\"]", "output.snapshot_contacts=true"});
+    run(sc, temp("screw"));
+    const auto snaps = read_snapshots(temp("screw"));
+    ASSERT_EQ(snaps.size(), 3u);  // t = 0, 0.1 s, the end
+    ContactCounts n;
+    std::set<int> walls;
+    for (const Snap& s : snaps) {
+        EXPECT_EQ(s.wall_names, "box_x_lo,box_x_hi,box_y_lo,box_y_hi,box_z_lo,box_z_hi,barrel,screw");
+        check_contact_sums(s, {}, n);
+        for (std::size_t c = 0; c < s.contacts(); ++c) walls.insert(static_cast<int>(s.scalar("contacts/wall", c)));
+    }
+    EXPECT_EQ(walls, (std::set<int>{-1, 6, 7}));  // pairs, barrel, screw; the box is open
+    EXPECT_GT(n.meshes, 100u);
+    EXPECT_GT(n.pairs, 100u);
 }
 
 TEST(SnapshotOutput, SnapshotsFollowTheStepGridAndTheListedTimes) {
