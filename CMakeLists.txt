@@ -123,6 +123,19 @@ screwdem_module(measure    DEPS core)
 screwdem_module(sim        DEPS scene neighbour contact walls integrate io cg geometry measure)
 screwdem_module(app        DEPS sim theory LIBS CLI11::CLI11)
 
+# Version, commit, build type and compiler compiled into the program (summary.json "program",
+# run.h5 root attributes, --version): written at configure time and refreshed before every build.
+set(screwdem_build_info_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DOUTPUT=${PROJECT_BINARY_DIR}/generated/screwdem_build_info.h -DVERSION=${PROJECT_VERSION}
+    -DBUILD_TYPE=${CMAKE_BUILD_TYPE} "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+    -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/generated)
+execute_process(COMMAND ${CMAKE_COMMAND} ${screwdem_build_info_args})
+add_custom_target(screwdem_build_info COMMAND ${CMAKE_COMMAND} ${screwdem_build_info_args}
+                  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/screwdem_build_info.h VERBATIM)
+add_dependencies(screwdem_sim screwdem_build_info)
+target_include_directories(screwdem_sim PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+
 add_library(screwdem_all INTERFACE)
 target_link_libraries(screwdem_all INTERFACE screwdem_app)
 set_target_properties(screwdem_all PROPERTIES EXPORT_NAME screwdem)

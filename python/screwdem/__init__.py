@@ -12,7 +12,7 @@ with the C++ code when pybind11 is found); the readers in screwdem.run_file need
 h5py and also work without it.
 """
 
-from .run_file import RunFile, TimeSeries, Snapshot, Table, CgField, flatten_summary  # noqa: F401
+from .run_file import RunFile, TimeSeries, Snapshot, Table, CgField, flatten_summary, summary_units  # noqa: F401
 
 try:
     from ._core import (  # noqa: F401

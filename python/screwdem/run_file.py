@@ -18,15 +18,36 @@ def _text(v):
     return v if not isinstance(v, np.generic) else v.item()
 
 
+def is_quantity(v):
+    """A summary.json quantity: {"value": number, list or None, "unit": str} (docs/output.md)."""
+    return isinstance(v, dict) and set(v) == {"value", "unit"} and isinstance(v["unit"], str)
+
+
 def flatten_summary(d, prefix=""):
-    """summary.json as one level: nested objects joined with '.' (flat files stay as they are)."""
+    """summary.json as one level: nested objects joined with '.', each quantity {"value", "unit"}
+    replaced by its value (None = undefined), e.g. {"feed_rate.mean": 0.0188, "run.dt": 1.6e-05};
+    flags and texts as they are. The units are in summary_units(d)."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
-        if isinstance(v, dict):
+        if is_quantity(v):
+            out[key] = v["value"]
+        elif isinstance(v, dict):
             out.update(flatten_summary(v, key + "."))
         else:
             out[key] = v
+    return out
+
+
+def summary_units(d, prefix=""):
+    """Unit of every quantity of summary.json by its flattened key, e.g. {"feed_rate.mean": "kg/s"}."""
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if is_quantity(v):
+            out[key] = v["unit"]
+        elif isinstance(v, dict):
+            out.update(summary_units(v, key + "."))
     return out
 
 
@@ -197,8 +218,10 @@ class RunFile:
             return json.load(f)
 
     def feed_rate_statistics(self):
-        """The feed-rate statistics of summary.json (every key naming feed_rate, flattened)."""
-        return {k: v for k, v in flatten_summary(self.summary()).items() if "feed_rate" in k}
+        """The outlets' feed-rate statistics of summary.json (group "feed_rate", flattened with
+        flatten_summary: {"mean": ..., "mean_interval.half_width": ..., "windows.1tau.cv": ...});
+        {} for a run without outlets."""
+        return flatten_summary(self.summary().get("feed_rate", {}))
 
     def cg_names(self):
         """Names of the coarse-grained field blocks (/fields/<name>)."""

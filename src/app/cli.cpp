@@ -16,6 +16,7 @@
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/scene/load_case.hpp"
+#include "screwdem/sim/build_info.hpp"
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
@@ -38,6 +39,23 @@ std::vector<std::pair<std::string, std::string>> split_sets(const std::vector<st
     return out;
 }
 
+/// argv as one shell-quoted line (for summary.json).
+std::string command_line(int argc, char** argv) {
+    std::string line;
+    for (int i = 0; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (i) line += ' ';
+        if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./,:@%") == std::string::npos) {
+            line += a;
+        } else {
+            line += '\'';
+            for (char c : a) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+            line += '\'';
+        }
+    }
+    return line;
+}
+
 std::string default_out_dir(const std::string& case_path) {
     return (std::filesystem::path("runs") / std::filesystem::path(case_path).stem()).string();
 }
@@ -51,7 +69,9 @@ int main(int argc, char** argv) {
     cli.footer("Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
                "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
                "143 has written a checkpoint (continue with --restart). See docs/output.md.");
-    cli.set_version_flag("--version", "screwdem 0.1.0");
+    const sim::BuildInfo& build = sim::build_info();
+    cli.set_version_flag("--version", "screwdem " + build.version + " (commit " + build.commit +
+                                          (build.dirty == "yes" ? ", modified" : "") + ", " + build.build_type + ")");
 
     std::string case_path, out_dir, restart_dir;
     std::vector<std::string> sets;
@@ -69,7 +89,12 @@ int main(int argc, char** argv) {
     run->add_option("--max-wall-seconds", max_wall,
                     "stop cleanly with a checkpoint after this wall time (counted from the start; exit code 75)")
         ->check(CLI::NonNegativeNumber);
-    run->add_flag("--quiet", quiet, "no progress bar, only plain log lines");
+    run->add_flag("--quiet", quiet, "no thermo lines while running (the start lines and the final report stay)");
+    std::uint64_t thermo_every = 0;
+    run->add_option("--thermo", thermo_every,
+                    "a thermo line (step, t, particles, KE, contacts, max overlap/R, psps, ETA) every N steps "
+                    "(default 0: every output.log_interval seconds of wall time, 5 s)")
+        ->check(CLI::NonNegativeNumber);
     bool overwrite = false, force = false;
     run->add_flag("--force", force, "run even when the memory estimate exceeds the available memory");
     run->add_flag("--overwrite", overwrite,
@@ -138,7 +163,9 @@ int main(int argc, char** argv) {
         opt.out_dir = out_dir.empty() ? (restart_dir.empty() ? default_out_dir(case_path) : restart_dir) : out_dir;
         opt.threads = threads;
         opt.restart_dir = restart_dir;
-        opt.progress_bar = !quiet && isatty(STDERR_FILENO);
+        opt.quiet = quiet;
+        opt.thermo_every = thermo_every;
+        opt.command_line = command_line(argc, argv);
         opt.max_wall_seconds = max_wall;
         opt.overwrite = overwrite;
         opt.force = force;

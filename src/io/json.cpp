@@ -116,9 +116,31 @@ void newline(std::string& out, int indent, int level) {
     out.append(static_cast<std::size_t>(indent * level), ' ');
 }
 
+/// An object of at most two members none of which is an object, such as a quantity
+/// {"value": 1.5, "unit": "s"}: written on one line.
+bool is_small(const JsonObject& obj) {
+    if (obj.members().size() > 2) return false;
+    for (const auto& [key, value] : obj.members())
+        if (std::holds_alternative<std::shared_ptr<JsonObject>>(value.storage())) return false;
+    return true;
+}
+
 void write_object(std::string& out, const JsonObject& obj, int indent, int level) {
     if (obj.members().empty()) {
         out += "{}";
+        return;
+    }
+    if (indent > 0 && is_small(obj)) {
+        out += '{';
+        bool first = true;
+        for (const auto& [key, value] : obj.members()) {
+            if (!first) out += ", ";
+            first = false;
+            out += '"' + json_escape(key) + "\": ";
+            const std::string note = write_value(out, value, 0, 0);
+            if (!note.empty()) out += ", \"" + json_escape(key + "_note") + "\": \"" + json_escape(note) + '"';
+        }
+        out += '}';
         return;
     }
     out += '{';

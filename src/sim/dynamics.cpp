@@ -82,6 +82,7 @@ public:
             st.merge(wall_stats);
         }
         if (s.meshes.size() > 0) {
+            StageClock clock;  // mesh contacts count as "walls" in the timing breakdown
             walls::MeshContactLaw<Law> law{&s.store, &s.table, s.params};
             walls::WallContactStats ms;
             if (record) {
@@ -101,6 +102,7 @@ public:
             wall_stats.max_overlap_ratio = std::max(wall_stats.max_overlap_ratio, ms.max_relative_overlap);
             st.contacts += ms.contacts;
             st.max_overlap_ratio = std::max(st.max_overlap_ratio, ms.max_relative_overlap);
+            s.timing.walls += clock.lap();
         }
         return st;
     }

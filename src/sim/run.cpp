@@ -23,8 +23,12 @@
 #include "screwdem/measure/feed_rate.hpp"
 #include "screwdem/core/constants.hpp"
 #include "screwdem/sim/memory_check.hpp"
+#include "screwdem/sim/build_info.hpp"
 #include "screwdem/sim/case_warnings.hpp"
+#include "screwdem/sim/run_summary.hpp"
 #include "screwdem/sim/simulation.hpp"
+#include "screwdem/sim/terminal_report.hpp"
+#include "screwdem/sim/wall_time_estimate.hpp"
 #include "cg_output.hpp"
 
 #ifdef SCREWDEM_HAVE_OPENMP
@@ -117,9 +121,6 @@ std::optional<geometry::BarrelParams> holdup_barrel(const scene::Scene& sc) {
     return std::nullopt;
 }
 
-/// summary.json value of a statistic: NaN (undefined, e.g. too few windows) becomes null.
-io::JsonValue statistic(double v) { return std::isfinite(v) ? io::JsonValue(v) : io::JsonValue(); }
-
 }  // namespace
 
 void check_case(const scene::Scene& sc, std::ostream& out) {
@@ -149,6 +150,7 @@ void check_case(const Simulation& sim, const scene::Scene& sc, std::ostream& out
     double r_present = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) r_present = std::max(r_present, p.radius[i]);
     for (const std::string& w : opening_pinch_warnings(sc, largest_particle_diameter(sc, r_present))) out << w << "\n";
+    for (const std::string& w : feed_rate_window_warnings(sc, p.size())) out << w << "\n";
     out << "check: OK\n" << std::flush;  // before the estimate: a reader of a pipe sees the report at once
 }
 
@@ -274,16 +276,19 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
                         fs::equivalent(fs::path(opt.out_dir), fs::path(opt.restart_dir));
     io::write_file_atomically((fs::path(opt.out_dir) / "case.toml").string(), sc.resolved_toml);
     const std::string summary_path = (fs::path(opt.out_dir) / "summary.json").string();
+    const std::string start_date = iso8601_utc_now();
+    constexpr std::size_t summary_reserve = 32768;
     {
-        // A summary that says "running" until the run ends, padded to 8 KiB with trailing white
+        // A summary that says "running" until the run ends, padded to 32 KiB with trailing white
         // space (valid JSON): the final summary can then be written over it in place even when
         // the disk has filled up meanwhile (a new file would need new blocks).
-        io::JsonObject s;
+        io::JsonObject s, c;
         s.set("status", "running");
-        s.set("case", sc.source_file);
+        c.set("file", sc.source_file);
+        s.set("case", std::move(c));
         std::string text = io::to_json(s);
-        if (text.size() < 8192) {
-            text.resize(8191, ' ');
+        if (text.size() < summary_reserve) {
+            text.resize(summary_reserve - 1, ' ');
             text += '\n';
         }
         io::write_file_atomically(summary_path, text);
@@ -310,7 +315,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         ro.resume_time = sim.time();
     }
     io::RunFile rf(opt.out_dir, ro);
-    rf.set_root_attribute({"screwdem_version", std::string("0.1.0")});
+    rf.set_root_attribute({"screwdem_version", build_info().version});
+    rf.set_root_attribute({"screwdem_commit", build_info().commit});
     rf.set_root_attribute({"case_hash", sim.case_hash()});
     rf.set_root_attribute({"dt", sim.dt()});
 
@@ -510,6 +516,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         << "  " << sim.particle_count() << " particles, dt = " << dt << " s, " << total_steps << " steps, "
         << thread_count() << " thread(s), law: " << sim.law_description() << "\n"
         << "  effects: " << sim.effects().describe() << "\n" << std::flush;
+    for (const std::string& w : feed_rate_window_warnings(sc, sim.particle_count())) err << w << "\n";
 
     std::uint64_t last_snapshot_step = ~std::uint64_t{0};
     auto snapshot = [&] {
@@ -529,8 +536,29 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     if (snap.due(sim.time(), dt)) snap.advance(sim.time(), dt);
 
     const auto wall0 = std::chrono::steady_clock::now();
+    const double setup_seconds = std::chrono::duration<double>(wall0 - wall_start).count();
     auto last_log = wall0;
     double particle_steps = 0;
+    // Stage times of this loop: the simulation's stages (from here on) plus output and CG timed here.
+    const StageTimes stages_at_start = sim.stage_times();
+    double output_seconds = 0.0, cg_seconds = 0.0;
+    EtaEstimate eta(particle_count_model(sc, 0.0), dt, static_cast<double>(total_steps) * dt);
+    auto removed_so_far = [&] {
+        return static_cast<double>(sim.remover().removed_count() + sim.remover().lost_count());
+    };
+    // Thermo lines (docs/output.md, "Terminal"): every opt.thermo_every steps, else every
+    // output.log_interval seconds of wall time; none with --quiet.
+    auto thermo = [&](double wall) {
+        const double frac = static_cast<double>(sim.step_count() - start_step) /
+                            std::max<double>(1.0, static_cast<double>(total_steps - start_step));
+        eta.record(wall, sim.time(), static_cast<double>(sim.particle_count()), removed_so_far(), particle_steps,
+                   static_cast<double>(sim.step_count() - start_step));
+        if (opt.quiet) return;
+        out << thermo_line(thermo_row(sim, particle_steps / std::max(wall, 1e-9), frac, eta.remaining())) << "\n"
+            << std::flush;
+    };
+    if (!opt.quiet) out << thermo_header() << "\n";
+    thermo(0.0);
     std::string status = "finished", failure;
     int code = 0;
     bool output_failed = false;
@@ -546,7 +574,11 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             const bool cg_step = !cgout.empty() && cgout.due_next(sim);
             if (cg_step) sim.request_contacts();
             sim.step();
-            if (cg_step) cgout.sample(sim);
+            StageClock lap;
+            if (cg_step) {
+                cgout.sample(sim);
+                cg_seconds += lap.lap();
+            }
             particle_steps += static_cast<double>(sim.particle_count());
             const double t = sim.time();
             if (series.due(t, dt)) { sample(); series.advance(t, dt); }
@@ -556,6 +588,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
                 snap.advance(t, dt);
             }
             if (ckpt.due(t, dt)) { write_checkpoint(); ckpt.advance(t, dt); }
+            if (opt.thermo_every > 0 && sim.step_count() % opt.thermo_every == 0)
+                thermo(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
             if ((sim.step_count() & 63) == 0) {
                 const auto now = std::chrono::steady_clock::now();
                 const double wall = std::chrono::duration<double>(now - wall0).count();
@@ -564,25 +598,12 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
                     code = stop::exit_wall_time;
                     break;
                 }
-                if (std::chrono::duration<double>(now - last_log).count() >= (opt.progress_bar ? 0.5 : log_every)) {
+                if (opt.thermo_every == 0 && std::chrono::duration<double>(now - last_log).count() >= log_every) {
                     last_log = now;
-                    const double frac = static_cast<double>(sim.step_count() - start_step) /
-                                        std::max<double>(1.0, static_cast<double>(total_steps - start_step));
-                    const double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
-                    const double psps = particle_steps / std::max(wall, 1e-9);
-                    std::ostringstream line;
-                    line << std::setprecision(4) << "t = " << t << " / " << end << " s  " << std::setprecision(3)
-                         << 100 * frac << " %  " << sim.particle_count() << " particles  " << psps
-                         << " particle-steps/s  ETA " << human_seconds(eta);
-                    if (opt.progress_bar) {
-                        const int width = 30, filled = static_cast<int>(frac * width);
-                        err << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] "
-                            << line.str() << "   " << std::flush;
-                    } else {
-                        out << line.str() << "\n" << std::flush;
-                    }
+                    thermo(wall);
                 }
             }
+            output_seconds += lap.lap();
         }
     } catch (const SimulationError& e) {
         status = "failed";
@@ -597,8 +618,16 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         output_failed = true;
         code = 1;
     }
-    if (opt.progress_bar) err << "\n";
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    StageTimes stages = sim.stage_times();
+    stages.pair_forces -= stages_at_start.pair_forces;
+    stages.walls -= stages_at_start.walls;
+    stages.neighbour -= stages_at_start.neighbour;
+    stages.integration -= stages_at_start.integration;
+    stages.insertion_outlet -= stages_at_start.insertion_outlet;
+    stages.output = output_seconds;
+    stages.cg = cg_seconds;
+    if (!opt.quiet && status != "failed") thermo(wall);  // the last state, as LIGGGHTS' last thermo line
 
     // Last state: always written, also after a failure (the snapshot shows what went wrong); a
     // stop on request also writes a checkpoint, from which --restart continues.
@@ -632,33 +661,62 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     if (output_failed) rf.abandon();
 
     const Diagnostics d = sim.diagnostics();
-    io::JsonObject s;
-    s.set("status", status);
-    if (!failure.empty()) s.set("failure", failure);
-    s.set("case", sc.source_file);
-    s.set("steps", sim.step_count());
-    s.set("simulated_time", sim.time());
-    s.set("dt", dt);
-    s.set("rayleigh_time", sim.time_scales().rayleigh_time);
-    s.set("contact_time", sim.time_scales().contact_time);
-    s.set("wall_seconds", wall);
-    s.set("particle_steps_per_second", particle_steps / std::max(wall, 1e-9));
-    s.set("threads", thread_count());
-    s.set("particles_present", sim.particle_count());
-    s.set("particles_inserted", sim.inserted_count());
-    s.set("particles_removed", sim.remover().removed_count());
-    s.set("particles_lost", sim.remover().lost_count());
-    s.set("max_overlap_ratio", std::max(max_overlap_seen, d.max_overlap_ratio));
-    s.set("final_kinetic_energy", d.kinetic_energy);
-    s.set("final_rotational_energy", d.rotational_energy);
-    s.set("neighbour_rebuilds", sim.rebuild_count());
+    RunFacts rs;
+    rs.status = status;
+    rs.failure = failure;
+    rs.command_line = opt.command_line;
+    rs.start_date = start_date;
+    rs.case_file = sc.source_file;
+    rs.case_title = sc.title;
+    rs.case_hash = sim.case_hash();
+    rs.contact_law = sim.law_description();
+    rs.effects = sim.effects().describe();
+    if (start_step > 0) rs.restarted_from = ck;
+    rs.steps = sim.step_count();
+    rs.first_step = start_step;
+    rs.threads = static_cast<std::uint64_t>(thread_count());
+    rs.neighbour_rebuilds = sim.rebuild_count();
+    rs.dt = dt;
+    rs.end_time = sc.time.end_time;
+    rs.simulated_time = sim.time();
+    rs.rayleigh_time = sim.time_scales().rayleigh_time;
+    rs.contact_time = sim.time_scales().contact_time;
+    rs.particles_present = sim.particle_count();
+    rs.particles_inserted = sim.inserted_count();
+    rs.particles_removed = sim.remover().removed_count();
+    rs.particles_lost = sim.remover().lost_count();
+    rs.max_overlap_ratio = std::max(max_overlap_seen, d.max_overlap_ratio);
+    rs.kinetic_energy = d.kinetic_energy;
+    rs.rotational_energy = d.rotational_energy;
+    for (std::size_t k = 0; k < sim.mesh_count(); ++k) {
+        const auto motion = k < sc.meshes.size() ? sc.meshes[k].motion : scene::MeshWallSpec::Motion::fixed;
+        const auto [force, torque] = sim.mesh_load(k);
+        rs.walls.push_back({sim.mesh_name(k),
+                            motion == scene::MeshWallSpec::Motion::rotate      ? "rotate"
+                            : motion == scene::MeshWallSpec::Motion::translate ? "translate"
+                                                                               : "fixed",
+                            force, torque});
+    }
+    for (int a = 0; a < 3; ++a) rs.box_walls |= sc.box.boundary[a] == domain::Boundary::walls;
+    rs.box_force = d.box_wall_force;
+    rs.cg = !cgout.empty();
+    if (rs.cg) {
+        rs.cg_samples = cgout.samples();
+        rs.cg_seconds = cgout.seconds();
+    }
+    rs.stages = stages;
+    rs.loop_seconds = wall;
+    rs.setup_seconds = setup_seconds;
+    rs.particle_steps = particle_steps;
+
+    FeedRateFacts ff;
     double feed_start = sc.output.startup_time;
     std::string feed_line;  // printed with the run's last lines
+    ff.rotation_period = rotation_period(sc);
     if (!sc.outlets.empty()) {
         // Feed rate through the outlets (docs/feed-rate.md): τ from the first rotating mesh; the
         // statistics start where steady state is detected unless output.startup_time > 0 is given.
-        const double tau = rotation_period(sc);
-        if (tau > 0) s.set("rotation_period", tau);
+        const double tau = ff.rotation_period;
         measure::FeedRateOptions fo;
         fo.start_up = sc.output.startup_time > 0 ? measure::FeedRateOptions::StartUp::given
                                                  : measure::FeedRateOptions::StartUp::detect;
@@ -668,23 +726,19 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         fo.rotation_period = tau;
         fo.holdup = std::move(holdup);
         if (tau == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
-        const auto fr = measure::summarize_feed_rate(removal_times, removal_masses, fo);
+        ff.outlets = true;
+        ff.outlet = measure::summarize_feed_rate(removal_times, removal_masses, fo);
+        const auto& fr = ff.outlet;
         feed_start = fr.start_time;
-        for (const auto& [k, v] : fr.key_values()) s.set(k, statistic(v));
-        for (const auto& [k, v] : fr.text_values()) s.set(k, v);
         if (start_step > 0 && !restored_discharge)
-            s.set("feed_rate_restart_note", "restarted from a checkpoint without the discharge record (older "
-                                            "screwdem): statistics cover the discharge after the restart only");
-        std::ostringstream line;
-        line << std::setprecision(4) << "feed rate " << fr.mean_rate << " kg/s";
-        if (std::isfinite(fr.mean_interval.half_width))
-            line << " +- " << std::setprecision(2) << fr.mean_interval.half_width << " (95 % CI, "
-                 << fr.mean_interval.samples << " batches of " << std::setprecision(3) << fr.batch_length << " s)";
-        line << std::setprecision(4) << " over " << fr.start_time << " .. " << fr.end_time << " s"
-             << (fr.start_detected ? " (steady-state start detected)" : " (start: output.startup_time)")
-             << (fr.steady ? "" : ", NOT steady");
-        feed_line = line.str();
-        if (!fr.steady) err << "warning: feed-rate statistics do not describe a steady state: " << fr.steady_note << "\n";
+            ff.restart_note = "restarted from a checkpoint without the discharge record (older screwdem): statistics "
+                              "cover the discharge after the restart only";
+        feed_line = feed_rate_line(fr);
+        if (!(fr.end_time > fr.start_time) || fr.events == 0)
+            err << "warning: the feed-rate statistics window (" << fr.start_time << ", " << fr.end_time
+                << "] s holds no discharge: " << fr.note << "; the statistics are undefined (null in summary.json)\n";
+        else if (!fr.steady)
+            err << "warning: feed-rate statistics do not describe a steady state: " << fr.steady_note << "\n";
     }
     if (!planes.empty() && crossings.times.size() > 1) {
         // The first sample only initialises the positions: drop its (zero) interval.
@@ -696,20 +750,12 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         fo.start_time = feed_start;  // the outlet's (detected or given) start, so the rates compare
         fo.origin = c.start;
         fo.end_time = sim.time();
-        fo.rotation_period = rotation_period(sc);
+        fo.rotation_period = ff.rotation_period;
         if (fo.rotation_period == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
-        const auto per_plane = measure::summarize_plane_crossings(c, fo);
-        for (std::size_t k = 0; k < per_plane.size(); ++k)
-            for (const auto& [key, v] : per_plane[k].key_values("plane_" + std::to_string(k) + "_"))
-                s.set(key, statistic(v));
+        ff.planes = measure::summarize_plane_crossings(c, fo);
+        ff.plane_positions = planes;
     }
-    if (!cgout.empty()) {
-        s.set("cg_samples", cgout.samples());
-        s.set("cg_seconds", cgout.seconds());
-        s.set("cg_cost_per_sample_in_steps", cgout.samples() > 0 ? cgout.seconds() / cgout.samples() / (wall / std::max<double>(1.0, static_cast<double>(sim.step_count() - start_step))) : 0.0);
-    }
-    s.set("contact_law", sim.law_description());
-    s.set("effects", sim.effects().describe());
+    const io::JsonObject s = run_summary_json(rs, ff);
     try {
         io::write_json_file(summary_path, s);
     } catch (const OutputError&) {
@@ -720,9 +766,16 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         }
     }
 
+    if (!failed) print_timing_table(stages, wall, out);
     out << status << ": " << sim.step_count() << " steps, t = " << sim.time() << " s, " << human_seconds(wall)
         << " wall, " << std::setprecision(3) << particle_steps / std::max(wall, 1e-9) << " particle-steps/s\n"
         << "outputs in " << opt.out_dir << " (run.h5, run.xmf, summary.json, case.toml, checkpoints/)\n";
+    if (!sc.outlets.empty()) {
+        double removed_mass = 0;
+        for (std::uint32_t k = 0; k < sc.outlets.size(); ++k) removed_mass += sim.remover().removed_mass(k);
+        out << "removed " << sim.remover().removed_count() << " particles (" << std::setprecision(4) << removed_mass
+            << " kg) through " << sc.outlets.size() << " outlet(s); " << sim.particle_count() << " present\n";
+    }
     if (!feed_line.empty()) out << feed_line << "\n";
     if (sim.remover().lost_count() > 0)
         err << "warning: " << sim.remover().lost_count()

@@ -17,6 +17,7 @@
 #include "screwdem/sim/insertion.hpp"
 #include "screwdem/sim/outlet.hpp"
 #include "screwdem/sim/simulation.hpp"
+#include "screwdem/sim/stage_times.hpp"
 #include "screwdem/walls/mesh_contact_law.hpp"
 #include "screwdem/walls/wall_set.hpp"
 
@@ -77,6 +78,7 @@ struct SimState {
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step
     std::unique_ptr<Dynamics> dynamics;
     contact::ContactStats last_stats, last_wall_stats;
+    StageTimes timing;                  ///< wall time per stage of step() (not checkpointed)
 };
 
 }  // namespace screwdem::sim

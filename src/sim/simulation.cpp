@@ -503,11 +503,17 @@ void Simulation::step() {
     // The forces are used for the last time here: the same pass zeroes them for this step's sum.
     const double first_kick = s.closing_kick_pending ? s.dt : half;
     s.closing_kick_pending = false;
+    // Stage timers (StageTimes): clock reads only, the trajectory does not depend on them.
+    StageClock clock;
     s.displacement_bound += s.dt * integrate::kick_drift(s.store, first_kick, s.dt, s.scene.gravity, s.effects.gravity,
                                                          rotation, /*clear_forces=*/true);
     s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
     ++s.step;
-    if (s.meshes.size() > 0) s.meshes.move_to(s.time);
+    s.timing.integration += clock.lap();
+    if (s.meshes.size() > 0) {
+        s.meshes.move_to(s.time);
+        s.timing.walls += clock.lap();
+    }
 
     bool slots_changed = false;
     if (s.remover.active(s.box) && s.remover.apply(s.store, s.box, s.time) > 0) slots_changed = true;
@@ -522,6 +528,7 @@ void Simulation::step() {
             s.inserted += k;
             slots_changed |= k > 0;
         }
+    s.timing.insertion_outlet += clock.lap();
     const double wall_move = s.meshes.size() > 0 ? s.meshes.max_displacement_since_build() : 0.0;
     // δ1 + max(δ2, δ_wall) <= B + max(B, δ_wall) with B the displacement bound: below the skin the
     // exact test (a pass over all particles) cannot ask for a rebuild, so it is skipped. The factor
@@ -529,9 +536,12 @@ void Simulation::step() {
     const double B = s.displacement_bound * (1.0 + 1e-9);
     const bool may_need = B + std::max(B, wall_move) > s.skin;
     if (slots_changed || (may_need && s.neighbours->needs_rebuild(s.store, wall_move))) rebuild(s, true);
+    s.timing.neighbour += clock.lap();
 
     s.sampling = s.want_energy;  // sampling steps also feed the wall stress bins
+    const double walls_before = s.timing.walls;  // the force stage adds its mesh-contact time to walls
     s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats, /*forces_cleared=*/true);
+    s.timing.pair_forces += clock.lap() - (s.timing.walls - walls_before);
     s.want_energy = false;
     s.record_contacts = false;
     s.sampling = false;
@@ -665,6 +675,8 @@ std::size_t Simulation::memory_bytes() const {
     return per_particle * s.store.position.capacity() +
            sizeof(std::uint32_t) * (s.list.offset.capacity() + s.list.partner.capacity()) + s.dynamics->memory_bytes();
 }
+
+const StageTimes& Simulation::stage_times() const { return impl_->timing; }
 
 Diagnostics Simulation::diagnostics() const {
     to_full_step(*impl_, true);

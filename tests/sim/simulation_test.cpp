@@ -730,13 +730,18 @@ flow_planes = [0.013, 0.049]
     const std::string js((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const double M = 300 * particles::sphere_mass(0.001, 2500.0);
     const double expected = M * 0.5 / 0.05;
-    for (const char* key : {"\"plane_0_feed_rate_mean_kg_per_s\": ", "\"plane_1_feed_rate_mean_kg_per_s\": "}) {
-        const auto at = js.find(key);
-        ASSERT_NE(at, std::string::npos) << key << "\n" << js;
-        const double rate = std::stod(js.substr(at + std::strlen(key)));
+    // summary.json: "flow_planes": {"plane_0": {..., "mean": {"value": Q, "unit": "kg/s"}, ...}, ...}
+    for (const char* plane : {"\"plane_0\": {", "\"plane_1\": {"}) {
+        const auto group = js.find(plane);
+        ASSERT_NE(group, std::string::npos) << plane << "\n" << js;
+        const std::string key = "\"mean\": {\"value\": ";
+        const auto at = js.find(key, group);
+        ASSERT_NE(at, std::string::npos) << plane << "\n" << js;
+        EXPECT_EQ(js.substr(js.find("\"unit\": ", at), 14), "\"unit\": \"kg/s\"");
+        const double rate = std::stod(js.substr(at + key.size()));
         // The rate is counted from whole particle crossings over a finite time: within one
         // particle mass over the averaging time.
-        EXPECT_NEAR(rate, expected, particles::sphere_mass(0.001, 2500.0) / 0.39 + 1e-12) << key;
+        EXPECT_NEAR(rate, expected, particles::sphere_mass(0.001, 2500.0) / 0.39 + 1e-12) << plane;
     }
     std::filesystem::remove_all(dir);
 }

@@ -4,7 +4,8 @@
 /// (a reader sees keys in the order the run produced them). Doubles are written with 17 significant
 /// digits ("%.17g"), which round-trips every IEEE-754 double exactly; integers are written exactly.
 /// JSON has no NaN/Inf: a non-finite number is written as null and the enclosing object gets an
-/// extra member "<key>_note" saying which value it was.
+/// extra member "<key>_note" saying which value it was. With an indent, an object of at most two
+/// members none of which is an object (a quantity {"value": 1.5, "unit": "s"}) is written on one line.
 
 #include <cstdint>
 #include <memory>

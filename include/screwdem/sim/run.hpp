@@ -2,6 +2,7 @@
 /// \file
 /// Entry points the CLI calls: validate a case and print what it implies, or run it.
 
+#include <cstdint>
 #include <ostream>
 #include <string>
 
@@ -16,7 +17,11 @@ struct RunOptions {
     std::string out_dir;      ///< output folder (created); default "runs/<case name>"
     int threads = 0;          ///< OpenMP threads; 0 = all cores
     std::string restart_dir;  ///< continue from the newest checkpoint in this folder ("" = fresh start)
-    bool progress_bar = false;///< draw a progress bar (terminal) instead of plain log lines
+    bool quiet = false;       ///< no thermo lines while running (the start and the final report stay)
+    /// A thermo line every this many steps (on the absolute step grid); 0: every
+    /// output.log_interval seconds of wall time (5 s when not given).
+    std::uint64_t thermo_every = 0;
+    std::string command_line; ///< how the program was called, for summary.json ("" from the library)
     double max_wall_seconds = 0.0;  ///< stop cleanly (with a checkpoint) after this wall time (0: none)
     bool overwrite = false;   ///< replace a previous run in out_dir (else an InputError refuses it)
     bool force = false;       ///< run even when the memory estimate exceeds the available memory

@@ -18,6 +18,7 @@
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/scene/scene.hpp"
 #include "screwdem/sim/outlet.hpp"
+#include "screwdem/sim/stage_times.hpp"
 
 namespace screwdem::sim {
 
@@ -110,6 +111,8 @@ public:
     TriangleMesh mesh_in_world(std::size_t k) const;
     /// Estimated heap memory in use [bytes].
     std::size_t memory_bytes() const;
+    /// Wall time spent so far in each stage of step() [s] (output and cg are the caller's: 0 here).
+    const StageTimes& stage_times() const;
 
     /// Asks the next step's force stage to also sum the elastic energy (sampling steps only, so
     /// other steps do not pay for it).

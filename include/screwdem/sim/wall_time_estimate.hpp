@@ -66,7 +66,7 @@ struct CostCoefficients {
 
 /// The estimate and how it was obtained.
 struct WallTimeEstimate {
-    double seconds = 0.0;            ///< stepping-loop wall time (summary.json wall_seconds) [s]
+    double seconds = 0.0;            ///< stepping-loop wall time (summary.json timing.loop_wall_time) [s]
     double cpu_seconds = 0.0;        ///< stepping-loop CPU time, all threads [s]
     double wall_per_cpu = 1.0;       ///< wall / CPU time during the trial [-]
     double trial_wall_seconds = 0.0; ///< wall time of the trial [s]
