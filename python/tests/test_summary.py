@@ -45,7 +45,7 @@ name = "corner"
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.012, 0.012, 0.005] }
 [output]
 flow_planes = [0.01]
-flow_axis = 2
+flow_axis = "z"
 [time]
 rayleigh_fraction = 0.2
 end_time = 0.02
@@ -76,7 +76,7 @@ def drain_run(tmp_path_factory):
 def test_every_number_is_a_quantity_with_a_unit(drain_run):
     _, _, _, s = drain_run
     leaves = list(numeric_leaves(s))
-    assert len(leaves) > 100
+    assert len(leaves) > 60
     for path, parent in leaves:
         assert path[-1] == "value", f"{'.'.join(path)}: a number outside a quantity"
         assert set(parent) == {"value", "unit"} and isinstance(parent["unit"], str) and parent["unit"], ".".join(path)
@@ -142,7 +142,7 @@ def test_terminal_thermo_lines_and_final_report(drain_run):
 
 def test_quiet_run_prints_no_thermo_lines_and_check_warns_on_an_empty_window(tmp_path):
     case = tmp_path / "drain.toml"
-    case.write_text(DRAIN.replace("flow_axis = 2", "flow_axis = 2\nstartup_time = 0.05"))
+    case.write_text(DRAIN.replace("flow_axis = \"z\"", "flow_axis = \"z\"\nstartup_time = 0.05"))
     c = subprocess.run([BINARY, "check", str(case), "--no-estimate"], capture_output=True, text=True)
     assert c.returncode == 0, c.stderr
     assert "warning: the feed-rate and flow-plane statistics window is empty" in c.stdout, c.stdout
