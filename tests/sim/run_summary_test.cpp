@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "screwdem/core/constants.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/build_info.hpp"
@@ -239,7 +241,8 @@ TEST(RunSummary, CheckAndRunWarnWhenTheFeedRateWindowIsEmpty) {
 
     // The run says it at its start and again at its end (nothing was measured), and the summary
     // has a null mean.
-    const auto dir = std::filesystem::temp_directory_path() / "screwdem_summary_empty_window";
+    // A folder of this process's own: test suites of several checkouts may run at once.
+    const auto dir = std::filesystem::temp_directory_path() / ("screwdem_summary_empty_window." + std::to_string(getpid()));
     std::filesystem::remove_all(dir);
     sim::RunOptions opt;
     opt.out_dir = dir.string();
