@@ -548,11 +548,13 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     };
     // Thermo lines (docs/output.md, "Terminal"): every opt.thermo_every steps, else every
     // output.log_interval seconds of wall time; none with --quiet.
+    std::uint64_t last_thermo_step = ~std::uint64_t{0};
     auto thermo = [&](double wall) {
         const double frac = static_cast<double>(sim.step_count() - start_step) /
                             std::max<double>(1.0, static_cast<double>(total_steps - start_step));
-        eta.record(wall, sim.time(), static_cast<double>(sim.particle_count()), removed_so_far(), particle_steps,
-                   static_cast<double>(sim.step_count() - start_step));
+        eta.record(wall, sim.time(), static_cast<double>(sim.particle_count()), static_cast<double>(sim.inserted_count()),
+                   removed_so_far(), particle_steps, static_cast<double>(sim.step_count() - start_step));
+        last_thermo_step = sim.step_count();
         if (opt.quiet) return;
         out << thermo_line(thermo_row(sim, particle_steps / std::max(wall, 1e-9), frac, eta.remaining())) << "\n"
             << std::flush;
@@ -627,7 +629,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     stages.insertion_outlet -= stages_at_start.insertion_outlet;
     stages.output = output_seconds;
     stages.cg = cg_seconds;
-    if (!opt.quiet && status != "failed") thermo(wall);  // the last state, as LIGGGHTS' last thermo line
+    // The last state, as LIGGGHTS' last thermo line (unless the step grid just printed it).
+    if (!opt.quiet && status != "failed" && last_thermo_step != sim.step_count()) thermo(wall);
 
     // Last state: always written, also after a failure (the snapshot shows what went wrong); a
     // stop on request also writes a checkpoint, from which --restart continues.

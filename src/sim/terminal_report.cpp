@@ -58,11 +58,13 @@ std::string thermo_line(const ThermoRow& r) {
 EtaEstimate::EtaEstimate(ParticleCountModel model, double dt, double end_time)
     : model_(std::move(model)), dt_(dt), end_time_(end_time) {}
 
-void EtaEstimate::record(double wall, double t, double particles, double removed, double particle_steps, double steps) {
+void EtaEstimate::record(double wall, double t, double particles, double inserted, double removed,
+                         double particle_steps, double steps) {
     // Keep records at least 0.1 s of wall time apart, and only those of the later half of the
     // elapsed wall time (plus the one just before it): the cost and removal rate are measured there.
-    if (!records_.empty() && wall - records_.back().wall < 0.1) records_.back() = {wall, t, particles, removed, particle_steps, steps};
-    else records_.push_back({wall, t, particles, removed, particle_steps, steps});
+    const Record r{wall, t, particles, inserted, removed, particle_steps, steps};
+    if (!records_.empty() && wall - records_.back().wall < 0.1) records_.back() = r;
+    else records_.push_back(r);
     while (records_.size() > 2 && records_[1].wall <= 0.5 * wall) records_.pop_front();
 }
 
@@ -75,14 +77,18 @@ double EtaEstimate::remaining() const {
     const double T = end_time_;
     if (b.t >= T) return 0.0;
     const double removal_rate = std::max(0.0, (b.removed - a.removed) / (b.t - a.t));
-    const double shift = b.particles - model_.count_at(b.t);
+    // Share of the nominal insertions of the recent window that got in (a full hopper takes fewer);
+    // 1 when none were due.
+    const double nominal = model_.count_at(b.t) - model_.count_at(a.t);
+    const double share = nominal > 0.0 ? std::clamp((b.inserted - a.inserted) / nominal, 0.0, 1.0) : 1.0;
+    const double n_now = model_.count_at(b.t);
     const double remaining_steps = std::max(0.0, std::round((T - b.t) / dt_));
     // Mean N over (t_now, T]: midpoints of 200 parts (N is piecewise linear between kinks).
     const int parts = 200;
     double n_sum = 0.0;
     for (int k = 0; k < parts; ++k) {
         const double t = b.t + (k + 0.5) * (T - b.t) / parts;
-        n_sum += std::max(0.0, model_.count_at(t) + shift - removal_rate * (t - b.t));
+        n_sum += std::max(0.0, b.particles + share * (model_.count_at(t) - n_now) - removal_rate * (t - b.t));
     }
     const double remaining_particle_steps = n_sum / parts * remaining_steps;
     const double dps = b.particle_steps - a.particle_steps;

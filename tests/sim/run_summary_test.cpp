@@ -340,9 +340,9 @@ TEST(Eta, ConstantCountIsCostTimesRemainingParticleSteps) {
     model.initial = 100;
     sim::EtaEstimate eta(model, 1e-3, 1.0);
     EXPECT_TRUE(std::isnan(eta.remaining()));
-    eta.record(0.0, 0.0, 100, 0, 0, 0);
+    eta.record(0.0, 0.0, 100, 0, 0, 0, 0);
     // 500 steps of 100 particles in 2 s: 4e-5 s per particle-step; 500 steps of 100 remain.
-    eta.record(2.0, 0.5, 100, 0, 100.0 * 500, 500);
+    eta.record(2.0, 0.5, 100, 0, 0, 100.0 * 500, 500);
     EXPECT_NEAR(eta.remaining(), 2.0, 1e-9);
 }
 
@@ -355,16 +355,19 @@ TEST(Eta, RemovalAndInsertionShapeTheParticlesAhead) {
     sim::EtaEstimate eta(model, dt, 1.0);
     double done = 0.0;
     for (int k = 1; k <= 500; ++k) done += 100.0 - 100.0 * k * dt;
-    eta.record(0.0, 0.0, 100, 0, 0, 0);
-    eta.record(1.0, 0.5, 50, 50, done, 500);
+    eta.record(0.0, 0.0, 100, 0, 0, 0, 0);
+    eta.record(1.0, 0.5, 50, 0, 50, done, 500);
     EXPECT_NEAR(eta.remaining(), 1.0 / done * 12.5 / dt, 1e-6);
 
-    // A rate insertion of 200 particles per s from t = 0.5 s, nothing removed: N = 100 + 200 (t − 0.5).
-    model.ramps.push_back({0.5, 1.0, 200.0});
-    sim::EtaEstimate grow(model, dt, 1.0);
-    grow.record(0.0, 0.0, 100, 0, 0, 0);
-    grow.record(1.0, 0.5, 100, 0, 100.0 * 500, 500);
-    EXPECT_NEAR(grow.remaining(), 1.0 / (100.0 * 500) * (100.0 + 50.0) * 500, 1e-6);
+    // A rate insertion of 200 particles per s from t = 0.25 s of which half got in (a full hopper:
+    // 25 of the 50 due by t = 0.5 s), nothing removed: N = 100 + 100 (t − 0.5) ahead, mean 125.
+    sim::ParticleCountModel feed;
+    feed.initial = 75;
+    feed.ramps.push_back({0.25, 1.0, 200.0});
+    sim::EtaEstimate grow(feed, dt, 1.0);
+    grow.record(0.0, 0.0, 75, 0, 0, 0, 0);
+    grow.record(1.0, 0.5, 100, 25, 0, 100.0 * 500, 500);
+    EXPECT_NEAR(grow.remaining(), 1.0 / (100.0 * 500) * 125.0 * 500, 1e-6);
 }
 
 TEST(Eta, FollowsTheRecentSpeedNotTheAverage) {
@@ -376,7 +379,7 @@ TEST(Eta, FollowsTheRecentSpeedNotTheAverage) {
     sim::EtaEstimate last(model, 1.0, 50000.0 + 1e5);
     double u = 0.0;
     for (int s = 0; s <= 20; ++s) {
-        last.record(s, u, 1, 0, u, u);
+        last.record(s, u, 1, 0, 0, u, u);
         if (s < 20) u += s < 10 ? 1000.0 : 4000.0;
     }
     EXPECT_NEAR(last.remaining(), 1e5 / 4000.0, 1e-6);

@@ -42,23 +42,25 @@ std::string thermo_header();
 std::string thermo_line(const ThermoRow& row);
 
 /// Remaining wall time of a run. N(t) ahead follows the case's rate insertions
-/// (ParticleCountModel), shifted to the particles present now and reduced at the removal rate
-/// measured recently; the cost of a particle-step is the one measured over the same recent part
-/// of the run (the later half of the elapsed wall time), so the estimate follows the run's own
-/// speed, contacts included, rather than a calibration run.
+/// (ParticleCountModel) from the particles present now, scaled by the fraction of the nominal
+/// insertion rate actually inserted recently (a full hopper takes fewer) and reduced at the
+/// removal rate measured recently; the cost of a particle-step is the one measured over the same
+/// recent part of the run (the later half of the elapsed wall time), so the estimate follows the
+/// run's own speed, contacts included, rather than a calibration run.
 class EtaEstimate {
 public:
     /// `model`: N(t) of the case; `dt` [s]; `end_time` [s].
     EtaEstimate(ParticleCountModel model, double dt, double end_time);
     /// Progress at wall time `wall` [s] since the loop started: simulated time t [s], particles
-    /// present, particles removed so far, particle-steps done, steps done.
-    void record(double wall, double t, double particles, double removed, double particle_steps, double steps);
+    /// present, particles inserted and removed so far, particle-steps done, steps done.
+    void record(double wall, double t, double particles, double inserted, double removed, double particle_steps,
+                double steps);
     /// Remaining wall time [s]; NaN before two records a wall time apart.
     double remaining() const;
 
 private:
     struct Record {
-        double wall, t, particles, removed, particle_steps, steps;
+        double wall, t, particles, inserted, removed, particle_steps, steps;
     };
     ParticleCountModel model_;
     double dt_, end_time_;
