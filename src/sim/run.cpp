@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <time.h>
 #include <unordered_map>
 
 #include "screwdem/core/error.hpp"
@@ -64,6 +65,13 @@ std::string human_seconds(double t) {
     else if (t < 7200) s << std::fixed << std::setprecision(1) << t / 60 << " min";
     else s << std::fixed << std::setprecision(1) << t / 3600 << " h";
     return s.str();
+}
+
+/// CPU time of the process, all threads [s] (for the ETA: independent of other jobs' load).
+double process_cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 /// Newest checkpoint file in <dir>/checkpoints, or "".
@@ -543,6 +551,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     const StageTimes stages_at_start = sim.stage_times();
     double output_seconds = 0.0, cg_seconds = 0.0;
     EtaEstimate eta(particle_count_model(sc, 0.0), dt, static_cast<double>(total_steps) * dt);
+    const double cpu0 = process_cpu_seconds();
     auto removed_so_far = [&] {
         return static_cast<double>(sim.remover().removed_count() + sim.remover().lost_count());
     };
@@ -552,8 +561,14 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     auto thermo = [&](double wall) {
         const double frac = static_cast<double>(sim.step_count() - start_step) /
                             std::max<double>(1.0, static_cast<double>(total_steps - start_step));
-        eta.record(wall, sim.time(), static_cast<double>(sim.particle_count()), static_cast<double>(sim.inserted_count()),
-                   removed_so_far(), particle_steps, static_cast<double>(sim.step_count() - start_step));
+        eta.record({.wall = wall,
+                    .cpu = process_cpu_seconds() - cpu0,
+                    .t = sim.time(),
+                    .particles = static_cast<double>(sim.particle_count()),
+                    .inserted = static_cast<double>(sim.inserted_count()),
+                    .removed = removed_so_far(),
+                    .particle_steps = particle_steps,
+                    .steps = static_cast<double>(sim.step_count() - start_step)});
         last_thermo_step = sim.step_count();
         if (opt.quiet) return;
         out << thermo_line(thermo_row(sim, particle_steps / std::max(wall, 1e-9), frac, eta.remaining())) << "\n"

@@ -58,22 +58,23 @@ std::string thermo_line(const ThermoRow& r) {
 EtaEstimate::EtaEstimate(ParticleCountModel model, double dt, double end_time)
     : model_(std::move(model)), dt_(dt), end_time_(end_time) {}
 
-void EtaEstimate::record(double wall, double t, double particles, double inserted, double removed,
-                         double particle_steps, double steps) {
+void EtaEstimate::record(const Progress& p) {
     // Keep records at least 0.1 s of wall time apart, and only those of the later half of the
     // elapsed wall time (plus the one just before it): the cost and removal rate are measured there.
-    const Record r{wall, t, particles, inserted, removed, particle_steps, steps};
-    if (!records_.empty() && wall - records_.back().wall < 0.1) records_.back() = r;
-    else records_.push_back(r);
-    while (records_.size() > 2 && records_[1].wall <= 0.5 * wall) records_.pop_front();
+    if (!records_.empty() && p.wall - records_.back().wall < 0.1) records_.back() = p;
+    else records_.push_back(p);
+    while (records_.size() > 2 && records_[1].wall <= 0.5 * p.wall) records_.pop_front();
 }
 
 double EtaEstimate::remaining() const {
     if (records_.size() < 2) return std::nan("");
-    const Record& a = records_.front();
-    const Record& b = records_.back();
-    const double dwall = b.wall - a.wall;
-    if (!(dwall > 0.0) || !(b.t > a.t)) return std::nan("");
+    const Progress& a = records_.front();
+    const Progress& b = records_.back();
+    // Cost in CPU time over the recent window, wall/CPU of the whole loop (1 without a CPU clock).
+    const bool cpu = b.cpu > a.cpu && b.cpu > 0.0;
+    const double dcost = cpu ? b.cpu - a.cpu : b.wall - a.wall;
+    const double wall_per_cost = cpu ? b.wall / b.cpu : 1.0;
+    if (!(dcost > 0.0) || !(b.t > a.t)) return std::nan("");
     const double T = end_time_;
     if (b.t >= T) return 0.0;
     const double removal_rate = std::max(0.0, (b.removed - a.removed) / (b.t - a.t));
@@ -92,9 +93,9 @@ double EtaEstimate::remaining() const {
     }
     const double remaining_particle_steps = n_sum / parts * remaining_steps;
     const double dps = b.particle_steps - a.particle_steps;
-    if (dps > 0.0 && remaining_particle_steps > 0.0) return dwall / dps * remaining_particle_steps;
+    if (dps > 0.0 && remaining_particle_steps > 0.0) return dcost / dps * remaining_particle_steps * wall_per_cost;
     const double dsteps = b.steps - a.steps;  // no particles: the fixed cost of a step (meshes, insertion)
-    return dsteps > 0.0 ? dwall / dsteps * remaining_steps : std::nan("");
+    return dsteps > 0.0 ? dcost / dsteps * remaining_steps * wall_per_cost : std::nan("");
 }
 
 void print_timing_table(const StageTimes& stages, double loop, std::ostream& out) {

@@ -340,9 +340,9 @@ TEST(Eta, ConstantCountIsCostTimesRemainingParticleSteps) {
     model.initial = 100;
     sim::EtaEstimate eta(model, 1e-3, 1.0);
     EXPECT_TRUE(std::isnan(eta.remaining()));
-    eta.record(0.0, 0.0, 100, 0, 0, 0, 0);
+    eta.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
     // 500 steps of 100 particles in 2 s: 4e-5 s per particle-step; 500 steps of 100 remain.
-    eta.record(2.0, 0.5, 100, 0, 0, 100.0 * 500, 500);
+    eta.record({.wall = 2.0, .cpu = 0, .t = 0.5, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 100.0 * 500, .steps = 500});
     EXPECT_NEAR(eta.remaining(), 2.0, 1e-9);
 }
 
@@ -355,8 +355,8 @@ TEST(Eta, RemovalAndInsertionShapeTheParticlesAhead) {
     sim::EtaEstimate eta(model, dt, 1.0);
     double done = 0.0;
     for (int k = 1; k <= 500; ++k) done += 100.0 - 100.0 * k * dt;
-    eta.record(0.0, 0.0, 100, 0, 0, 0, 0);
-    eta.record(1.0, 0.5, 50, 0, 50, done, 500);
+    eta.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
+    eta.record({.wall = 1.0, .cpu = 0, .t = 0.5, .particles = 50, .inserted = 0, .removed = 50, .particle_steps = done, .steps = 500});
     EXPECT_NEAR(eta.remaining(), 1.0 / done * 12.5 / dt, 1e-6);
 
     // A rate insertion of 200 particles per s from t = 0.25 s of which half got in (a full hopper:
@@ -365,8 +365,8 @@ TEST(Eta, RemovalAndInsertionShapeTheParticlesAhead) {
     feed.initial = 75;
     feed.ramps.push_back({0.25, 1.0, 200.0});
     sim::EtaEstimate grow(feed, dt, 1.0);
-    grow.record(0.0, 0.0, 75, 0, 0, 0, 0);
-    grow.record(1.0, 0.5, 100, 25, 0, 100.0 * 500, 500);
+    grow.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 75, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
+    grow.record({.wall = 1.0, .cpu = 0, .t = 0.5, .particles = 100, .inserted = 25, .removed = 0, .particle_steps = 100.0 * 500, .steps = 500});
     EXPECT_NEAR(grow.remaining(), 1.0 / (100.0 * 500) * 125.0 * 500, 1e-6);
 }
 
@@ -379,8 +379,24 @@ TEST(Eta, FollowsTheRecentSpeedNotTheAverage) {
     sim::EtaEstimate last(model, 1.0, 50000.0 + 1e5);
     double u = 0.0;
     for (int s = 0; s <= 20; ++s) {
-        last.record(s, u, 1, 0, 0, u, u);
+        last.record({.wall = static_cast<double>(s), .cpu = 0, .t = u, .particles = 1, .inserted = 0, .removed = 0, .particle_steps = u, .steps = u});
         if (s < 20) u += s < 10 ? 1000.0 : 4000.0;
     }
     EXPECT_NEAR(last.remaining(), 1e5 / 4000.0, 1e-6);
+}
+
+TEST(Eta, CostInCpuTimeWallPerCpuOfTheWholeLoop) {
+    // 1 CPU second per 1000 particle-steps throughout; the machine was idle for the first 10 s of
+    // wall time (wall = CPU), then shared (15 s of wall for 5 CPU s). Recent cost: 1e-3 CPU s per
+    // particle-step; wall/CPU over the loop: 25/15. The remaining 5000 particle-steps: 8.3 s of
+    // wall (the wall-time cost of the recent window alone would say 15 s).
+    sim::ParticleCountModel model;
+    model.initial = 1;
+    sim::EtaEstimate eta(model, 1.0, 2e4);
+    eta.record({.wall = 0, .cpu = 0, .t = 0, .particles = 1, .particle_steps = 0, .steps = 0});
+    eta.record({.wall = 5, .cpu = 5, .t = 5000, .particles = 1, .particle_steps = 5000, .steps = 5000});
+    eta.record({.wall = 10, .cpu = 10, .t = 10000, .particles = 1, .particle_steps = 10000, .steps = 10000});
+    eta.record({.wall = 25, .cpu = 15, .t = 15000, .particles = 1, .particle_steps = 15000, .steps = 15000});
+    // At wall 25 the window starts at the last record at or before 12.5 s: wall 10, CPU 10.
+    EXPECT_NEAR(eta.remaining(), 5000 * 1e-3 * 25.0 / 15.0, 1e-9);
 }

@@ -46,25 +46,33 @@ std::string thermo_line(const ThermoRow& row);
 /// insertion rate actually inserted recently (a full hopper takes fewer) and reduced at the
 /// removal rate measured recently; the cost of a particle-step is the one measured over the same
 /// recent part of the run (the later half of the elapsed wall time), so the estimate follows the
-/// run's own speed, contacts included, rather than a calibration run.
+/// run's own speed, contacts included, rather than a calibration run. As in `screwdem check`, the
+/// cost is taken in CPU time of the process and turned into wall time with the wall/CPU ratio of
+/// the whole loop, so a burst of other load on the machine does not swing the estimate.
 class EtaEstimate {
 public:
     /// `model`: N(t) of the case; `dt` [s]; `end_time` [s].
     EtaEstimate(ParticleCountModel model, double dt, double end_time);
-    /// Progress at wall time `wall` [s] since the loop started: simulated time t [s], particles
-    /// present, particles inserted and removed so far, particle-steps done, steps done.
-    void record(double wall, double t, double particles, double inserted, double removed, double particle_steps,
-                double steps);
+    /// Progress of the run, counted from the start of the stepping loop.
+    struct Progress {
+        double wall = 0.0;            ///< wall time [s]
+        double cpu = 0.0;             ///< CPU time of the process, all threads [s]
+        double t = 0.0;               ///< simulated time [s]
+        double particles = 0.0;       ///< particles present
+        double inserted = 0.0;        ///< particles inserted so far (total)
+        double removed = 0.0;         ///< particles removed so far (outlets and lost)
+        double particle_steps = 0.0;  ///< Σ N over the steps done
+        double steps = 0.0;           ///< steps done
+    };
+    /// Records the progress now.
+    void record(const Progress& p);
     /// Remaining wall time [s]; NaN before two records a wall time apart.
     double remaining() const;
 
 private:
-    struct Record {
-        double wall, t, particles, inserted, removed, particle_steps, steps;
-    };
     ParticleCountModel model_;
     double dt_, end_time_;
-    std::deque<Record> records_;
+    std::deque<Progress> records_;
 };
 
 /// The timing breakdown as a table: stage, seconds, % of the stepping loop; a total line.
