@@ -178,6 +178,10 @@ if(SCREWDEM_BUILD_TESTS)
   set_tests_properties(janssen_compare_self_test PROPERTIES LABELS unit)
   add_test(NAME feed_rate_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/feed_rate --self-test)
   set_tests_properties(feed_rate_self_test PROPERTIES LABELS unit)
+  # The LIGGGHTS twin of the feeder cases (data-file writer, mesh clean-up, log parsing) and the cases' check.
+  add_test(NAME feeder_twin_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/feeder_twin_test.py
+           --binary $<TARGET_FILE:screwdem>)
+  set_tests_properties(feeder_twin_test PROPERTIES LABELS unit)
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})

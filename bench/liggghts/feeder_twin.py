@@ -341,9 +341,9 @@ def liggghts_window(text):
     a, b = rows[0], rows[-1]
     return dict(steps=int(b[col["Step"]] - a[col["Step"]]), particles_start=a[col["Atoms"]], particles_end=b[col["Atoms"]],
                 particles_mean=sum(r[col["Atoms"]] for r in rows) / len(rows),
-                discharged_kg=(b[col["v_mins"]] - a[col["v_mins"]]) - (b[col["v_mtot"]] - a[col["v_mtot"]]),
-                inserted_kg=b[col["v_mins"]] - a[col["v_mins"]],
-                contacts_pp=sum(r[col["c_cnavg"]] for r in rows) / len(rows),
+                discharged_kg=(b[col["mins"]] - a[col["mins"]]) - (b[col["mtot"]] - a[col["mtot"]]),
+                inserted_kg=b[col["mins"]] - a[col["mins"]],
+                contacts_pp=sum(r[col["cnavg"]] for r in rows) / len(rows),
                 ke_J=sum(r[col["KinEng"]] for r in rows) / len(rows), samples=len(rows))
 
 
