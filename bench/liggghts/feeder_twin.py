@@ -348,9 +348,9 @@ def liggghts_window(text):
 
 
 def screwdem_window(out_dir, t_start, t_end):
-    """The same figures for a screwdem run over (t_start, t_end] from its run.h5: time series rows
-    in [t_start, t_end] (pp contacts = total - wall contacts, two ends each), outlet records
-    (outlet >= 0) in (t_start, t_end]."""
+    """The same figures for a screwdem run over [t_start, t_end] from the time series of its run.h5
+    (pp contacts = total - wall contacts, two ends each; discharge = change of the cumulative mass
+    removed by the outlets between the first and last rows of the window)."""
     import h5py
     eps = 1e-9
     with h5py.File(os.path.join(out_dir, "run.h5"), "r") as f:
@@ -365,16 +365,10 @@ def screwdem_window(out_dir, t_start, t_end):
         ke = ts["kinetic_energy"][:n]
         ins = ts["inserted_count"][:n]
         mp = ts["mass_present"][:n]
-        o = f["/outlet/removed"]
-        rows = int(o.attrs["rows"])
-        cols = o.attrs["columns"]
-        cols = (cols.decode() if isinstance(cols, bytes) else cols).split(",")
-        tab = o[:rows]
-        ct, cm, co = cols.index("time"), cols.index("mass"), cols.index("outlet")
-        dis = sum(r[cm] for r in tab if t_start + eps < r[ct] <= t_end + eps and r[co] >= 0)
+        rm = ts["removed_mass"][:n]  # cumulative mass removed by the outlets (not lost), kept across restarts
     a, b = sel[0], sel[-1]
     return dict(particles_start=float(npart[a]), particles_end=float(npart[b]),
-                particles_mean=sum(float(npart[k]) for k in sel) / len(sel), discharged_kg=dis,
-                inserted_kg=dis + float(mp[b] - mp[a]), inserted_count=int(ins[b] - ins[a]),
+                particles_mean=sum(float(npart[k]) for k in sel) / len(sel), discharged_kg=float(rm[b] - rm[a]),
+                inserted_kg=float(rm[b] - rm[a]) + float(mp[b] - mp[a]), inserted_count=int(ins[b] - ins[a]),
                 contacts_pp=sum(2.0 * (cc[k] - wc[k]) / npart[k] for k in sel) / len(sel),
                 ke_J=sum(float(ke[k]) for k in sel) / len(sel), samples=len(sel))
