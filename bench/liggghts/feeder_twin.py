@@ -347,25 +347,39 @@ def liggghts_window(text):
                 ke_J=sum(r[col["KinEng"]] for r in rows) / len(rows), samples=len(rows))
 
 
-def screwdem_window(out_dir, t_start, t_end):
-    """The same figures for a screwdem run over [t_start, t_end] from the time series of its run.h5
-    (pp contacts = total - wall contacts, two ends each; discharge = change of the cumulative mass
-    removed by the outlets between the first and last rows of the window)."""
+SERIES = ("time", "particles_present", "contact_count", "wall_contacts", "kinetic_energy", "inserted_count",
+          "mass_present", "removed_mass")
+
+
+def read_series(out_dir):
+    """The committed rows of the time series screwdem_window needs, as lists."""
     import h5py
-    eps = 1e-9
     with h5py.File(os.path.join(out_dir, "run.h5"), "r") as f:
         ts = f["/timeseries"]
         n = int(ts.attrs["rows"])
-        t = ts["time"][:n]
-        sel = [k for k in range(n) if t_start - eps <= t[k] <= t_end + eps]
-        if len(sel) < 2:
-            raise TwinError("%s: fewer than two time-series rows in [%g, %g]" % (out_dir, t_start, t_end))
-        npart = ts["particles_present"][:n]
-        cc, wc = ts["contact_count"][:n], ts["wall_contacts"][:n]
-        ke = ts["kinetic_energy"][:n]
-        ins = ts["inserted_count"][:n]
-        mp = ts["mass_present"][:n]
-        rm = ts["removed_mass"][:n]  # cumulative mass removed by the outlets (not lost), kept across restarts
+        return {k: [float(x) for x in ts[k][:n]] for k in SERIES}
+
+
+def screwdem_window(out_dir, t_start, t_end, start_dir=None):
+    """The same figures for a screwdem run over [t_start, t_end] from the time series of its run.h5
+    (pp contacts = total - wall contacts, two ends each; discharge = change of the cumulative mass
+    removed by the outlets, which a restart carries on, between the first and last rows). A run
+    restarted at t_start has no row at t_start: its last row is taken from start_dir (the run the
+    restart continued), so both codes' windows start at the same sample."""
+    eps = 1e-9
+    s = read_series(out_dir)
+    if start_dir is not None and not any(abs(t - t_start) <= eps for t in s["time"]):
+        w = read_series(start_dir)
+        k = [i for i, t in enumerate(w["time"]) if abs(t - t_start) <= eps]
+        if not k:
+            raise TwinError("%s: no time-series row at t = %g" % (start_dir, t_start))
+        s = {c: [w[c][k[-1]]] + s[c] for c in SERIES}
+    t = s["time"]
+    sel = [k for k in range(len(t)) if t_start - eps <= t[k] <= t_end + eps]
+    if len(sel) < 2 or abs(t[sel[0]] - t_start) > eps:
+        raise TwinError("%s: the time series does not cover [%g, %g] from its start" % (out_dir, t_start, t_end))
+    npart, cc, wc, ke = s["particles_present"], s["contact_count"], s["wall_contacts"], s["kinetic_energy"]
+    ins, mp, rm = s["inserted_count"], s["mass_present"], s["removed_mass"]
     a, b = sel[0], sel[-1]
     return dict(particles_start=float(npart[a]), particles_end=float(npart[b]),
                 particles_mean=sum(float(npart[k]) for k in sel) / len(sel), discharged_kg=float(rm[b] - rm[a]),
