@@ -59,9 +59,6 @@ struct SimState {
     /// displacement; while 2 × this (+ the wall motion) stays below the skin no rebuild is possible
     /// and the exact displacement check is skipped.
     double displacement_bound = 0.0;
-    /// Time of the mesh walls' pose at the last neighbour build [s] (their candidate lists were
-    /// built there; a restart rebuilds them at that pose from the positions at that build).
-    double mesh_build_time = 0.0;
     /// Leapfrog form of velocity Verlet: the closing half kick of a step is not applied at its end
     /// but merged into the next step's opening half kick (v_{n+1/2} = v_{n-1/2} + a_n dt: the same
     /// trajectory to rounding, one pass over all particles fewer per step). While it is pending,

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <unordered_map>
 
 #include "dynamics.hpp"
 #include "screwdem/contact/effects.hpp"
@@ -338,6 +339,11 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     s.remover = Remover(scene.outlets);
 
     s.neighbours = std::make_unique<neighbour::VerletNeighbours>(s.box, skin, r_max);
+    // Per-particle skins by speed (VerletNeighbours): the same contacts, fewer rebuilds when a few
+    // particles fly fast. Without box walls nothing else relies on the skin as a bound of each
+    // particle's displacement (mesh rows check themselves).
+    s.neighbours->set_kinematic_skins(true);
+    s.neighbours->track_wall_margin(s.has_box_walls);
     s.next_sort_step = scene.neighbour.sort_every;
     s.dynamics = make_dynamics(s);
 
@@ -347,7 +353,6 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     for (auto& x : s.store.position) x = s.box.wrap(x);
     s.neighbours->build(s.store, s.list);
     s.meshes.rebuild(s.store, s.skin, s.step);
-    if (s.meshes.size() > 0) s.mesh_build_time = s.meshes[0].wall.time();
     s.dynamics->after_rebuild(s, {}, {});
     s.last_stats = evaluate_at_rest(s);
 }
@@ -355,6 +360,43 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
 Simulation::~Simulation() = default;
 
 namespace {
+
+void rebuild(SimState& s, bool allow_sort);
+
+/// Old slot (at the last neighbour build) of each slot now, no_old_slot for inserted particles.
+std::vector<std::uint32_t> old_slots(const std::vector<std::uint64_t>& old_ids, const std::vector<std::uint64_t>& ids) {
+    std::vector<std::uint32_t> old_slot(ids.size());
+    if (ids == old_ids) {
+        for (std::size_t k = 0; k < old_slot.size(); ++k) old_slot[k] = static_cast<std::uint32_t>(k);
+        return old_slot;
+    }
+    std::unordered_map<std::uint64_t, std::uint32_t> slot_of;
+    slot_of.reserve(old_ids.size());
+    for (std::size_t k = 0; k < old_ids.size(); ++k) slot_of.emplace(old_ids[k], static_cast<std::uint32_t>(k));
+    for (std::size_t k = 0; k < old_slot.size(); ++k) {
+        const auto it = slot_of.find(ids[k]);
+        old_slot[k] = it == slot_of.end() ? walls::no_old_slot : it->second;
+    }
+    return old_slot;
+}
+
+/// After insertions or removals: the lists follow the slots without a rebuild when they can
+/// (VerletNeighbours::follow_slots: the list a build at the reference positions would give, so a
+/// restart, which repeats that build, continues exactly). Box walls keep their full rebuild: their
+/// candidates are taken at the build positions.
+void follow_slots(SimState& s) {
+    neighbour::NeighbourList old_list = s.list;
+    std::vector<std::uint64_t> old_ids = s.neighbours->ids_at_build();
+    if (s.has_box_walls || !s.neighbours->follow_slots(s.store, s.list)) {
+        rebuild(s, true);
+        return;
+    }
+    if (s.meshes.size() > 0) {
+        s.meshes.follow_slots(old_slots(old_ids, s.store.id), s.step);
+        s.meshes.refresh(s.store, s.skin, s.threads);
+    }
+    s.dynamics->after_rebuild(s, old_list, old_ids, nullptr);
+}
 
 void rebuild(SimState& s, bool allow_sort) {
     neighbour::NeighbourList old_list = std::move(s.list);
@@ -372,8 +414,12 @@ void rebuild(SimState& s, bool allow_sort) {
     s.list = {};
     s.neighbours->build(s.store, s.list);
     s.displacement_bound = 0.0;
-    s.meshes.rebuild(s.store, s.skin, s.step);
-    if (s.meshes.size() > 0) s.mesh_build_time = s.meshes[0].wall.time();
+    if (s.meshes.size() > 0) {
+        // The mesh candidate rows are kept per particle (WallCandidates): they follow the
+        // particles to their new slots, and only rows past their allowance are rebuilt.
+        s.meshes.follow_slots(only_permuted ? order : old_slots(old_ids, s.store.id), s.step);
+        s.meshes.refresh(s.store, s.skin, s.threads);
+    }
     s.dynamics->after_rebuild(s, old_list, old_ids, only_permuted ? &order : nullptr);
 }
 
@@ -522,13 +568,24 @@ void Simulation::step() {
             s.inserted += k;
             slots_changed |= k > 0;
         }
-    const double wall_move = s.meshes.size() > 0 ? s.meshes.max_displacement_since_build() : 0.0;
-    // δ1 + max(δ2, δ_wall) <= B + max(B, δ_wall) with B the displacement bound: below the skin the
-    // exact test (a pass over all particles) cannot ask for a rebuild, so it is skipped. The factor
-    // covers rounding (|Σ v dt| can exceed Σ |v| dt by an ulp).
+    // δ1 + δ2 <= 2 B with B the displacement bound: below the skin the exact test (a pass over all
+    // particles) cannot ask for a rebuild, so it is skipped. The factor covers rounding (|Σ v dt|
+    // can exceed Σ |v| dt by an ulp). Mesh walls do not enter: their candidate rows are checked
+    // particle by particle in the body frame (refresh below).
     const double B = s.displacement_bound * (1.0 + 1e-9);
-    const bool may_need = B + std::max(B, wall_move) > s.skin;
-    if (slots_changed || (may_need && s.neighbours->needs_rebuild(s.store, wall_move))) rebuild(s, true);
+    const bool may_need = 2.0 * B > s.skin;
+    if (slots_changed) follow_slots(s);
+    if (may_need && s.neighbours->needs_rebuild(s.store)) {
+        // A few particles past their allowance renew their pairs alone (the list stays what a
+        // build at the reference positions gives); otherwise, or when a sort is due, a build.
+        neighbour::NeighbourList old_list = s.list;
+        const bool sort_due = s.scene.neighbour.sort_every > 0 && s.step >= s.next_sort_step;
+        if (!sort_due && s.neighbours->renew_movers(s.store, s.list))
+            s.dynamics->after_rebuild(s, old_list, s.store.id, nullptr);
+        else
+            rebuild(s, true);
+    }
+    if (s.meshes.size() > 0) s.meshes.refresh(s.store, s.skin, s.threads);
 
     s.sampling = s.want_energy;  // sampling steps also feed the wall stress bins
     s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats, /*forces_cleared=*/true);
@@ -612,6 +669,8 @@ particles::ParticleStore& Simulation::mutable_particles() {
 }
 void Simulation::invalidate_neighbours() {
     rebuild(*impl_, false);
+    // Particles changed by hand may have new radii: every mesh candidate row is rebuilt.
+    impl_->meshes.rebuild(impl_->store, impl_->skin, impl_->step);
     impl_->last_stats = evaluate_at_rest(*impl_);
 }
 const Remover& Simulation::remover() const { return impl_->remover; }
@@ -724,12 +783,21 @@ io::Checkpoint Simulation::checkpoint() {
     }
     c.accumulators["integrator.closing_kick_pending"] = s.closing_kick_pending ? 1.0 : 0.0;
     c.accumulators["neighbour.build_count"] = static_cast<double>(s.neighbours->build_count());
-    c.accumulators["neighbour.mesh_build_time"] = s.mesh_build_time;
+    for (std::size_t k = 0; k < s.meshes.size(); ++k) {
+        // The body-frame centres the mesh candidate rows were built at: restore() rebuilds the
+        // very rows (and allowances) from them.
+        auto& ref = c.arrays["mesh." + std::to_string(k) + ".candidate_reference"];
+        const auto& r = s.meshes[k].candidates.reference;
+        ref.reserve(3 * r.size());
+        for (const Vec3& x : r) ref.insert(ref.end(), {x.x, x.y, x.z});
+    }
     c.accumulators["neighbour.displacement_bound"] = s.displacement_bound;
     const auto& x0 = s.neighbours->positions_at_build();
     auto& flat = c.arrays["neighbour.positions_at_build"];
     flat.reserve(3 * x0.size());
     for (const Vec3& x : x0) flat.insert(flat.end(), {x.x, x.y, x.z});
+    c.arrays["neighbour.allowance_at_build"] = s.neighbours->allowances();
+    c.accumulators["neighbour.reference_speed"] = s.neighbours->reference_speed();
     s.dynamics->export_history(s, c);
     c.mesh_history = export_mesh_history(s.meshes);
     c.rng_states["insertion"] = io::rng_state(s.rng);
@@ -840,7 +908,6 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
         if (s.meshes.size() > 0) {
             s.meshes.move_to(s.time);
             s.meshes.rebuild(s.store, s.skin, s.step);
-            s.mesh_build_time = s.time;
         }
         import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
         s.dynamics->import_history(s, c);
@@ -853,18 +920,32 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
         now[i] = s.store.position[i];
         s.store.position[i] = {x0->second[3 * i], x0->second[3 * i + 1], x0->second[3 * i + 2]};
     }
-    s.neighbours->build(s.store, s.list);
+    const auto a0 = c.arrays.find("neighbour.allowance_at_build");
+    const bool has_allowance = a0 != c.arrays.end() && a0->second.size() == s.store.size();
+    s.neighbours->build(s.store, s.list, has_allowance ? std::span<const double>(a0->second) : std::span<const double>());
     s.neighbours->continue_build_count(static_cast<std::size_t>(acc("neighbour.build_count")));
+    s.neighbours->continue_reference_speed(acc("neighbour.reference_speed"));
     s.displacement_bound = acc("neighbour.displacement_bound");
-    s.mesh_build_time = acc("neighbour.mesh_build_time");
-    if (s.meshes.size() > 0) {
-        s.meshes.move_to(s.mesh_build_time);
-        s.meshes.rebuild(s.store, s.skin, s.step);
-    }
-    import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
     s.dynamics->import_history(s, c);  // box-wall candidates from the build positions too
     s.store.position.swap(now);
-    if (s.meshes.size() > 0) s.meshes.move_to(s.time);
+    if (s.meshes.size() > 0) {
+        s.meshes.move_to(s.time);
+        std::vector<std::vector<Vec3>> refs(s.meshes.size());
+        bool saved = true;
+        for (std::size_t k = 0; k < s.meshes.size() && saved; ++k) {
+            const auto it = c.arrays.find("mesh." + std::to_string(k) + ".candidate_reference");
+            saved = it != c.arrays.end() && it->second.size() == 3 * s.store.size();
+            if (!saved) break;
+            refs[k].resize(s.store.size());
+            for (std::size_t i = 0; i < refs[k].size(); ++i)
+                refs[k][i] = {it->second[3 * i], it->second[3 * i + 1], it->second[3 * i + 2]};
+        }
+        // Without the rows' centres (an older checkpoint) the rows are built here: exact, though
+        // not the rows the interrupted run had.
+        if (saved) s.meshes.restore(refs, s.store.radius, s.skin);
+        else s.meshes.rebuild(s.store, s.skin, s.step);
+    }
+    import_mesh_history(s.meshes, c.mesh_history, s.scene.source_file);
 }
 
 }  // namespace screwdem::sim

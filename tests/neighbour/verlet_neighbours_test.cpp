@@ -1,9 +1,12 @@
-// Linked cells versus all pairs (identical pair sets), the rebuild criterion, and cell ordering.
+// Linked cells versus all pairs (identical pair sets), the rebuild criterion, cell ordering, and
+// the per-particle policies (kinematic skins, renewal of the movers' pairs, slots followed without
+// a build) against all pairs at every step.
 
 #include "screwdem/neighbour/verlet_neighbours.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <ostream>
@@ -288,6 +291,82 @@ TEST(VerletNeighbours, CellOrderIsAPermutationSortedByCell) {
     for (const auto& [i, j] : sorted_pairs(before)) a.insert(std::minmax(old_id[i], old_id[j]));
     for (const auto& [i, j] : sorted_pairs(after)) b.insert(std::minmax(s.id[i], s.id[j]));
     EXPECT_EQ(a, b);
+}
+
+TEST(VerletNeighbours, SparseGridOverTheParticlesListsTheSamePairs) {
+    // A small bed in the corner of a large open box, with strays outside the box: the cells cover
+    // the particles' bounding box, not the box, and the list equals all pairs.
+    const Box box = make_box({-0.1, -0.1, -0.1}, {0.2, 0.2, 0.3}, Boundary::open, Boundary::walls, Boundary::open);
+    const Box corner = make_box({0.15, -0.1, -0.1}, {0.2, -0.07, -0.06}, Boundary::open, Boundary::open, Boundary::open);
+    ParticleStore s = random_store(1500, corner, r_min, ratio, 5, 0.004);
+    VerletNeighbours nb(box, skin, 3e-3);
+    NeighbourList list;
+    nb.build(s, list);
+    expect_well_formed(list, s.size());
+    EXPECT_EQ(sorted_pairs(list), brute_force_pairs(s, box, skin));
+    EXPECT_LT(nb.grid().size(), 20 * s.size());  // cells follow the particles (the box has 10^6)
+}
+
+/// Every pair of `store` in contact (|d| < R_i + R_j) is in `list`.
+::testing::AssertionResult every_contact_listed(const ParticleStore& store, const Box& box, const NeighbourList& list) {
+    const auto listed = sorted_pairs(list);
+    const std::set<SlotPair> in_list(listed.begin(), listed.end());
+    for (const auto& p : brute_force_pairs(store, box, 0.0))
+        if (!in_list.count(p)) return ::testing::AssertionFailure() << "contact " << p.first << "-" << p.second << " missed";
+    return ::testing::AssertionSuccess();
+}
+
+TEST(VerletNeighbours, KinematicSkinsRenewalAndFollowedSlotsMissNoContact) {
+    // A bed creeping at 2 mm/s and beads falling through it at up to 1 m/s (the hopper's case),
+    // dt = 2e-5 s. Each step: slot changes every 7 steps (one bead removed by swap, one appended
+    // above the bed) followed without a build; renew_movers() when the criterion asks, a build
+    // only when it refuses. At every step every contact must be listed, and the list must equal a
+    // fresh build at the reference positions with the same allowances (what a restart repeats).
+    const Box box = make_box({0, 0, 0}, {0.05, 0.05, 0.1}, Boundary::open, Boundary::open, Boundary::walls);
+    const Box bed = make_box({0, 0, 0}, {0.05, 0.05, 0.03}, Boundary::open, Boundary::open, Boundary::open);
+    ParticleStore s = random_store(900, bed, r_min, ratio, 41);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), up(0.0, 1.0);
+    const double dt = 2e-5;
+    std::uint64_t next_id = 1;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        s.velocity[i] = Vec3{u(rng), u(rng), u(rng)} * 0.002;
+        if (i % 15 == 0) s.velocity[i] = Vec3{0.1 * u(rng), 0.1 * u(rng), -0.3 - 0.7 * up(rng)};  // fallers
+    }
+    VerletNeighbours nb(box, skin, 3e-3);
+    nb.set_kinematic_skins(true);
+    nb.track_wall_margin(false);
+    NeighbourList list;
+    nb.build(s, list);
+    EXPECT_GT(*std::max_element(nb.allowances().begin(), nb.allowances().end()), skin);  // fallers got more
+    for (int step = 1; step <= 300; ++step) {
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            s.position[i] += s.velocity[i] * dt;
+            // Fallers that reach the floor come back at the top (a swap-removal and an append).
+            if (s.position[i].z < 0.0) s.position[i].z += 0.03;
+        }
+        if (step % 7 == 0) {
+            s.swap_remove(static_cast<std::size_t>(step * 13) % s.size());
+            s.add(next_id++, {0.05 * up(rng), 0.05 * up(rng), 0.031}, {0.0, 0.0, -0.5}, {}, r_min * 2.0, 2500.0, 0);
+            if (!nb.follow_slots(s, list)) nb.build(s, list);
+        }
+        if (nb.needs_rebuild(s) && !nb.renew_movers(s, list)) nb.build(s, list);
+        ASSERT_FALSE(nb.needs_rebuild(s)) << "step " << step;
+        expect_well_formed(list, s.size());
+        ASSERT_TRUE(every_contact_listed(s, box, list)) << "step " << step;
+        if (step % 10 == 0) {
+            ParticleStore at_reference = s;
+            at_reference.position = nb.positions_at_build();
+            VerletNeighbours fresh(box, skin, 3e-3);
+            NeighbourList again;
+            fresh.build(at_reference, again, nb.allowances());
+            ASSERT_EQ(again.offset, list.offset) << "step " << step;
+            ASSERT_EQ(again.partner, list.partner) << "step " << step;
+        }
+    }
+    EXPECT_GT(nb.follow_count(), 30u);  // the policies were exercised:
+    EXPECT_GT(nb.renew_count(), 5u);
+    EXPECT_LT(nb.build_count(), 30u);   // and did replace most builds
 }
 
 }  // namespace

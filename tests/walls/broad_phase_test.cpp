@@ -1,8 +1,11 @@
 // Broad phase: the body-frame grid finds exactly the brute-force candidate set for random
-// particles around a rotated and shifted mesh, and a list built earlier stays valid (same contacts
-// as a fresh brute-force search) while particle + wall displacement stays below the skin.
+// particles around a rotated and shifted mesh, a list built earlier stays valid (same contacts
+// as a fresh brute-force search) while particle + wall displacement stays below the skin, and
+// rows refreshed particle by particle (WallCandidates::refresh) give, at every step of a turning
+// mesh with slow and fast particles and slot changes, the contacts of a search over all triangles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "screwdem/walls/mesh_wall.hpp"
@@ -62,8 +65,9 @@ TEST(BroadPhase, GridCandidatesEqualBruteForceAroundRotatedMesh) {
         WallCandidates fast;
         fast.build(wall, grid, c.x, c.r, skin);
         const WallCandidates brute = all_pairs_candidates(wall, c.x, c.r, skin);
-        ASSERT_EQ(fast.offset, brute.offset) << "cell " << cell;
-        ASSERT_EQ(fast.triangle, brute.triangle) << "cell " << cell;
+        ASSERT_EQ(fast.size(), brute.size());
+        for (std::size_t i = 0; i < c.x.size(); ++i)
+            ASSERT_TRUE(std::ranges::equal(fast.of(i), brute.of(i))) << "cell " << cell << " particle " << i;
         EXPECT_GT(brute.pair_count(), 500u);  // the test really exercises candidates
     }
 }
@@ -103,6 +107,100 @@ TEST(BroadPhase, ListStaysValidWhileDisplacementsStayBelowSkin) {
         contacts += a.size();
     }
     EXPECT_GT(contacts, 100u);
+}
+
+/// The contacts of every particle from its candidate row against those from all triangles.
+std::size_t expect_contacts_of_all_triangles(const MeshWall& wall, const WallCandidates& rows, const Cloud& c,
+                                             int step) {
+    const WallCandidates all = all_pairs_candidates(wall, c.x, c.r, 0.0);
+    std::vector<WallContact> a, b;
+    std::size_t contacts = 0;
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+        const Vec3 xb = wall.pose().to_body(c.x[i]);
+        find_contacts(wall, xb, c.r[i], rows.of(i), a);
+        find_contacts(wall, xb, c.r[i], all.of(i), b);
+        EXPECT_EQ(a.size(), b.size()) << "step " << step << " particle " << i;
+        if (a.size() != b.size()) return contacts;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            EXPECT_EQ(a[k].triangle, b[k].triangle) << "step " << step << " particle " << i;
+            EXPECT_EQ(a[k].distance, b[k].distance) << "step " << step << " particle " << i;
+        }
+        contacts += a.size();
+    }
+    return contacts;
+}
+
+TEST(BroadPhase, RowsRefreshedPerParticleFindEveryContactAtEveryStep) {
+    // A turning, shifting mesh; most particles creep (0.05 skin per step), one in ten flies at
+    // 0.6 skin per step, so its row is rebuilt every other step and the others' rarely. Every
+    // 20 steps the slots change (a permutation, a removal, an insertion), as at a neighbour
+    // rebuild. At every step every contact must be the one found against all triangles.
+    WallMotion motion = turning_motion();
+    motion.angular_velocity = 4.0;  // rad/s: 0.1 skin per step at 0.05 m from the axis
+    MeshWall wall(mixed_mesh(), 0, motion);
+    Cloud c = random_cloud(600, 7);
+    const double skin = 0.002, dt = 1e-3;
+    TriangleGrid grid;
+    grid.build(wall, 2.0 * (0.006 + skin));
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Vec3> v(c.x.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+        v[i] = normalized(Vec3{u(rng), u(rng), u(rng)}) * ((i % 10 == 0 ? 0.6 : 0.05) * skin / dt);
+    WallCandidates rows;
+    rows.build(wall, grid, c.x, c.r, skin);
+    std::size_t contacts = 0, rebuilt = 0;
+    for (int step = 1; step <= 80; ++step) {
+        wall.move_to(step * dt);
+        for (std::size_t i = 0; i < c.x.size(); ++i) c.x[i] += v[i] * dt;
+        if (step % 20 == 0) {
+            // New slot s holds old slot old_of[s]: reversed, the last particle removed, one added.
+            std::vector<std::uint32_t> old_of;
+            Cloud moved;
+            std::vector<Vec3> vel;
+            for (std::size_t s = c.x.size() - 1; s-- > 0;) {
+                old_of.push_back(static_cast<std::uint32_t>(s));
+                moved.x.push_back(c.x[s]);
+                moved.r.push_back(c.r[s]);
+                vel.push_back(v[s]);
+            }
+            old_of.push_back(no_old_slot);
+            moved.x.push_back(wall.pose().to_world(Vec3{0.0, 0.05, 0.1}));
+            moved.r.push_back(0.004);
+            vel.push_back({0.0, 0.0, -0.5 * skin / dt});
+            rows.follow_slots(old_of);
+            c = moved;
+            v = vel;
+        }
+        rebuilt += rows.refresh(wall, grid, c.x, c.r, skin, step % 2 == 0 ? 2 : 1);
+        contacts += expect_contacts_of_all_triangles(wall, rows, c, step);
+        if (HasFailure()) return;
+    }
+    EXPECT_GT(contacts, 1000u);                 // the test really exercises contacts,
+    EXPECT_LT(rebuilt, 80u * c.x.size() / 2);   // rows are not all rebuilt at every step,
+    EXPECT_GT(rebuilt, 80u * c.x.size() / 40);  // but the flyers' are, often
+}
+
+TEST(BroadPhase, RestoredRowsEqualTheRowsTheyWereBuiltAs) {
+    MeshWall wall(mixed_mesh(), 0, turning_motion());
+    Cloud c = random_cloud(1000, 9);
+    const double skin = 0.002;
+    TriangleGrid grid;
+    grid.build(wall, 0.016);
+    WallCandidates rows;
+    rows.build(wall, grid, c.x, c.r, skin);
+    for (int step = 1; step <= 30; ++step) {
+        wall.move_to(0.01 * step);
+        for (Vec3& x : c.x) x += Vec3{0.0002, 0.0, -0.0001};
+        rows.refresh(wall, grid, c.x, c.r, skin);
+    }
+    WallCandidates again;
+    again.restore(wall, grid, rows.reference, c.r, skin);
+    ASSERT_EQ(again.size(), rows.size());
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+        ASSERT_TRUE(std::ranges::equal(again.of(i), rows.of(i))) << "particle " << i;
+        ASSERT_EQ(again.allowance[i], rows.allowance[i]) << "particle " << i;
+    }
 }
 
 }  // namespace

@@ -87,7 +87,8 @@ struct FoundContacts {
     std::vector<std::uint32_t> slot;      ///< particle of each group
     std::vector<std::uint32_t> end;       ///< end of each group in `contacts`
     std::vector<WallContact> contacts;    ///< the contacts, grouped by particle
-    std::vector<History*> history;        ///< history of each contact (after acquire)
+    std::vector<std::vector<typename WallContactHistory<History>::Entry>*> lists;  ///< history list of each group
+    std::vector<History*> scratch_history;  ///< acquire output of one group
     std::vector<WallContact> scratch;     ///< find_contacts output of one particle
     WallLoads loads;
     WallContactStats stats;
@@ -99,7 +100,8 @@ struct FoundContacts {
 /// `step` must increase by one per time step (history bookkeeping); `stress` (may be null) is
 /// accumulated on sampling steps. With `threads` > 1 (and no stress bins, and a law that is safe
 /// to call concurrently for different particles) the narrow phase and the laws run in parallel
-/// over particle ranges; the history lookups between them stay serial, in slot order. Each
+/// over particle ranges, the history lookups too (only particles new to the history map are added
+/// serially, in slot order). Each
 /// particle's forces are summed in the same order either way (bit-identical particle results);
 /// the mesh loads are summed per range and added in range order (deterministic for a thread
 /// count, equal to the serial sum to rounding).
@@ -111,7 +113,7 @@ WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& ca
     WallContactStats stats;
     const RigidPose& pose = mesh.pose();
     WallLoads& loads = mesh.loads();
-    const std::size_t n = std::min(p.size(), candidates.offset.empty() ? 0 : candidates.offset.size() - 1);
+    const std::size_t n = std::min(p.size(), candidates.size());
 #ifdef SCREWDEM_HAVE_OPENMP
     if (threads > 1 && stress == nullptr) {
         // Per-range buffers kept between steps. Bound to a plain reference: inside the parallel
@@ -122,11 +124,13 @@ WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& ca
         // Ranges of equal candidate count (the narrow phase's work), contiguous in slot order.
         std::vector<std::size_t> bounds(threads + 1, n);
         bounds[0] = 0;
-        const std::uint64_t total = candidates.offset[n];
-        for (int t = 1; t < threads; ++t)
-            bounds[t] = static_cast<std::size_t>(
-                std::lower_bound(candidates.offset.begin(), candidates.offset.begin() + n, total * t / threads) -
-                candidates.offset.begin());
+        std::uint64_t total = 0;
+        for (std::size_t i = 0; i < n; ++i) total += candidates.count[i];
+        std::uint64_t sum = 0;
+        for (std::size_t i = 0, t = 1; i < n && t < static_cast<std::size_t>(threads); ++i) {
+            while (t < static_cast<std::size_t>(threads) && sum >= total * t / threads) bounds[t++] = i;
+            sum += candidates.count[i];
+        }
 #pragma omp parallel num_threads(threads)
         {
             const int nt = omp_get_num_threads();
@@ -146,20 +150,20 @@ WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& ca
                 }
             }
 #pragma omp barrier
+            // History: each range finds its particles' lists in the shared map (concurrent reads),
+            // one thread adds the missing ones in slot order, then each range takes its entries
+            // from its own particles' lists (no shared state).
+            for (int r = omp_get_thread_num(); r < threads; r += nt) {
+                detail::FoundContacts<History>& fc = found[r];
+                fc.lists.resize(fc.slot.size());
+                for (std::size_t g = 0; g < fc.slot.size(); ++g) fc.lists[g] = history.find(p.id[fc.slot[g]]);
+            }
+#pragma omp barrier
 #pragma omp single
             {
-                // History lookup (a shared map): serial, in slot order.
-                std::vector<History*> h;
-                for (auto& fc : found) {
-                    fc.history.resize(fc.contacts.size());
-                    std::uint32_t begin = 0;
-                    for (std::size_t g = 0; g < fc.slot.size(); ++g) {
-                        const std::span<const WallContact> group(fc.contacts.data() + begin, fc.end[g] - begin);
-                        history.acquire(p.id[fc.slot[g]], group, step, h, &mesh.triangles());
-                        std::copy(h.begin(), h.end(), fc.history.begin() + begin);
-                        begin = fc.end[g];
-                    }
-                }
+                for (auto& fc : found)
+                    for (std::size_t g = 0; g < fc.slot.size(); ++g)
+                        if (!fc.lists[g]) fc.lists[g] = &history.list_of(p.id[fc.slot[g]]);
             }  // implicit barrier
             for (int r = omp_get_thread_num(); r < threads; r += nt) {
                 detail::FoundContacts<History>& fc = found[r];
@@ -168,9 +172,13 @@ WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& ca
                 std::uint32_t begin = 0;
                 for (std::size_t g = 0; g < fc.slot.size(); ++g) {
                     const std::size_t i = fc.slot[g];
+                    const std::span<const WallContact> group(fc.contacts.data() + begin, fc.end[g] - begin);
+                    WallContactHistory<History>::acquire_in(*fc.lists[g], group, step, fc.scratch_history,
+                                                            &mesh.triangles());
                     for (std::uint32_t k = begin; k < fc.end[g]; ++k) {
-                        const double delta =
-                            detail::apply_wall_contact(mesh, fc.contacts[k], i, p, *fc.history[k], law, fc.loads, nullptr);
+                        const double delta = detail::apply_wall_contact(mesh, fc.contacts[k], i, p,
+                                                                        *fc.scratch_history[k - begin], law, fc.loads,
+                                                                        nullptr);
                         ++fc.stats.contacts;
                         fc.stats.max_relative_overlap = std::max(fc.stats.max_relative_overlap, delta / p.radius[i]);
                     }

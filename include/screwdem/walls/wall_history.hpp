@@ -44,7 +44,24 @@ public:
     void acquire(std::uint64_t id, std::span<const WallContact> contacts, std::uint64_t step,
                  std::vector<History*>& out,
                  const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr) {
-        std::vector<Entry>& list = map_[id];
+        acquire_in(map_[id], contacts, step, out, triangles);
+    }
+
+    /// The entry list of particle `id`, or null when it has none (read-only on the map: safe to
+    /// call from several threads while nobody inserts).
+    std::vector<Entry>* find(std::uint64_t id) {
+        const auto it = map_.find(id);
+        return it == map_.end() ? nullptr : &it->second;
+    }
+    /// The entry list of particle `id`, created empty if needed (not thread-safe). References to
+    /// lists stay valid when other particles are added (node-based map).
+    std::vector<Entry>& list_of(std::uint64_t id) { return map_[id]; }
+
+    /// acquire() on a list obtained from find() or list_of(): touches that list only, so different
+    /// particles can be served concurrently.
+    static void acquire_in(std::vector<Entry>& list, std::span<const WallContact> contacts, std::uint64_t step,
+                           std::vector<History*>& out,
+                           const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr) {
         list.reserve(list.size() + contacts.size());
         out.assign(contacts.size(), nullptr);
         const std::uint64_t now = step + 1;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -55,13 +56,34 @@ public:
         for (const auto& s : walls_) d = std::max(d, s.wall.max_displacement_since_build());
         return d;
     }
-    /// Rebuilds every candidate list at the current poses and frees dead history (call together
-    /// with the neighbour list, and after any reordering or removal of particles).
+    /// Rebuilds every candidate list at the current poses and frees dead history.
     void rebuild(const particles::ParticleStore& p, double skin, std::uint64_t step) {
         for (auto& s : walls_) {
             s.candidates.build(s.wall, s.grid, p.position, p.radius, skin);
             s.history.purge(step);
         }
+    }
+    /// Candidate rows follow their particles after a change of slots (new slot s held old slot
+    /// old_slot_of_new[s], or no_old_slot for an inserted particle), and dead history is freed
+    /// (call at each neighbour rebuild). Rows of inserted particles are built by refresh().
+    void follow_slots(std::span<const std::uint32_t> old_slot_of_new, std::uint64_t step) {
+        for (auto& s : walls_) {
+            s.candidates.follow_slots(old_slot_of_new);
+            s.history.purge(step);
+        }
+    }
+    /// Rebuilds the candidate rows of the particles that moved past their allowance in a wall's
+    /// body frame (WallCandidates::refresh); call every step after the walls moved, before
+    /// evaluate(). Returns the rows rebuilt.
+    std::size_t refresh(const particles::ParticleStore& p, double skin, int threads = 1) {
+        std::size_t n = 0;
+        for (auto& s : walls_) n += s.candidates.refresh(s.wall, s.grid, p.position, p.radius, skin, threads);
+        return n;
+    }
+    /// Candidate rows rebuilt at the saved body-frame centres of each wall (checkpoint restore).
+    void restore(const std::vector<std::vector<Vec3>>& reference, const std::vector<double>& radius, double skin) {
+        for (std::size_t w = 0; w < walls_.size(); ++w)
+            walls_[w].candidates.restore(walls_[w].wall, walls_[w].grid, reference[w], radius, skin);
     }
     /// Clears the wall loads and adds all particle–wall forces. On sampling steps the stress bins
     /// accumulate and close one sample. `threads` > 1: see evaluate_wall_contacts (the law must be
