@@ -87,6 +87,7 @@ void VerletNeighbours::make_grid() {
                  "lengthen the periodic axis or use smaller particles / skin");
     }
     grid_ = CellGrid(box_, rc, stencil_reach);
+    sort_grid_ = grid_;
 }
 
 CellGrid VerletNeighbours::grid_for(std::span<const Vec3> position) const {
@@ -149,30 +150,30 @@ double VerletNeighbours::allowance_of_speed(double speed) const {
 
 bool VerletNeighbours::renew_movers(const particles::ParticleStore& store, NeighbourList& list) {
     // Partial rebuild. When e1 + e2 > 0 because a few particles used up their allowance, only the
-    // particles with e_i > θ (θ = -skin/4, or 0 if that is too many) are renewed: reference = now,
+    // particles with e_i > θ = -skin/4 are renewed: reference = now,
     // allowance from the speed now, pairs found against every other particle's reference (the
     // build's criterion, so the list is what a build at the reference positions gives: restarts
-    // stay exact). Afterwards every e_i ≤ θ ≤ 0 and the renewed e_i ≤ -skin/2, so e1 + e2 ≤ 0 and
-    // the criterion holds again. More than N/16 particles at once (each costs O(N)) or walls
-    // relying on the skin: false, a full build.
+    // stay exact). Afterwards every e_i ≤ θ < 0 and the renewed e_i ≤ -skin/2, so e1 + e2 < 0 and
+    // the criterion holds again. More than max(16, N/64) particles at once (each costs O(N)) or
+    // walls relying on the skin: false, a full build.
     const std::size_t n = store.size();
     if (!built_ || track_wall_margin_ || n != reference_position_.size() || list.offset.size() != n + 1) return false;
     const double half = 0.5 * skin_;
-    const std::size_t most = std::max<std::size_t>(16, n / 16);
-    // The threshold θ: -skin/4 leaves room before the next renewal; when that is too many
-    // particles, 0 (the least that restores the criterion).
+    const std::size_t most = std::max<std::size_t>(16, n / 64);
+    // The threshold θ = -skin/4 leaves room before the next renewal (θ = 0, the least that
+    // restores the criterion, renewed at nearly every step on the screw benchmark: a build is
+    // cheaper then).
     std::vector<double> excess(n);
-    std::size_t above_early = 0, above = 0;
+    std::size_t above_early = 0;
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3 d = box_.minimum_image(store.position[i], reference_position_[i]);
         const double e = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) - allowance_[i];
         if (!std::isfinite(e)) return false;
         excess[i] = e;
         above_early += e > -0.5 * half;
-        above += e > 0.0;
     }
-    const double theta = above_early <= most ? -0.5 * half : 0.0;
-    if (above > most) return false;
+    const double theta = -0.5 * half;
+    if (above_early > most) return false;
     std::vector<std::uint32_t> renew;
     for (std::size_t i = 0; i < n; ++i)
         if (excess[i] > theta) renew.push_back(static_cast<std::uint32_t>(i));
@@ -543,7 +544,9 @@ DisplacementBound VerletNeighbours::displacements(const particles::ParticleStore
 
 std::vector<std::uint32_t> VerletNeighbours::cell_order(const particles::ParticleStore& store) const {
     std::vector<std::uint32_t> cell_of, cell_start, order;
-    grid_for(store.position).sort(store.position, cell_of, cell_start, order);
+    // The cells of the whole box: a sort is rare (every sort_every steps), and the order is then
+    // the same as with a box-wide grid, whatever the particles' extent.
+    sort_grid_.sort(store.position, cell_of, cell_start, order);
     return order;
 }
 

@@ -284,7 +284,8 @@ TEST(VerletNeighbours, CellOrderIsAPermutationSortedByCell) {
     std::vector<std::uint64_t> old_id = s.id;
     s.permute(order);
     for (std::size_t k = 1; k < s.size(); ++k)
-        EXPECT_LE(nb.grid().index_of(nb.grid().wrap(s.position[k - 1])), nb.grid().index_of(nb.grid().wrap(s.position[k])));
+        EXPECT_LE(nb.sort_grid().index_of(nb.sort_grid().wrap(s.position[k - 1])),
+                  nb.sort_grid().index_of(nb.sort_grid().wrap(s.position[k])));
     nb.build(s, after);
     // Same pairs of ids as before the permutation.
     std::set<std::pair<std::uint64_t, std::uint64_t>> a, b;

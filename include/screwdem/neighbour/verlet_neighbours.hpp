@@ -122,6 +122,8 @@ public:
     /// Contract for the walls module: its candidate lists, built at the same times as this list,
     /// must keep every particle–wall pair whose surface gap is below this [m] (= skin).
     double wall_margin() const { return skin_; }
+    /// The cells cell_order() sorts by (over the whole box).
+    const CellGrid& sort_grid() const { return sort_grid_; }
     /// The cell grid of the last build (over the particles' bounding box on walls/open axes).
     const CellGrid& grid() const { return grid_; }
     /// Stable ids by slot at the last build (the "old ids" for PairHistoryRemap).
@@ -159,6 +161,7 @@ private:
     double skin_;
     double max_radius_;
     CellGrid grid_;
+    CellGrid sort_grid_;  // over the whole box: the cells of cell_order()
     bool built_ = false;
     bool kinematic_skins_ = false;
     bool track_wall_margin_ = true;
