@@ -18,6 +18,10 @@ std::string got(double v) { return " (got " + format_number(v) + ")"; }
 constexpr double random_insertion_limit = 0.3828;
 /// No packing of equal spheres is denser than π / (3 √2) ≈ 0.7405 (Kepler conjecture, Hales 2005).
 const double densest_packing = std::numbers::pi / (3.0 * std::numbers::sqrt2);
+/// Random close packing of frictionless spheres, φ_J ≈ 0.64 (Scott & Kilgour 1969, J. Phys. D 2:863;
+/// O'Hern et al. 2003, Phys. Rev. E 68:011306): a random dense fill cannot go beyond it, and walls
+/// lower what a bounded region reaches.
+constexpr double random_close_packing = 0.64;
 
 /// Fails for every present key of the table not in `allowed`: it does not apply to `kind`.
 void reject_all_but(const TableReader& r, const std::vector<std::string>& all, const std::vector<std::string>& allowed,
@@ -155,7 +159,7 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
         InsertionSpec s;
         s.where = r.where();
         s.kind = r.choice<K>("kind", {{"fill", K::fill}, {"rate", K::rate}}, K::fill);
-        s.method = r.choice<M>("method", {{"random", M::random}, {"lattice", M::lattice}}, M::random);
+        s.method = r.choice<M>("method", {{"random", M::random}, {"lattice", M::lattice}, {"dense", M::dense}}, M::random);
         s.material = read_material_name(r, "material", materials);
         auto size = r.table("size", "insertion.size");
         if (!size) r.missing("size", "size = { kind = \"monodisperse\", radius = 0.002 } (m)");
@@ -182,10 +186,28 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
             if (has_fraction)
                 r.check(s.volume_fraction > 0.0 && s.volume_fraction < 1.0, "volume_fraction",
                         "volume_fraction must lie in (0, 1)" + got(s.volume_fraction), "e.g. volume_fraction = 0.3");
+            if (s.method == M::dense) {
+                r.check(has_fraction, "count", "method = \"dense\" grows the particles to a solid fraction, not a count",
+                        "replace count with volume_fraction = <solid fraction of the region's free volume, up to 0.64>");
+                r.check(s.volume_fraction <= random_close_packing, "volume_fraction",
+                        "volume_fraction " + format_number(s.volume_fraction) +
+                            " is above the random close packing of frictionless spheres, 0.64, which a random dense fill "
+                            "cannot exceed (walls lower it further)",
+                        "use volume_fraction <= 0.64 (0.58 to 0.62 relaxes quickly); an ordered packing needs method = "
+                        "\"lattice\"");
+                s.overlap_tolerance = r.number("overlap_tolerance", s.overlap_tolerance);
+                r.check(s.overlap_tolerance > 0.0 && s.overlap_tolerance <= 0.05, "overlap_tolerance",
+                        "overlap_tolerance must lie in (0, 0.05] (largest overlap / radius)" + got(s.overlap_tolerance),
+                        "e.g. overlap_tolerance = 0.005");
+            } else {
+                r.reject("overlap_tolerance", "applies only to method = \"dense\"", "remove it, or set method = \"dense\"");
+            }
             // Solid fraction the target implies, against what the insertion method can reach.
             const double phi = has_fraction ? s.volume_fraction
                                             : static_cast<double>(s.count) * mean_particle_volume(s.size) / s.region.volume();
-            const double limit = s.method == M::random ? random_insertion_limit : densest_packing;
+            const double limit = s.method == M::random ? random_insertion_limit
+                                 : s.method == M::dense ? random_close_packing
+                                                        : densest_packing;
             const std::string key = has_fraction ? "volume_fraction" : "count";
             r.check(phi <= limit, key,
                     "the particles cannot fit: the target solid fraction is " + format_number(std::round(phi * 1000) / 1000) +
@@ -198,6 +220,9 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
             const std::string fix = "remove it; a rate insertion is set by mass_rate, start_time and end_time";
             r.reject("count", "applies only to kind = \"fill\" insertion", fix);
             r.reject("volume_fraction", "applies only to kind = \"fill\" insertion", fix);
+            r.reject("overlap_tolerance", "applies only to kind = \"fill\" insertion with method = \"dense\"", fix);
+            r.check(s.method != M::dense, "method", "method = \"dense\" applies only to kind = \"fill\" insertion",
+                    "remove method, or set kind = \"fill\"");
             s.mass_rate = r.required_number("mass_rate", "mass_rate = 0.01 (kg/s)");
             r.check(s.mass_rate > 0.0, "mass_rate", "mass_rate must be > 0 kg/s" + got(s.mass_rate), "e.g. mass_rate = 0.01");
             s.start_time = r.number("start_time", s.start_time);

@@ -646,6 +646,11 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     s.set("threads", thread_count());
     s.set("particles_present", sim.particle_count());
     s.set("particles_inserted", sim.inserted_count());
+    for (const auto& f : sim.fill_summaries()) {  // dense fills: what they reached (docs/case-format.md)
+        const std::string key = "fill_" + std::to_string(f.insertion) + "_";
+        s.set(key + "volume_fraction", f.volume_fraction);
+        s.set(key + "max_overlap_ratio", f.max_overlap_ratio);
+    }
     s.set("particles_removed", sim.remover().removed_count());
     s.set("particles_lost", sim.remover().lost_count());
     s.set("max_overlap_ratio", std::max(max_overlap_seen, d.max_overlap_ratio));

@@ -37,6 +37,7 @@ struct SimState {
     std::uint64_t step = 0;
     std::uint64_t next_id = 1;
     std::uint64_t inserted = 0;
+    std::vector<FillSummary> fill_summaries;  ///< what each dense fill reached (kept in checkpoints)
     std::mt19937_64 rng;
     std::unique_ptr<neighbour::VerletNeighbours> neighbours;
     neighbour::NeighbourList list;

@@ -16,6 +16,7 @@
 #include "screwdem/geometry/mesh_io.hpp"
 #include "screwdem/geometry/validation.hpp"
 #include "screwdem/io/particle_import.hpp"
+#include "screwdem/sim/dense_fill.hpp"
 #include "screwdem/walls/closest_point.hpp"
 #include "sim_state.hpp"
 
@@ -164,6 +165,17 @@ bool clear_of_meshes(const walls::WallSet<walls::MeshContactHistory>& set,
     return true;
 }
 
+/// The mesh walls' triangles in the world frame at their current pose (for the dense fill).
+std::vector<walls::TriangleGeometry> world_triangles(const walls::WallSet<walls::MeshContactHistory>& set) {
+    std::vector<walls::TriangleGeometry> out;
+    for (std::size_t w = 0; w < set.size(); ++w) {
+        const auto& pose = set[w].wall.pose();
+        for (const auto& t : set[w].wall.geometry())
+            out.push_back(walls::make_triangle_geometry(pose.to_world(t.a), pose.to_world(t.a + t.ab), pose.to_world(t.a + t.ac)));
+    }
+    return out;
+}
+
 }  // namespace
 
 Simulation::Simulation(const scene::Scene& scene, int threads) : impl_(std::make_unique<Impl>()) {
@@ -300,10 +312,22 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
                                                                 return clear_of_meshes(s.meshes, s.mesh_solids, x, r);
                                                             });
 
-    for (const auto& ins : scene.insertions) {
+    for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
+        const auto& ins = scene.insertions[k];
         const std::uint32_t mat = s.table.index_of(ins.material, ins.where);
         const double rho = s.table.materials()[mat].density;
-        if (ins.kind == scene::InsertionSpec::Kind::fill) {
+        if (ins.kind == scene::InsertionSpec::Kind::fill && ins.method == scene::InsertionSpec::Method::dense) {
+            if (restart) continue;
+            std::mt19937_64 rng(ins.seed);
+            const auto rep = dense_fill(s.store, ins, mat, rho, s.box, world_triangles(s.meshes), clear, s.next_id, rng);
+            s.inserted += rep.inserted;
+            s.fill_summaries.push_back({k, rep.inserted, rep.volume_fraction, rep.max_overlap_ratio, rep.free_volume});
+            std::cerr << "dense fill " << k << ": " << rep.inserted << " particles, solid fraction " << rep.volume_fraction
+                      << " of the region's free volume " << rep.free_volume << " m^3 (region " << rep.region_volume
+                      << " m^3), largest overlap " << rep.max_overlap_ratio << " of the radius (tolerance "
+                      << ins.overlap_tolerance << "), " << rep.growth_steps << " growth steps, " << rep.iterations
+                      << " relaxation iterations\n";
+        } else if (ins.kind == scene::InsertionSpec::Kind::fill) {
             if (restart) continue;
             std::mt19937_64 rng(ins.seed);
             const auto rep = fill_region(s.store, ins, mat, rho, s.box, clear, s.next_id, rng);
@@ -618,6 +642,7 @@ const Remover& Simulation::remover() const { return impl_->remover; }
 std::vector<RemovedParticle> Simulation::take_removed() { return impl_->remover.take_new_records(); }
 std::size_t Simulation::rebuild_count() const { return impl_->neighbours->build_count(); }
 std::uint64_t Simulation::inserted_count() const { return impl_->inserted; }
+const std::vector<FillSummary>& Simulation::fill_summaries() const { return impl_->fill_summaries; }
 std::size_t Simulation::mesh_count() const { return impl_->meshes.size(); }
 std::string Simulation::mesh_name(std::size_t k) const { return impl_->meshes[k].wall.name(); }
 std::pair<Vec3, Vec3> Simulation::mesh_load(std::size_t k) const {
@@ -738,6 +763,13 @@ io::Checkpoint Simulation::checkpoint() {
     c.accumulators["setup.min_radius"] = s.setup_min_radius;
     c.accumulators["setup.max_radius"] = s.setup_max_radius;
     c.accumulators["setup.mean_radius"] = s.setup_mean_radius;
+    for (const auto& f : s.fill_summaries) {
+        const std::string p = "fill." + std::to_string(f.insertion) + ".";
+        c.accumulators[p + "particles"] = static_cast<double>(f.particles);
+        c.accumulators[p + "volume_fraction"] = f.volume_fraction;
+        c.accumulators[p + "max_overlap_ratio"] = f.max_overlap_ratio;
+        c.accumulators[p + "free_volume"] = f.free_volume;
+    }
     c.accumulators["removed"] = static_cast<double>(s.remover.removed_count());
     c.accumulators["lost"] = static_cast<double>(s.remover.lost_count());
     auto& rm = const_cast<Remover&>(s.remover).removed_mass_ref();
@@ -815,6 +847,13 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
     }
     if (auto it = c.rng_states.find("insertion"); it != c.rng_states.end()) io::restore_rng(s.rng, it->second);
     s.inserted = static_cast<std::uint64_t>(acc("inserted"));
+    s.fill_summaries.clear();
+    for (std::size_t k = 0; k < s.scene.insertions.size(); ++k) {
+        const std::string p = "fill." + std::to_string(k) + ".";
+        if (!c.accumulators.count(p + "volume_fraction")) continue;
+        s.fill_summaries.push_back({k, static_cast<std::uint64_t>(acc(p + "particles")), acc(p + "volume_fraction"),
+                                    acc(p + "max_overlap_ratio"), acc(p + "free_volume")});
+    }
     s.next_sort_step = static_cast<std::uint64_t>(acc("next_sort_step"));
     s.remover.removed_ref() = static_cast<std::uint64_t>(acc("removed"));
     s.remover.lost_ref() = static_cast<std::uint64_t>(acc("lost"));

@@ -95,12 +95,15 @@ struct Region {
 /// Particles inserted into a region. Key: [[insertion]].
 struct InsertionSpec {
     enum class Kind { fill, rate } kind = Kind::fill;
-    enum class Method { random, lattice } method = Method::random;
+    /// random: random sequential addition; lattice: jittered cubic lattice; dense: radius growth
+    /// with relaxed soft overlaps (sim/dense_fill.hpp), up to random close packing.
+    enum class Method { random, lattice, dense } method = Method::random;
     std::string material;
     SizeDistribution size;
     Region region;
     std::uint64_t count = 0;        ///< fill: target particle count (or 0)
     double volume_fraction = 0.0;   ///< fill: target solid fraction of the region (or 0)
+    double overlap_tolerance = 0.005; ///< dense fill: largest overlap / radius left after relaxation [-]
     double mass_rate = 0.0;         ///< rate: inserted mass per second [kg/s]
     double start_time = 0.0;        ///< rate: first insertion [s]
     double end_time = 1e300;        ///< rate: last insertion [s]

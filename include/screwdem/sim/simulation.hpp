@@ -44,6 +44,15 @@ struct WallStressProfile {
     std::uint64_t samples = 0;
 };
 
+/// What a dense fill ([[insertion]] method = "dense") reached at set-up.
+struct FillSummary {
+    std::size_t insertion = 0;        ///< index of the [[insertion]] block
+    std::uint64_t particles = 0;      ///< particles it placed
+    double volume_fraction = 0.0;     ///< their volume / the region's free volume [-]
+    double max_overlap_ratio = 0.0;   ///< largest overlap / radius left [-]
+    double free_volume = 0.0;         ///< region volume outside solid meshes [m^3]
+};
+
 /// Time scales derived from the scene (for `screwdem check` and the time-step limit).
 struct TimeScales {
     double rayleigh_time = 0.0;      ///< smallest Rayleigh time over particles present [s]
@@ -96,6 +105,8 @@ public:
     std::vector<RemovedParticle> take_removed();
     /// Neighbour-list rebuilds so far.
     std::size_t rebuild_count() const;
+    /// The dense fills' results (also after a restart: they are kept in the checkpoint).
+    const std::vector<FillSummary>& fill_summaries() const;
     /// Total particles inserted (fills, rates, imports) so far.
     std::uint64_t inserted_count() const;
     /// Number of triangle-mesh walls.
