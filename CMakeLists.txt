@@ -178,6 +178,10 @@ if(SCREWDEM_BUILD_TESTS)
   set_tests_properties(janssen_compare_self_test PROPERTIES LABELS unit)
   add_test(NAME feed_rate_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/feed_rate --self-test)
   set_tests_properties(feed_rate_self_test PROPERTIES LABELS unit)
+  # DEM of the dense periodic feeder against the screw-channel model: one short run through the chain.
+  add_test(NAME screw_model_compare_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_model_compare
+           --smoke --out ${PROJECT_BINARY_DIR}/screw_model_smoke --screwdem $<TARGET_FILE:screwdem>)
+  set_tests_properties(screw_model_compare_smoke PROPERTIES LABELS verification)
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})

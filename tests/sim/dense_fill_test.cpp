@@ -332,3 +332,55 @@ TEST(DenseFill, PeriodicScrewChannelReachesRandomClosePackingClearOfTheScrew) {
     EXPECT_GT(static_cast<double>(free) / 200000, 0.90);  // the flights are in the region
     EXPECT_LT(static_cast<double>(free) / 200000, 0.96);
 }
+
+TEST(DenseFill, InputErrorsNameTheKey) {
+    auto message = [](const std::string& text) {
+        try {
+            (void)scene::load_case_from_string(text, "dense_box.toml");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    auto replace = [](std::string s, const std::string& a, const std::string& b) {
+        s.replace(s.find(a), a.size(), b);
+        return s;
+    };
+    const std::string base = box_case(0.59, 0.005);
+    EXPECT_NE(message(replace(base, "volume_fraction = 0.590000", "count = 100")).find("'count'"), std::string::npos);
+    EXPECT_NE(message(replace(base, "method = \"dense\"", "method = \"random\"")).find("'overlap_tolerance'"),
+              std::string::npos);
+    const std::string rate = replace(replace(replace(base, "kind = \"fill\"", "kind = \"rate\"\nmass_rate = 0.01"),
+                                             "volume_fraction = 0.590000\n", ""),
+                                     "overlap_tolerance = 0.005000\n", "");
+    EXPECT_NE(message(rate).find("'method'"), std::string::npos) << message(rate);
+}
+
+TEST(DenseFill, TargetAboveWhatTheRegionHoldsStopsWithTheFractionReached) {
+    // A box two to three diameters wide: its wall layers jam far below 0.63.
+    std::string text = box_case(0.63, 0.005);
+    const std::string wide = "hi = [0.016, 0.016, 0.016]", narrow = "hi = [0.004, 0.004, 0.004]";
+    for (std::size_t at = text.find(wide); at != std::string::npos; at = text.find(wide)) text.replace(at, wide.size(), narrow);
+    const auto sc = scene::load_case_from_string(text, "dense_small.toml");
+    try {
+        sim::Simulation sim(sc, 1);
+        FAIL() << "no error; reached " << sim.fill_summaries()[0].volume_fraction;
+    } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("jammed at solid fraction"), std::string::npos) << m;
+        EXPECT_NE(m.find("volume_fraction"), std::string::npos) << m;
+    }
+}
+
+TEST(DenseFill, ReportSurvivesARestart) {
+    const auto sc = scene::load_case_from_string(box_case(0.55, 0.005), "dense_box.toml");
+    sim::Simulation a(sc, 1);
+    a.advance(5);
+    const auto c = a.checkpoint();
+    sim::Simulation b(sc, 1, c);
+    b.restore(c);
+    ASSERT_EQ(b.fill_summaries().size(), 1u);
+    EXPECT_EQ(b.fill_summaries()[0].volume_fraction, a.fill_summaries()[0].volume_fraction);
+    EXPECT_EQ(b.fill_summaries()[0].max_overlap_ratio, a.fill_summaries()[0].max_overlap_ratio);
+    EXPECT_EQ(b.fill_summaries()[0].particles, a.particle_count());
+}
