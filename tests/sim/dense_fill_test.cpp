@@ -347,13 +347,13 @@ TEST(DenseFill, InputErrorsNameTheKey) {
         return s;
     };
     const std::string base = box_case(0.59, 0.005);
-    EXPECT_NE(message(replace(base, "volume_fraction = 0.590000", "count = 100")).find("'count'"), std::string::npos);
-    EXPECT_NE(message(replace(base, "method = \"dense\"", "method = \"random\"")).find("'overlap_tolerance'"),
+    EXPECT_NE(message(replace(base, "volume_fraction = 0.590000", "count = 100")).find(".count'"), std::string::npos);
+    EXPECT_NE(message(replace(base, "method = \"dense\"", "method = \"random\"")).find(".overlap_tolerance'"),
               std::string::npos);
     const std::string rate = replace(replace(replace(base, "kind = \"fill\"", "kind = \"rate\"\nmass_rate = 0.01"),
                                              "volume_fraction = 0.590000\n", ""),
                                      "overlap_tolerance = 0.005000\n", "");
-    EXPECT_NE(message(rate).find("'method'"), std::string::npos) << message(rate);
+    EXPECT_NE(message(rate).find(".method'"), std::string::npos) << message(rate);
 }
 
 TEST(DenseFill, TargetAboveWhatTheRegionHoldsStopsWithTheFractionReached) {
