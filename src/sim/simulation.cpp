@@ -326,7 +326,8 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
             for (std::size_t w = 0; w < s.mesh_solids.size(); ++w)
                 if (s.mesh_solids[w]) solids += (solids.empty() ? "" : ", ") + s.meshes[w].wall.name();
             std::cerr << "dense fill " << k << ": " << rep.inserted << " particles, solid fraction " << rep.volume_fraction
-                      << " of the region's free volume " << rep.free_volume << " m^3 (region " << rep.region_volume
+                      << " of the region's free volume " << rep.free_volume << " +- " << rep.free_volume_error
+                      << " m^3 (region " << rep.region_volume
                       << " m^3 less the closed meshes: " << (solids.empty() ? "none" : solids) << "), largest overlap " << rep.max_overlap_ratio << " of the radius (tolerance "
                       << ins.overlap_tolerance << "), " << rep.growth_steps << " growth steps, " << rep.iterations
                       << " relaxation iterations\n";
