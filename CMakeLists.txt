@@ -195,6 +195,10 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME feeder_twin_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/feeder_twin_test.py
            --binary $<TARGET_FILE:screwdem>)
   set_tests_properties(feeder_twin_test PROPERTIES LABELS unit)
+  # DEM of the dense periodic feeder against the screw-channel model: one short run through the chain.
+  add_test(NAME screw_model_compare_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_model_compare
+           --smoke --out ${PROJECT_BINARY_DIR}/screw_model_smoke --screwdem $<TARGET_FILE:screwdem>)
+  set_tests_properties(screw_model_compare_smoke PROPERTIES LABELS verification)
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test feed_rate_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})

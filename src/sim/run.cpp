@@ -684,6 +684,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     rs.contact_time = sim.time_scales().contact_time;
     rs.particles_present = sim.particle_count();
     rs.particles_inserted = sim.inserted_count();
+    rs.fills = sim.fill_summaries();
     rs.particles_removed = sim.remover().removed_count();
     rs.particles_lost = sim.remover().lost_count();
     rs.max_overlap_ratio = std::max(max_overlap_seen, d.max_overlap_ratio);

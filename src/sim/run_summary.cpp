@@ -177,6 +177,18 @@ io::JsonObject run_summary_json(const RunFacts& r, const FeedRateFacts& f) {
         p.set("rotational_energy", quantity(r.rotational_energy, "J"));
         s.set("particles", std::move(p));
     }
+    if (!r.fills.empty()) {
+        io::JsonObject fills;
+        for (const FillSummary& fill : r.fills) {
+            io::JsonObject g;
+            g.set("particles", count(fill.particles));
+            g.set("volume_fraction", quantity(fill.volume_fraction, "1"));
+            g.set("max_overlap_ratio", quantity(fill.max_overlap_ratio, "1"));
+            g.set("free_volume", quantity(fill.free_volume, "m^3"));
+            fills.set("insertion_" + std::to_string(fill.insertion), std::move(g));
+        }
+        s.set("fills", std::move(fills));
+    }
     if (f.outlets) {
         io::JsonObject fr = feed_rate_json(f.outlet, f.rotation_period);
         if (!f.restart_note.empty()) fr.set("restart_note", f.restart_note);

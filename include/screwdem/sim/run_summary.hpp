@@ -16,6 +16,7 @@
 #include "screwdem/io/json.hpp"
 #include "screwdem/measure/feed_rate.hpp"
 #include "screwdem/scene/scene.hpp"
+#include "screwdem/sim/simulation.hpp"
 #include "screwdem/sim/stage_times.hpp"
 
 namespace screwdem::sim {
@@ -55,6 +56,7 @@ struct RunFacts {
     std::uint64_t steps = 0, first_step = 0, threads = 1, neighbour_rebuilds = 0;
     double dt = 0.0, end_time = 0.0, simulated_time = 0.0, rayleigh_time = 0.0, contact_time = 0.0;  ///< [s]
     std::uint64_t particles_present = 0, particles_inserted = 0, particles_removed = 0, particles_lost = 0;
+    std::vector<FillSummary> fills;  ///< what each dense fill reached (docs/case-format.md)
     double max_overlap_ratio = 0.0;          ///< largest δ/R seen at the samples [-]
     double kinetic_energy = 0.0, rotational_energy = 0.0;  ///< at the end [J]
     std::vector<WallLoad> walls;             ///< mesh walls
