@@ -13,13 +13,15 @@ using namespace screwdem;
 using namespace screwdem::io;
 
 namespace {
-/// The first ```python block of docs/output.md.
+/// The ```python block of docs/output.md that follows the sentence naming this test.
 std::string python_snippet() {
     std::ifstream in(std::string(SCREWDEM_SOURCE_DIR) + "/docs/output.md");
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string md = ss.str();
-    const auto b = md.find("```python\n");
+    const auto marker = md.find("`tests/io/docs_example_test.cpp` runs this exact snippet");
+    if (marker == std::string::npos) return {};
+    const auto b = md.find("```python\n", marker);
     if (b == std::string::npos) return {};
     const auto e = md.find("```", b + 10);
     return md.substr(b + 10, e - b - 10);
