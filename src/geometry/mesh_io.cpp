@@ -1,10 +1,11 @@
 /// \file
-/// STL / OFF / OBJ readers and writers in plain C++ (errors with file:line); PLY goes through CGAL
-/// (cgal_ply.cpp), the only format whose binary variant needs a full header parser.
+/// Mesh files: CGAL's IO reads every format (cgal_mesh_io.cpp); when it refuses a text file, the line
+/// scanners here re-read it to name the line at fault (CGAL reports only success or failure). Writers
+/// for STL, OFF and OBJ in plain C++ (binary STL with a named header, %.17g text), PLY through CGAL.
 
 #include "screwdem/geometry/mesh_io.hpp"
 
-#include "cgal_ply.hpp"
+#include "cgal_mesh_io.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -63,33 +64,50 @@ TriangleMesh from_soup(const std::vector<Vec3>& corners, const std::string& name
     return m;
 }
 
-TriangleMesh read_stl(const std::string& path, const std::string& name) {
-    const std::string data = read_all(path);
-    std::vector<Vec3> corners;
+/// Binary STL is recognised by its size (84 + 50 n bytes); a header may begin with "solid" too, so
+/// text is recognised by its keywords.
+bool is_binary_stl(const std::string& data) {
     std::uint32_t n = 0;
-    if (data.size() >= 84) std::memcpy(&n, data.data() + 80, 4);
-    const bool binary = data.size() >= 84 && data.size() == 84 + 50ull * n;
-    // A binary header may begin with "solid" too: text is recognised by its keywords.
-    const bool text = data.compare(0, 5, "solid") == 0 &&
-                      (data.find("facet") != std::string::npos || data.find("endsolid") != std::string::npos);
-    if (!binary && !text && data.size() >= 84)
+    if (data.size() < 84) return false;
+    std::memcpy(&n, data.data() + 80, 4);
+    return data.size() == 84 + 50ull * n;
+}
+
+bool is_text_stl(const std::string& data) {
+    return data.compare(0, 5, "solid") == 0 &&
+           (data.find("facet") != std::string::npos || data.find("endsolid") != std::string::npos);
+}
+
+/// Checks CGAL cannot make: a binary STL whose size disagrees with its triangle count (CGAL ignores
+/// trailing bytes) and non-finite float coordinates (CGAL merges vertices in a std::map, whose order
+/// a NaN breaks, so they must be refused before it reads).
+void check_stl_before_cgal(const std::string& path, const std::string& data) {
+    const bool binary = is_binary_stl(data);
+    if (!binary && !is_text_stl(data) && data.size() >= 84) {
+        std::uint32_t n = 0;
+        std::memcpy(&n, data.data() + 80, 4);
         fail(path, 0,
              "binary STL announces " + std::to_string(n) + " triangles (84 + 50 x " + std::to_string(n) + " = " +
                  std::to_string(84 + 50ull * n) + " bytes) but the file has " + std::to_string(data.size()) +
                  " bytes: it is truncated or padded",
              "copy or export the mesh file again");
-    if (binary) {
-        corners.reserve(3ull * n);
-        for (std::uint32_t f = 0; f < n; ++f) {
-            const char* rec = data.data() + 84 + 50ull * f + 12;  // skip the stored normal
-            for (int k = 0; k < 3; ++k) {
-                float xyz[3];
-                std::memcpy(xyz, rec + 12 * k, 12);
-                corners.emplace_back(xyz[0], xyz[1], xyz[2]);
-            }
-        }
-        return from_soup(corners, name);
     }
+    if (!binary) return;
+    const std::size_t n = (data.size() - 84) / 50;
+    for (std::size_t f = 0; f < n; ++f) {
+        float xyz[9];
+        std::memcpy(xyz, data.data() + 84 + 50 * f + 12, sizeof xyz);  // skip the stored normal
+        for (float c : xyz)
+            if (!std::isfinite(c))
+                fail(path, 0, "triangle " + std::to_string(f) + " of the binary STL has a non-finite coordinate (NaN or infinity)",
+                     "repair or export the mesh again");
+    }
+}
+
+/// Line scanner of ASCII STL: run only when CGAL refused a file, to name the line at fault.
+TriangleMesh scan_ascii_stl(const std::string& path, const std::string& name) {
+    const std::string data = read_all(path);
+    std::vector<Vec3> corners;
     std::istringstream in(data);
     std::string line;
     int lineno = 0;
@@ -165,7 +183,8 @@ void add_polygon(TriangleMesh& m, const std::vector<std::uint32_t>& poly, const 
     for (std::size_t k = 1; k + 1 < poly.size(); ++k) m.triangles.push_back({poly[0], poly[k], poly[k + 1]});
 }
 
-TriangleMesh read_off(const std::string& path, const std::string& name) {
+/// Line scanner of OFF (names the line at fault when CGAL refused the file).
+TriangleMesh scan_off(const std::string& path, const std::string& name) {
     std::istringstream in(read_all(path));
     TriangleMesh m;
     m.name = name;
@@ -192,7 +211,8 @@ TriangleMesh read_off(const std::string& path, const std::string& name) {
     return m;
 }
 
-TriangleMesh read_obj(const std::string& path, const std::string& name) {
+/// Line scanner of OBJ (names the line at fault when CGAL refused the file).
+TriangleMesh scan_obj(const std::string& path, const std::string& name) {
     std::istringstream in(read_all(path));
     TriangleMesh m;
     m.name = name;
@@ -215,6 +235,44 @@ TriangleMesh read_obj(const std::string& path, const std::string& name) {
         }
     }
     return m;
+}
+
+/// What makes CGAL's soup unusable as a wall (a face with fewer than 3 corners, an index past the
+/// vertex list), in words; empty when nothing.
+std::string soup_fault(const PolygonSoup& soup) {
+    for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
+        const auto& poly = soup.polygons[f];
+        if (poly.size() < 3) return "face " + std::to_string(f) + " has fewer than 3 vertices";
+        for (std::size_t i : poly)
+            if (i >= soup.points.size())
+                return "face " + std::to_string(f) + " uses vertex " + std::to_string(i) + " of " +
+                       std::to_string(soup.points.size());
+    }
+    return {};
+}
+
+/// Fan triangulation of every polygon (soup_fault found none unusable).
+TriangleMesh triangulate(const PolygonSoup& soup, const std::string& name) {
+    TriangleMesh m;
+    m.name = name;
+    m.vertices = soup.points;
+    for (const auto& poly : soup.polygons)
+        for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+            m.triangles.push_back({static_cast<std::uint32_t>(poly[0]), static_cast<std::uint32_t>(poly[k]),
+                                   static_cast<std::uint32_t>(poly[k + 1])});
+    return m;
+}
+
+/// A wall needs at least one triangle and finite corners.
+void require_usable(const TriangleMesh& m, const std::string& path) {
+    if (m.triangles.empty())
+        fail(path, 0, "the mesh file holds no triangles", "export the wall surface again (a wall needs at least one triangle)");
+    for (const auto& t : m.triangles)
+        for (std::uint32_t i : t)
+            if (i < m.vertices.size() && !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) &&
+                                           std::isfinite(m.vertices[i].z)))
+                fail(path, 0, "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
+                     "repair or export the mesh again");
 }
 
 Vec3 facet_normal(const TriangleMesh& m, const std::array<std::uint32_t, 3>& t) {
@@ -254,21 +312,32 @@ MeshFormat format_from_path(const std::string& path, bool ascii_stl) {
 
 TriangleMesh read_mesh(const std::string& path) {
     const std::string name = std::filesystem::path(path).stem().string();
-    if (format_from_path(path) == MeshFormat::ply) return read_ply(path, name);  // CGAL's reader
-    TriangleMesh m;
-    switch (format_from_path(path)) {
-        case MeshFormat::off: m = read_off(path, name); break;
-        case MeshFormat::obj: m = read_obj(path, name); break;
-        default: m = read_stl(path, name); break;
+    const MeshFormat format = format_from_path(path);
+    const bool stl = format == MeshFormat::stl_ascii || format == MeshFormat::stl_binary;
+    if (!std::filesystem::is_regular_file(path))
+        fail(path, 0, "cannot open mesh file", "check the path (relative paths are relative to the case file)");
+    if (stl) check_stl_before_cgal(path, read_all(path));
+
+    PolygonSoup soup;
+    const bool read = read_soup_with_cgal(path, format, soup);
+    const std::string fault = read ? soup_fault(soup) : std::string{};
+    if (!read || !fault.empty()) {
+        // CGAL says only "refused": re-read the text formats line by line to name the line at fault.
+        if (format != MeshFormat::ply && !(stl && is_binary_stl(read_all(path)))) {
+            const TriangleMesh scanned = format == MeshFormat::off   ? scan_off(path, name)
+                                         : format == MeshFormat::obj ? scan_obj(path, name)
+                                                                     : scan_ascii_stl(path, name);
+            require_usable(scanned, path);
+        }
+        if (!fault.empty()) fail(path, 0, fault, "fix the exporter's output or export the mesh again");
+        fail(path, 0, "not a readable mesh file (" + cgal_reader_name(format) + " refused it)",
+             format == MeshFormat::ply ? "write the mesh as PLY with 'vertex' x, y, z and 'face' vertex_indices, or as STL, OFF or OBJ"
+             : format == MeshFormat::obj ? "keep only v, vt, vn, f, o, g, s, usemtl and mtllib lines, or export as STL, OFF or PLY"
+                                         : "export the mesh again (or as PLY)");
     }
-    if (m.triangles.empty())
-        fail(path, 0, "the mesh file holds no triangles", "export the wall surface again (a wall needs at least one triangle)");
-    for (const auto& t : m.triangles)
-        for (std::uint32_t i : t)
-            if (i < m.vertices.size() && !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) &&
-                                           std::isfinite(m.vertices[i].z)))
-                fail(path, 0, "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
-                     "repair or export the mesh again");
+    TriangleMesh m = triangulate(soup, name);
+    if (stl) merge_duplicate_vertices(m);  // CGAL merged already; this also folds -0 onto +0
+    require_usable(m, path);
     return m;
 }
 

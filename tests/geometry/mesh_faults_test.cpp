@@ -91,3 +91,24 @@ TEST(MeshFaults, NonFiniteVerticesAreRefused) {
     EXPECT_NE(read_error("nan_bin.stl", binary_stl(1, 1, "screwdem binary STL", nan)).find("non-finite"), std::string::npos);
     fs::remove_all(scratch());
 }
+
+TEST(MeshFaults, RefusalsByCgalNameTheLineAtFault) {
+    // CGAL's readers say only "failed": the line scanners must find the line.
+    const std::string four = "solid q\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
+                             "   vertex 1 1 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid q\n";
+    const std::string m4 = read_error("four.stl", four);
+    EXPECT_NE(m4.find("four.stl:8"), std::string::npos) << m4;  // the endloop after 4 vertices
+    EXPECT_NE(m4.find("4 vertices"), std::string::npos) << m4;
+    const std::string mo = read_error("word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n");
+    EXPECT_NE(mo.find("word.obj:4"), std::string::npos) << mo;
+    // An OBJ statement CGAL does not know ('l', a polyline) is refused with the reader named, not
+    // read by a second parser that would accept what CGAL does not.
+    const std::string ml = read_error("line.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n");
+    EXPECT_NE(ml.find("CGAL::IO::read_OBJ"), std::string::npos) << ml;
+    EXPECT_NE(ml.find("keep only v, vt, vn, f"), std::string::npos) << ml;
+}
+
+TEST(MeshFaults, PaddedBinarySTLIsRefusedThoughCgalWouldReadIt) {
+    const std::string m = read_error("padded.stl", binary_stl(2, 2, "screwdem binary STL") + std::string(7, '\0'));
+    EXPECT_NE(m.find("truncated or padded"), std::string::npos) << m;
+}

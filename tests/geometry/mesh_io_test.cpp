@@ -87,6 +87,27 @@ TEST(MeshIO, ObjAndOffPolygonsAreFanTriangulated) {
     fs::remove_all(d);
 }
 
+/// Files are read by CGAL's IO: variants its readers know and a plain line parser would not, such as
+/// OFF with vertex colours (COFF) and OBJ with normals and texture coordinates.
+TEST(MeshIO, CgalReadsColouredOffAndObjWithNormals) {
+    const fs::path d = temp_dir();
+    {
+        std::ofstream f(d / "tri.off");
+        f << "COFF\n3 1 0\n0 0 0 255 0 0 255\n2 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2\n";
+    }
+    const TriangleMesh c = read_mesh((d / "tri.off").string());
+    ASSERT_EQ(c.triangles.size(), 1u);
+    EXPECT_DOUBLE_EQ(surface_area(c), 1.0);  // legs 2 and 1
+    {
+        std::ofstream f(d / "tri.obj");
+        f << "mtllib a.mtl\no tri\nv 0 0 0\nv 0 3 0\nv 0 0 2\nvt 0 0\nvn 1 0 0\nusemtl m\ns off\nf 1/1/1 2/1/1 3/1/1\n";
+    }
+    const TriangleMesh o = read_mesh((d / "tri.obj").string());
+    ASSERT_EQ(o.triangles.size(), 1u);
+    EXPECT_DOUBLE_EQ(surface_area(o), 3.0);
+    fs::remove_all(d);
+}
+
 /// The LIGGGHTS reference meshes. Expected counts derived from make_screw_stl.py's construction:
 /// barrel: 64 × (34 + 1) ring vertices + 2 cap centres, 64·34·2 + 2·64 triangles; the script's
 /// tube(inward=True) quads (A_j, A_j+1, B_j+1, B_j) have normal e_θ × e_x = +e_r (outward) while
