@@ -136,6 +136,15 @@ add_custom_target(screwdem_build_info COMMAND ${CMAKE_COMMAND} ${screwdem_build_
 add_dependencies(screwdem_sim screwdem_build_info)
 target_include_directories(screwdem_sim PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 
+# The measured accuracy-cost table `screwdem check` looks settings up in (docs/accuracy-cost.md;
+# written by tools/accuracy_cost --table), compiled in so the installed program needs no data files.
+set(screwdem_accuracy_csv ${PROJECT_SOURCE_DIR}/docs/data/accuracy_table.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${screwdem_accuracy_csv})
+file(READ ${screwdem_accuracy_csv} screwdem_accuracy_text)
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/generated/screwdem_accuracy_table.h
+     CONTENT "// Generated from docs/data/accuracy_table.csv by CMakeLists.txt: do not edit.\n#pragma once\ninline constexpr const char* screwdem_accuracy_table_csv = R\"csv(@screwdem_accuracy_text@)csv\";\n"
+     @ONLY)
+
 add_library(screwdem_all INTERFACE)
 target_link_libraries(screwdem_all INTERFACE screwdem_app)
 set_target_properties(screwdem_all PROPERTIES EXPORT_NAME screwdem)

@@ -3,10 +3,12 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/scene/load_case.hpp"
+#include "screwdem/sim/accuracy_advice.hpp"
 #include "screwdem/sim/build_info.hpp"
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
@@ -58,6 +61,23 @@ std::string command_line(int argc, char** argv) {
 
 std::string default_out_dir(const std::string& case_path) {
     return (std::filesystem::path("runs") / std::filesystem::path(case_path).stem()).string();
+}
+
+/// "5%" or "0.05" as a relative error in (0, 1); empty: none asked for.
+std::optional<double> parse_target_error(const std::string& text) {
+    if (text.empty()) return std::nullopt;
+    std::string t = text;
+    const bool pct = !t.empty() && t.back() == '%';
+    if (pct) t.pop_back();
+    char* end = nullptr;
+    double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !std::isfinite(v))
+        throw InputError({"command line"}, "--target-error", "'" + text + "' is not a number", "write e.g. 5% or 0.05");
+    if (pct) v /= 100.0;
+    if (!(v > 0.0 && v < 1.0))
+        throw InputError({"command line"}, "--target-error", "'" + text + "' is not a relative error between 0 and 100 %",
+                         "write e.g. 5% or 0.05");
+    return v;
 }
 
 }  // namespace
@@ -112,6 +132,10 @@ int main(int argc, char** argv) {
     check->add_option("--max-trial-seconds", max_trial_seconds,
                       "most CPU seconds of the estimate's trial (it stops once the case has developed; default 60)")
         ->check(CLI::PositiveNumber);
+    std::string target_error_text;
+    check->add_option("--target-error", target_error_text,
+                      "relative error to stay within, e.g. 5% or 0.05: names the cheapest measured setting of each knob "
+                      "(time step, Young's modulus, skin, CG width) that keeps it (docs/accuracy-cost.md)");
 
     std::string part, out_file;
     auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
@@ -147,10 +171,13 @@ int main(int argc, char** argv) {
         if (*theory) return theory::run_theory_command(which, split_sets(sets), out_file, std::cout, std::cerr);
         const scene::Scene sc = scene::load_case(case_path, sets);
         if (*check) {
+            const std::optional<double> target_error = parse_target_error(target_error_text);
             sim::check_memory(sc, force);
             // One set-up for the report and the trial runs of the estimate.
             sim::Simulation simulation(sc, threads);
             sim::check_case(simulation, sc, std::cout);
+            sim::print_accuracy_advice(sim::measured_accuracy_table(), sim::case_knob_values(simulation, sc),
+                                       target_error, std::cout);
             if (!no_estimate) {
                 sim::EstimateOptions eo;
                 eo.threads = threads;

@@ -696,6 +696,8 @@ void Simulation::check_health(double max_overlap_ratio) const {
 double Simulation::time() const { return impl_->time; }
 std::uint64_t Simulation::step_count() const { return impl_->step; }
 double Simulation::dt() const { return impl_->dt; }
+double Simulation::skin() const { return impl_->skin; }
+double Simulation::mean_radius() const { return impl_->setup_mean_radius; }
 const TimeScales& Simulation::time_scales() const { return impl_->scales; }
 const contact::Effects& Simulation::effects() const { return impl_->effects; }
 std::string Simulation::law_description() const { return impl_->dynamics->describe(); }

@@ -87,6 +87,8 @@ public:
     double time() const;             ///< simulated time [s]
     std::uint64_t step_count() const;///< steps done
     double dt() const;               ///< time step [s]
+    double skin() const;             ///< Verlet skin in use [m] (neighbour.skin, or 0.1 x mean diameter)
+    double mean_radius() const;      ///< mean particle radius of the case at set-up [m]
     const TimeScales& time_scales() const;
     const contact::Effects& effects() const;
     std::string law_description() const;      ///< the composed contact law, e.g. "hertz + ..."
