@@ -208,6 +208,9 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME screw_model_compare_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_model_compare
            --smoke --out ${PROJECT_BINARY_DIR}/screw_model_smoke --screwdem $<TARGET_FILE:screwdem>)
   set_tests_properties(screw_model_compare_smoke PROPERTIES LABELS verification)
+  add_test(NAME accuracy_feeder_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/accuracy_feeder
+           --smoke --binary $<TARGET_FILE:screwdem>)
+  set_tests_properties(accuracy_feeder_smoke PROPERTIES LABELS verification)
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test feed_rate_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})
