@@ -677,6 +677,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     rs.first_step = start_step;
     rs.threads = static_cast<std::uint64_t>(thread_count());
     rs.neighbour_rebuilds = sim.rebuild_count();
+    rs.particle_sorts = sim.sort_count();
     rs.dt = dt;
     rs.end_time = sc.time.end_time;
     rs.simulated_time = sim.time();

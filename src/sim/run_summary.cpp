@@ -164,6 +164,7 @@ io::JsonObject run_summary_json(const RunFacts& r, const FeedRateFacts& f) {
         u.set("contact_time", quantity(r.contact_time, "s"));
         u.set("threads", count(r.threads));
         u.set("neighbour_rebuilds", count(r.neighbour_rebuilds));
+        u.set("particle_sorts", count(r.particle_sorts));
         s.set("run", std::move(u));
     }
     {

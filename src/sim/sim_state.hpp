@@ -42,7 +42,8 @@ struct SimState {
     std::mt19937_64 rng;
     std::unique_ptr<neighbour::VerletNeighbours> neighbours;
     neighbour::NeighbourList list;
-    std::uint64_t next_sort_step = 0;   ///< sort particles by cell at the first rebuild at/after this step
+    std::uint64_t next_sort_step = 0;   ///< check locality (and sort if it decayed) at the first rebuild at/after this step
+    std::uint64_t sort_count = 0;       ///< sorts by cell so far (after the initial one)
     std::uint64_t insert_every = 1;     ///< steps between calls of the rate inserters
     int threads = 1;                    ///< OpenMP threads of this simulation (made current by each step)
     Remover remover{{}};

@@ -17,6 +17,7 @@
 #include "screwdem/geometry/mesh_io.hpp"
 #include "screwdem/geometry/validation.hpp"
 #include "screwdem/io/particle_import.hpp"
+#include "screwdem/neighbour/locality.hpp"
 #include "screwdem/sim/dense_fill.hpp"
 #include "screwdem/walls/closest_point.hpp"
 #include "sim_state.hpp"
@@ -393,7 +394,34 @@ Simulation::~Simulation() = default;
 
 namespace {
 
-void rebuild(SimState& s, bool allow_sort);
+/// Full rebuild; with allow_sort the particles are sorted by cell first when a locality check is
+/// due and finds locality decayed (sort_now), or by `sort_order` when the caller already decided.
+void rebuild(SimState& s, bool allow_sort, std::vector<std::uint32_t>* sort_order = nullptr);
+
+/// At the first rebuild at or after next_sort_step: whether the particles are to be sorted by cell
+/// now (neighbour/locality.hpp: far pairs of `list` beyond what the sorted order gives). `order`
+/// receives the cell order when they are. The next check is sort_every steps later either way.
+/// A list that no longer numbers the current slots (`list_ids`, the ids by slot it was made for,
+/// differ from the store's: slots changed since) cannot be measured: the check stays due. Every
+/// input is state a restart reproduces (the list's pairs, the positions, next_sort_step), so a
+/// restarted run sorts at the same steps.
+bool sort_now(SimState& s, const neighbour::NeighbourList& list, const std::vector<std::uint64_t>& list_ids,
+              std::vector<std::uint32_t>& order) {
+    const std::uint32_t every = s.scene.neighbour.sort_every;
+    if (every == 0 || s.step < s.next_sort_step) return false;
+    const neighbour::LocalityPolicy policy;
+    if (s.store.size() <= policy.window) {  // no pair can be far (locality.hpp)
+        s.next_sort_step = s.step + every;
+        return false;
+    }
+    if (list.offset.size() != s.store.size() + 1 || list_ids != s.store.id) return false;
+    std::vector<std::uint32_t> o = s.neighbours->cell_order(s.store);
+    const neighbour::Locality l = neighbour::measure_locality(list, o, policy);
+    s.next_sort_step = s.step + every;
+    if (!l.decayed) return false;
+    order = std::move(o);
+    return true;
+}
 
 /// Old slot (at the last neighbour build) of each slot now, no_old_slot for inserted particles.
 std::vector<std::uint32_t> old_slots(const std::vector<std::uint64_t>& old_ids, const std::vector<std::uint64_t>& ids) {
@@ -430,16 +458,18 @@ void follow_slots(SimState& s) {
     s.dynamics->after_rebuild(s, old_list, old_ids, nullptr);
 }
 
-void rebuild(SimState& s, bool allow_sort) {
+void rebuild(SimState& s, bool allow_sort, std::vector<std::uint32_t>* sort_order) {
     neighbour::NeighbourList old_list = std::move(s.list);
     std::vector<std::uint64_t> old_ids = s.neighbours->ids_at_build();
     std::vector<std::uint32_t> order;  // old slot of each new slot, when the sort is the only change
     bool only_permuted = false;
-    if (allow_sort && s.scene.neighbour.sort_every > 0 && s.step >= s.next_sort_step) {
-        only_permuted = s.store.id == old_ids;  // no insertion or removal since the last build
-        order = s.neighbours->cell_order(s.store);
-        s.store.permute(order);
-        s.next_sort_step = s.step + s.scene.neighbour.sort_every;
+    if (allow_sort) {
+        if (sort_order != nullptr && !sort_order->empty()) order = std::move(*sort_order);
+        if (!order.empty() || sort_now(s, old_list, old_ids, order)) {
+            only_permuted = s.store.id == old_ids;  // no insertion or removal since the last build
+            s.store.permute(order);
+            ++s.sort_count;
+        }
     }
     if (s.box.any_periodic())
         for (auto& x : s.store.position) x = s.box.wrap(x);
@@ -618,11 +648,13 @@ void Simulation::step() {
         // A few particles past their allowance renew their pairs alone (the list stays what a
         // build at the reference positions gives); otherwise, or when a sort is due, a build.
         neighbour::NeighbourList old_list = s.list;
-        const bool sort_due = s.scene.neighbour.sort_every > 0 && s.step >= s.next_sort_step;
+        // A due locality check is made on the current list; a sort needs a full build.
+        std::vector<std::uint32_t> order;
+        const bool sort_due = sort_now(s, s.list, s.neighbours->ids_at_build(), order);
         if (!sort_due && s.neighbours->renew_movers(s.store, s.list))
             s.dynamics->after_rebuild(s, old_list, s.store.id, nullptr);
         else
-            rebuild(s, true);
+            rebuild(s, true, &order);
     }
     if (s.meshes.size() > 0) s.meshes.refresh(s.store, s.skin, s.threads);
     s.timing.neighbour += clock.lap();
@@ -718,6 +750,7 @@ void Simulation::invalidate_neighbours() {
 const Remover& Simulation::remover() const { return impl_->remover; }
 std::vector<RemovedParticle> Simulation::take_removed() { return impl_->remover.take_new_records(); }
 std::size_t Simulation::rebuild_count() const { return impl_->neighbours->build_count(); }
+std::uint64_t Simulation::sort_count() const { return impl_->sort_count; }
 std::uint64_t Simulation::inserted_count() const { return impl_->inserted; }
 const std::vector<FillSummary>& Simulation::fill_summaries() const { return impl_->fill_summaries; }
 std::size_t Simulation::mesh_count() const { return impl_->meshes.size(); }
@@ -828,6 +861,7 @@ io::Checkpoint Simulation::checkpoint() {
     }
     c.accumulators["integrator.closing_kick_pending"] = s.closing_kick_pending ? 1.0 : 0.0;
     c.accumulators["neighbour.build_count"] = static_cast<double>(s.neighbours->build_count());
+    c.accumulators["neighbour.sort_count"] = static_cast<double>(s.sort_count);
     for (std::size_t k = 0; k < s.meshes.size(); ++k) {
         // The body-frame centres the mesh candidate rows were built at: restore() rebuilds the
         // very rows (and allowances) from them.
@@ -943,6 +977,7 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
                                     acc(p + "max_overlap_ratio"), acc(p + "free_volume")});
     }
     s.next_sort_step = static_cast<std::uint64_t>(acc("next_sort_step"));
+    s.sort_count = static_cast<std::uint64_t>(acc("neighbour.sort_count"));
     s.remover.removed_ref() = static_cast<std::uint64_t>(acc("removed"));
     s.remover.lost_ref() = static_cast<std::uint64_t>(acc("lost"));
     auto& rm = s.remover.removed_mass_ref();

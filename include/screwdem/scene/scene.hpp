@@ -87,7 +87,20 @@ struct Region {
     double length = 0.0;           ///< cylinder length along axis from axis_point [m]
     SourceLocation where;
     /// True if the point lies inside the region.
-    bool contains(const Vec3& x) const;
+    bool contains(const Vec3& x) const { return contains_along(x, kind == Kind::box ? Vec3{} : normalized(axis_dir)); }
+    /// contains() with the cylinder's unit axis `d` = normalized(axis_dir) computed by the caller
+    /// (once for many points).
+    bool contains_along(const Vec3& x, const Vec3& d) const {
+        if (kind == Kind::box)
+            return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+        // Cylinder (or annulus) of length `length` starting at axis_point along d: s = (x - p)·d is
+        // the axial coordinate, |x - p - s d| the distance from the axis.
+        const Vec3 r = x - axis_point;
+        const double s = dot(r, d);
+        if (s < 0.0 || s > length) return false;
+        const double rho2 = norm2(r - s * d);
+        return rho2 <= radius * radius && rho2 >= inner_radius * inner_radius;
+    }
     /// Volume of the region [m^3].
     double volume() const;
 };
@@ -140,7 +153,7 @@ struct TimeSpec {
 /// Neighbour search. Key: [neighbour].
 struct NeighbourSpec {
     double skin = 0.0;               ///< Verlet skin [m]; 0 = 0.1 × mean diameter
-    std::uint32_t sort_every = 1000; ///< cell-order the particles every N steps (0: never)
+    std::uint32_t sort_every = 1000; ///< check locality every N steps, cell-order the particles if it decayed (0: never)
     SourceLocation where;
 };
 

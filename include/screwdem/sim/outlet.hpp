@@ -32,7 +32,8 @@ inline constexpr std::uint32_t lost_outlet = 0xFFFFFFFFu;
 class Remover {
 public:
     explicit Remover(std::vector<scene::OutletSpec> outlets) : outlets_(std::move(outlets)) {}
-    /// Scans all particles; removes and records those that left. Returns the number removed.
+    /// Scans all particles (in parallel from ~1000 on); removes and records those that left, the
+    /// same with any thread count. Returns the number removed.
     std::size_t apply(particles::ParticleStore& store, const domain::Box& box, double time);
     /// Records added since the last call of take_new_records() (moved out: for appending to run.h5).
     std::vector<RemovedParticle> take_new_records();
@@ -54,6 +55,8 @@ private:
     std::vector<RemovedParticle> pending_;
     std::vector<double> removed_mass_ = std::vector<double>(outlets_.size(), 0.0);
     std::uint64_t lost_ = 0, removed_ = 0;
+    std::vector<std::uint32_t> where_;  // outlet (or lost, or stays) of each slot in apply()
+    std::vector<Vec3> axis_;            // unit axis of each outlet region (cylinders)
 };
 
 }  // namespace screwdem::sim

@@ -54,6 +54,7 @@ struct RunFacts {
     std::string case_file, case_title, case_hash, contact_law, effects;
     std::string restarted_from;    ///< checkpoint file of a restart ("" for a fresh run)
     std::uint64_t steps = 0, first_step = 0, threads = 1, neighbour_rebuilds = 0;
+    std::uint64_t particle_sorts = 0;  ///< sorts by cell (Simulation::sort_count)
     double dt = 0.0, end_time = 0.0, simulated_time = 0.0, rayleigh_time = 0.0, contact_time = 0.0;  ///< [s]
     std::uint64_t particles_present = 0, particles_inserted = 0, particles_removed = 0, particles_lost = 0;
     std::vector<FillSummary> fills;  ///< what each dense fill reached (docs/case-format.md)

@@ -106,6 +106,9 @@ public:
     std::vector<RemovedParticle> take_removed();
     /// Neighbour-list rebuilds so far.
     std::size_t rebuild_count() const;
+    /// Sorts of the particles by cell so far, after the one before the first build (each when the
+    /// locality check every [neighbour] sort_every steps found it decayed: neighbour/locality.hpp).
+    std::uint64_t sort_count() const;
     /// The dense fills' results (also after a restart: they are kept in the checkpoint).
     const std::vector<FillSummary>& fill_summaries() const;
     /// Total particles inserted (fills, rates, imports) so far.
