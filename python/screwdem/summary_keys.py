@@ -22,7 +22,8 @@ import os
 FLAT_NAMES = {
     "steps": "run.steps", "simulated_time": "run.simulated_time", "dt": "run.dt", "end_time": "run.end_time",
     "rayleigh_time": "run.rayleigh_time", "contact_time": "run.contact_time", "threads": "run.threads",
-    "neighbour_rebuilds": "run.neighbour_rebuilds", "wall_seconds": "timing.loop_wall_time",
+    "neighbour_rebuilds": "run.neighbour_rebuilds", "particle_sorts": "run.particle_sorts",
+    "wall_seconds": "timing.loop_wall_time",
     "particle_steps_per_second": "timing.particle_steps_per_second",
     "particles_present": "particles.present", "particles_inserted": "particles.inserted",
     "particles_removed": "particles.removed", "particles_lost": "particles.lost",
