@@ -17,6 +17,7 @@
 #include "screwdem/io/run_file.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/build_info.hpp"
+#include "screwdem/sim/feed_rate_recompute.hpp"
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
@@ -120,6 +121,12 @@ int main(int argc, char** argv) {
     mesh->add_option("--out", out_file, "output file (.stl, .off, .obj, .ply)")->required();
     mesh->footer("`screwdem mesh screw|barrel|hopper --help` lists that part's parameters with unit and default.");
 
+    std::string run_dir, json_out;
+    auto* summarize = cli.add_subcommand(
+        "summarize", "Recompute the feed-rate statistics of a finished run from its folder: screwdem summarize RUN_DIR [--json FILE]");
+    summarize->add_option("run_dir", run_dir, "output folder of a run (run.h5, case.toml)")->required()->check(CLI::ExistingDirectory);
+    summarize->add_option("--json", json_out, "also write the feed_rate group (as in summary.json) to this file");
+
     std::string which;
     auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit|screw [--set k=v]... [--out FILE.csv]");
     theory->add_option("model", which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")->required();
@@ -145,6 +152,7 @@ int main(int argc, char** argv) {
     try {
         if (*mesh) return geometry::run_mesh_command(part, split_sets(sets), out_file, std::cout, std::cerr);
         if (*theory) return theory::run_theory_command(which, split_sets(sets), out_file, std::cout, std::cerr);
+        if (*summarize) return sim::run_summarize_command(run_dir, json_out, std::cout);
         const scene::Scene sc = scene::load_case(case_path, sets);
         if (*check) {
             sim::check_memory(sc, force);

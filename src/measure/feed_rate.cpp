@@ -131,6 +131,41 @@ SpectrumPeak dominant_frequency(std::span<const double> series, double dt, doubl
     return peak;
 }
 
+namespace {
+
+MassBalance mass_balance(const HoldUpSeries& h, double t0, double t1, double batch_length, std::size_t nb,
+                         double mean_rate, double confidence) {
+    // Batch means of the hold-up over the batches of the mean; a line through them gives dH/dt.
+    MassBalance m;
+    m.measured = true;
+    std::vector<double> sum(nb, 0.0), count(nb, 0.0);
+    double all = 0.0, all_n = 0.0;
+    for (std::size_t i = 0; i < h.times.size() && i < h.mass.size(); ++i) {
+        const double t = h.times[i];
+        if (!(t > t0 && t <= t1)) continue;
+        all += h.mass[i];
+        all_n += 1.0;
+        const long b = bin_index(t, t0, batch_length);
+        if (b >= 0 && b < static_cast<long>(nb)) {
+            sum[static_cast<std::size_t>(b)] += h.mass[i];
+            count[static_cast<std::size_t>(b)] += 1.0;
+        }
+    }
+    std::vector<double> centre, mean;
+    for (std::size_t b = 0; b < nb; ++b)
+        if (count[b] > 0.0) {
+            centre.push_back(t0 + (static_cast<double>(b) + 0.5) * batch_length);
+            mean.push_back(sum[b] / count[b]);
+        }
+    m.holdup_mean = all_n > 0.0 ? all / all_n : nan;
+    m.drift = slope_interval(centre, mean, confidence);
+    m.inflow = mean_rate + m.drift.value;
+    m.agrees = m.drift.low <= 0.0 && m.drift.high >= 0.0;
+    return m;
+}
+
+}  // namespace
+
 FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<const double> masses,
                                     const FeedRateOptions& options) {
     if (times.size() != masses.size())
@@ -141,6 +176,9 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     s.mean_interval = {nan, nan, nan, nan, 0};
     s.balance.holdup_mean = s.balance.inflow = nan;
     s.balance.drift = {nan, nan, nan, nan, 0};
+    s.feeder_balance = s.balance;
+    s.trend.slope = {nan, nan, nan, nan, 0};
+    s.trend.change_fraction = nan;
     s.peak.frequency_hz = s.peak.per_rotation = s.peak.resolution_hz = s.peak.relative_power = nan;
     double t1 = options.end_time;
     const double tau = options.rotation_period;
@@ -149,7 +187,7 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
         for (double t : times) t1 = std::max(t1, t);
     }
     // The detection runs in both modes: with a given t0 it still says whether t0 is in steady state.
-    s.detection = detect_steady_start(times, masses, options.holdup, options.origin, t1, tau);
+    s.detection = detect_steady_start(times, masses, options.holdup, options.origin, t1, tau, options.feeder_holdup);
     s.start_detected = options.start_up == FeedRateOptions::StartUp::detect;
     const double t0 = s.start_detected ? s.detection.start_time : options.start_time;
     s.start_time = t0;
@@ -208,39 +246,32 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     if (s.valid) s.peak = dominant_frequency(s.series.rate, width, tau);
     if (!(s.peak.frequency_hz > 0.0)) s.peak.frequency_hz = s.peak.per_rotation = nan;
 
-    if (!options.holdup.empty()) {
-        // Batch means of the hold-up over the same batches; a line through them gives dH/dt.
-        s.balance.measured = true;
-        const auto nb = static_cast<std::size_t>(std::floor(span / s.batch_length * (1.0 + 1e-12)));
-        std::vector<double> sum(nb, 0.0), count(nb, 0.0);
-        double all = 0.0, all_n = 0.0;
-        for (std::size_t i = 0; i < options.holdup.times.size() && i < options.holdup.mass.size(); ++i) {
-            const double t = options.holdup.times[i];
-            if (!(t > t0 && t <= t1)) continue;
-            all += options.holdup.mass[i];
-            all_n += 1.0;
-            const long b = bin_index(t, t0, s.batch_length);
-            if (b >= 0 && b < static_cast<long>(nb)) {
-                sum[static_cast<std::size_t>(b)] += options.holdup.mass[i];
-                count[static_cast<std::size_t>(b)] += 1.0;
-            }
+    const auto nb = static_cast<std::size_t>(std::floor(span / s.batch_length * (1.0 + 1e-12)));
+    if (!options.holdup.empty())
+        s.balance = mass_balance(options.holdup, t0, t1, s.batch_length, nb, s.mean_rate, options.confidence);
+    if (!options.feeder_holdup.empty())
+        s.feeder_balance = mass_balance(options.feeder_holdup, t0, t1, s.batch_length, nb, s.mean_rate, options.confidence);
+    {
+        // Trend of the complete batches' rates (the same batches as the mean's interval).
+        std::vector<double> centre, rate;
+        for (std::size_t b = 0; b < batch.size() && b < nb; ++b) {
+            centre.push_back(t0 + (static_cast<double>(b) + 0.5) * s.batch_length);
+            rate.push_back(batch[b]);
         }
-        std::vector<double> centre, mean;
-        for (std::size_t b = 0; b < nb; ++b)
-            if (count[b] > 0.0) {
-                centre.push_back(t0 + (static_cast<double>(b) + 0.5) * s.batch_length);
-                mean.push_back(sum[b] / count[b]);
-            }
-        if (all_n > 0.0) s.balance.holdup_mean = all / all_n;
-        s.balance.drift = slope_interval(centre, mean, options.confidence);
-        s.balance.inflow = s.mean_rate + s.balance.drift.value;
-        s.balance.agrees = s.balance.drift.low <= 0.0 && s.balance.drift.high >= 0.0;
+        s.trend.slope = slope_interval(centre, rate, options.confidence);
+        s.trend.tested = std::isfinite(s.trend.slope.half_width);
+        s.trend.agrees = s.trend.tested && s.trend.slope.low <= 0.0 && s.trend.slope.high >= 0.0;
+        s.trend.change_fraction = s.mean_rate != 0.0 ? s.trend.slope.value * span / s.mean_rate : nan;
     }
 
     s.steady = true;
     if (!s.valid) not_steady(s.note);
     if (!s.detection.rate_steady) not_steady("the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
     if (!s.detection.holdup_steady) not_steady("the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.feeder_steady)
+        not_steady("the feeder's hold-up (hopper + barrel) has no stationary part (MSER-5 truncation in the second half "
+                   "of the record): the supply does not match the discharge (a level-controlled insertion holds it), "
+                   "or run longer");
     if (t0 < s.detection.start_time - 1e-12) {
         char b[160];
         std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s", t0,
@@ -257,6 +288,28 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
                           s.balance.drift.value, s.balance.drift.half_width);
             not_steady(b);
         }
+    }
+    if (s.feeder_balance.measured) {
+        if (!std::isfinite(s.feeder_balance.drift.half_width))
+            not_steady("fewer than 3 batches: the feeder's mass balance cannot be tested");
+        else if (!s.feeder_balance.agrees) {
+            char b[240];
+            std::snprintf(b, sizeof b,
+                          "the feeder's hold-up (hopper + barrel) still changes: dM/dt = %.3g +- %.2g kg/s (supply %.4g "
+                          "kg/s != discharge %.4g kg/s)",
+                          s.feeder_balance.drift.value, s.feeder_balance.drift.half_width, s.feeder_balance.inflow,
+                          s.mean_rate);
+            not_steady(b);
+        }
+    }
+    if (s.mean_interval.samples >= 2 && !s.trend.tested) not_steady("fewer than 3 batches: the trend of the feed rate cannot be tested");
+    else if (s.trend.tested && !s.trend.agrees) {
+        char b[240];
+        std::snprintf(b, sizeof b,
+                      "the feed rate drifts: its batch means change by %.3g +- %.2g kg/s per s (%+.1f %% of the mean over "
+                      "the interval)",
+                      s.trend.slope.value, s.trend.slope.half_width, 100.0 * s.trend.change_fraction);
+        not_steady(b);
     }
     return s;
 }
@@ -303,16 +356,34 @@ std::vector<std::pair<std::string, double>> FeedRateSummary::key_values(const st
         kv.emplace_back(prefix + "mass_balance_imbalance_fraction",
                         mean_rate != 0.0 ? balance.drift.value / mean_rate : nan);
     }
+    kv.emplace_back(p + "steady_start_feeder_s", detection.feeder_start);
+    kv.emplace_back(p + "trend_kg_per_s2", trend.slope.value);
+    kv.emplace_back(p + "trend_" + ci + "half_width_kg_per_s2", trend.slope.half_width);
+    kv.emplace_back(p + "trend_change_fraction", trend.change_fraction);
+    kv.emplace_back(p + "trend_agrees", trend.tested ? (trend.agrees ? 1.0 : 0.0) : nan);
+    if (feeder_balance.measured) {
+        kv.emplace_back(prefix + "feeder_holdup_mean_kg", feeder_balance.holdup_mean);
+        kv.emplace_back(prefix + "feeder_holdup_drift_kg_per_s", feeder_balance.drift.value);
+        kv.emplace_back(prefix + "feeder_holdup_drift_" + ci + "half_width_kg_per_s", feeder_balance.drift.half_width);
+        kv.emplace_back(prefix + "feeder_supply_kg_per_s", feeder_balance.inflow);
+        kv.emplace_back(prefix + "feeder_balance_agrees", feeder_balance.agrees ? 1.0 : 0.0);
+    }
     return kv;
+}
+
+std::string FeedRateSummary::start_method() const {
+    if (!start_detected) return "given: output.startup_time";
+    if (balance.measured && feeder_balance.measured)
+        return "detected: MSER-5 on the discharge rate, the barrel hold-up and the feeder hold-up";
+    if (balance.measured) return "detected: MSER-5 on the discharge rate and the hold-up";
+    if (feeder_balance.measured) return "detected: MSER-5 on the discharge rate and the feeder hold-up";
+    return "detected: MSER-5 on the discharge rate";
 }
 
 std::vector<std::pair<std::string, std::string>> FeedRateSummary::text_values(const std::string& prefix) const {
     std::vector<std::pair<std::string, std::string>> kv;
     const std::string p = prefix + "feed_rate_";
-    kv.emplace_back(p + "start_method", start_detected
-                                            ? (balance.measured ? "detected: MSER-5 on the discharge rate and the hold-up"
-                                                                : "detected: MSER-5 on the discharge rate")
-                                            : "given: output.startup_time");
+    kv.emplace_back(p + "start_method", start_method());
     if (!note.empty()) kv.emplace_back(p + "note", note);
     if (!steady_note.empty()) kv.emplace_back(p + "steady_note", steady_note);
     return kv;

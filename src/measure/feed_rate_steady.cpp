@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 namespace screwdem::measure {
 
@@ -43,13 +45,32 @@ MserResult mser_truncation(std::span<const double> series, std::size_t batch) {
     return r;
 }
 
+namespace {
+
+/// MSER-5 on the samples of `h` in (origin, end]: (steady, start time).
+std::pair<bool, double> holdup_start(const HoldUpSeries& h, double origin, double end) {
+    std::vector<double> t, m;
+    for (std::size_t i = 0; i < h.times.size() && i < h.mass.size(); ++i)
+        if (h.times[i] > origin && h.times[i] <= end) {
+            t.push_back(h.times[i]);
+            m.push_back(h.mass[i]);
+        }
+    const MserResult r = mser_truncation(m, 5);
+    // The first kept sample opens the stationary part; without a truncation it starts at origin.
+    return {r.steady, r.truncation > 0 && r.truncation < t.size() ? t[r.truncation - 1] : origin};
+}
+
+}  // namespace
+
 SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
                                 const HoldUpSeries& holdup, double origin, double end_time,
-                                double rotation_period) {
+                                double rotation_period, const HoldUpSeries& feeder) {
     SteadyStart s;
     s.start_time = s.rate_start = origin;
     s.holdup_start = std::numeric_limits<double>::quiet_NaN();
     s.holdup_steady = holdup.empty();
+    s.feeder_start = std::numeric_limits<double>::quiet_NaN();
+    s.feeder_steady = true;
     if (!(end_time > origin)) return s;
     const double width = rotation_period > 0.0 ? rotation_period / 16.0 : (end_time - origin) / 200.0;
     s.rate_bin_width = width;
@@ -65,17 +86,12 @@ SteadyStart detect_steady_start(std::span<const double> times, std::span<const d
     s.rate_start = origin + static_cast<double>(mr.truncation) * width;
     s.start_time = s.rate_start;
     if (!holdup.empty()) {
-        std::vector<double> t, h;
-        for (std::size_t i = 0; i < holdup.times.size() && i < holdup.mass.size(); ++i)
-            if (holdup.times[i] > origin && holdup.times[i] <= end_time) {
-                t.push_back(holdup.times[i]);
-                h.push_back(holdup.mass[i]);
-            }
-        const MserResult mh = mser_truncation(h, 5);
-        s.holdup_steady = mh.steady;
-        // The first kept sample opens the stationary part; without a truncation it starts at origin.
-        s.holdup_start = mh.truncation > 0 && mh.truncation < t.size() ? t[mh.truncation - 1] : origin;
+        std::tie(s.holdup_steady, s.holdup_start) = holdup_start(holdup, origin, end_time);
         s.start_time = std::max(s.start_time, s.holdup_start);
+    }
+    if (!feeder.empty()) {
+        std::tie(s.feeder_steady, s.feeder_start) = holdup_start(feeder, origin, end_time);
+        s.start_time = std::max(s.start_time, s.feeder_start);
     }
     return s;
 }

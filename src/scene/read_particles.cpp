@@ -173,6 +173,8 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
             r.reject("mass_rate", "applies only to kind = \"rate\" insertion", fix);
             r.reject("start_time", "applies only to kind = \"rate\" insertion", fix);
             r.reject("end_time", "applies only to kind = \"rate\" insertion", fix);
+            r.reject("level_mass", "applies only to kind = \"rate\" insertion (a level-controlled supply)", fix);
+            r.reject("level_region", "applies only to kind = \"rate\" insertion (a level-controlled supply)", fix);
             const bool has_count = r.has("count"), has_fraction = r.has("volume_fraction");
             if (!has_count && !has_fraction)
                 r.fail_here("a fill insertion needs a target: 'count' or 'volume_fraction'",
@@ -231,6 +233,19 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
             r.check(s.end_time > s.start_time, "end_time",
                     "end_time must be later than start_time (" + format_number(s.start_time) + " s)" + got(s.end_time),
                     "give the time the insertion stops, in s");
+            // Level-controlled supply (a refill that keeps the hopper's fill at a target).
+            s.level_region = s.region;
+            if (r.has("level_mass")) {
+                s.level_mass = r.number("level_mass", 0.0);
+                r.check(s.level_mass > 0.0, "level_mass",
+                        "level_mass must be > 0 kg (the mass to keep inside level_region)" + got(s.level_mass),
+                        "e.g. level_mass = 0.05 (kg), or remove it for a constant mass_rate");
+                if (auto level = r.table("level_region", "insertion.level_region")) s.level_region = read_region(*level);
+            } else if (r.has("level_region")) {
+                r.fail("level_region", "level_region is where a level-controlled supply measures its fill, but no "
+                                       "level_mass (the target) is given",
+                       "add level_mass = <kg to keep inside level_region>, or remove level_region");
+            }
         }
         s.velocity = r.vec3("velocity").value_or(s.velocity);
         s.seed = r.count("seed").value_or(s.seed);

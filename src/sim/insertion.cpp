@@ -184,6 +184,20 @@ std::uint64_t RateInserter::step(particles::ParticleStore& store, double t, cons
                                  const ClearancePredicate& clear, std::uint64_t& next_id, std::mt19937_64& rng) {
     if (last_time_ < 0) last_time_ = t;
     const double t0 = std::max(last_time_, spec_.start_time), t1 = std::min(t, spec_.end_time);
+    const bool level_control = spec_.level_mass > 0.0;
+    double level = 0.0;
+    if (level_control) {
+        // Serial sum in storage order: the same state gives the same decision on any thread count.
+        for (std::size_t i = 0; i < store.size(); ++i)
+            if (spec_.level_region.contains(store.position[i])) level += store.mass[i];
+        level_ = level;
+        if (level >= spec_.level_mass) {
+            // Full: nothing is owed (a real refill valve is simply closed), so no burst follows.
+            owed_mass_ = 0.0;
+            last_time_ = t;
+            return 0;
+        }
+    }
     if (t1 > t0) owed_mass_ += spec_.mass_rate * (t1 - t0);
     last_time_ = t;
     if (pending_radius_ <= 0) pending_radius_ = sizes_.sample(rng);
@@ -197,6 +211,10 @@ std::uint64_t RateInserter::step(particles::ParticleStore& store, double t, cons
     while (failures < 200) {
         const double m = particles::sphere_mass(pending_radius_, density_);
         if (owed_mass_ < m) break;
+        if (level_control && level >= spec_.level_mass) {
+            owed_mass_ = 0.0;  // the batch itself filled the region to the target
+            break;
+        }
         Vec3 x;
         if (!sample_centre(spec_.region, pending_radius_, rng, x)) break;
         x = box.wrap(x);
@@ -209,6 +227,7 @@ std::uint64_t RateInserter::step(particles::ParticleStore& store, double t, cons
         grid.add(x, pending_radius_);
         owed_mass_ -= m;
         inserted_mass_ += m;
+        if (level_control && spec_.level_region.contains(x)) level += m;
         ++inserted;
         pending_radius_ = sizes_.sample(rng);
     }

@@ -26,6 +26,7 @@
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/build_info.hpp"
 #include "screwdem/sim/case_warnings.hpp"
+#include "screwdem/sim/feed_rate_recompute.hpp"
 #include "screwdem/sim/run_summary.hpp"
 #include "screwdem/sim/simulation.hpp"
 #include "screwdem/sim/terminal_report.hpp"
@@ -85,14 +86,6 @@ std::string newest_checkpoint(const std::string& dir) {
         if (e.path().extension() == ".ckpt" && e.path().filename().string() > fs::path(best).filename().string())
             best = e.path().string();
     return best;
-}
-
-/// τ = 2π/|ω| of the first rotating mesh (the screw), 0 when nothing rotates [s].
-double rotation_period(const scene::Scene& sc) {
-    for (const auto& m : sc.meshes)
-        if (m.motion == scene::MeshWallSpec::Motion::rotate && m.angular_velocity != 0)
-            return 2 * pi / std::fabs(m.angular_velocity);
-    return 0.0;
 }
 
 /// The barrel of the first fixed mesh generated as "barrel": its cylinder x0 ≤ x ≤ x0 + L, r ≤ R_b
@@ -247,7 +240,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         cgout.load(*restart, err);  // CG windows spanning the restart keep the samples before it
         for (const char* k : {"flow.previous_id", "flow.previous_axial", "flow.plane_mass", "flow.crossing_times",
                               "flow.crossing_net_mass", "outlet.removal_times", "outlet.removal_masses", "holdup.times",
-                              "holdup.mass"})
+                              "holdup.mass", "feeder_holdup.times", "feeder_holdup.mass"})
             if (auto it = restart->arrays.find(k); it != restart->arrays.end()) restored_flow[k] = it->second;
         restored_discharge = restart->arrays.count("outlet.removal_times") > 0;
         sim.restore(std::move(*restart));
@@ -329,6 +322,13 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     if (restored_flow["holdup.times"].size() == restored_flow["holdup.mass"].size()) {
         holdup.times = restored_flow["holdup.times"];
         holdup.mass = restored_flow["holdup.mass"];
+    }
+    // The feeder's whole hold-up (hopper + barrel: every particle present), with a barrel: a hopper
+    // that fills or drains changes the feed without changing the barrel's hold-up.
+    measure::HoldUpSeries feeder_holdup;
+    if (restored_flow["feeder_holdup.times"].size() == restored_flow["feeder_holdup.mass"].size()) {
+        feeder_holdup.times = restored_flow["feeder_holdup.times"];
+        feeder_holdup.mass = restored_flow["feeder_holdup.mass"];
     }
     // Net mass through the axial planes: each sample compares every particle's axial position with
     // its position at the previous sample (periodic axes: minimum-image displacement, every image
@@ -442,6 +442,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
             extra.push_back(inside);
             holdup.times.push_back(sim.time());
             holdup.mass.push_back(inside);
+            feeder_holdup.times.push_back(sim.time());
+            feeder_holdup.mass.push_back(mass_present);
         }
         extra.insert(extra.end(), plane_mass.begin(), plane_mass.end());
         for (std::size_t k = 0; k < sim.mesh_count(); ++k) {
@@ -495,6 +497,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         c.arrays["outlet.removal_masses"] = removal_masses;
         c.arrays["holdup.times"] = holdup.times;
         c.arrays["holdup.mass"] = holdup.mass;
+        c.arrays["feeder_holdup.times"] = feeder_holdup.times;
+        c.arrays["feeder_holdup.mass"] = feeder_holdup.mass;
         c.case_text = identity;
         char name[64];
         std::snprintf(name, sizeof name, "step%012llu.ckpt", static_cast<unsigned long long>(c.step));
@@ -727,6 +731,7 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
         fo.end_time = sim.time();
         fo.rotation_period = tau;
         fo.holdup = std::move(holdup);
+        fo.feeder_holdup = std::move(feeder_holdup);
         if (tau == 0) fo.windows_in_seconds = {0.01, 0.05, 0.1};
         ff.outlets = true;
         ff.outlet = measure::summarize_feed_rate(removal_times, removal_masses, fo);

@@ -48,11 +48,10 @@ io::JsonObject feed_rate_json(const measure::FeedRateSummary& s, double tau) {
     o.set("steady", s.steady);
     if (!s.steady_note.empty()) o.set("steady_note", s.steady_note);
     o.set("start_detected", s.start_detected);
-    o.set("start_method", s.start_detected ? (s.balance.measured ? "detected: MSER-5 on the discharge rate and the hold-up"
-                                                                  : "detected: MSER-5 on the discharge rate")
-                                           : "given: output.startup_time");
+    o.set("start_method", s.start_method());
     o.set("steady_start_rate", quantity(s.detection.rate_start, "s"));
     o.set("steady_start_holdup", quantity(s.detection.holdup_start, "s"));
+    o.set("steady_start_feeder", quantity(s.detection.feeder_start, "s"));
     o.set("start_time", quantity(s.start_time, "s"));
     o.set("end_time", quantity(s.end_time, "s"));
     o.set("events", count(static_cast<std::uint64_t>(s.events)));
@@ -104,6 +103,30 @@ io::JsonObject feed_rate_json(const measure::FeedRateSummary& s, double tau) {
         b.set("imbalance_fraction",
               quantity(window && s.mean_rate != 0.0 ? s.balance.drift.value / s.mean_rate : std::nan(""), "1"));
         o.set("mass_balance", std::move(b));
+    }
+    {
+        io::JsonObject t;
+        const int n = s.trend.slope.samples;
+        t.set("slope", quantity(s.trend.slope.value, "kg/s^2"));
+        t.set("low", quantity(s.trend.tested ? s.trend.slope.low : std::nan(""), "kg/s^2"));
+        t.set("high", quantity(s.trend.tested ? s.trend.slope.high : std::nan(""), "kg/s^2"));
+        t.set("half_width", quantity(s.trend.tested ? s.trend.slope.half_width : std::nan(""), "kg/s^2"));
+        t.set("batches", count(static_cast<std::uint64_t>(std::max(0, n))));
+        t.set("change_fraction", quantity(window ? s.trend.change_fraction : std::nan(""), "1"));
+        t.set("agrees", s.trend.tested ? io::JsonValue(s.trend.agrees) : io::JsonValue());
+        o.set("trend", std::move(t));
+    }
+    if (s.feeder_balance.measured) {
+        io::JsonObject b;
+        const bool tested = std::isfinite(s.feeder_balance.drift.half_width);
+        b.set("holdup_mean", quantity(s.feeder_balance.holdup_mean, "kg"));
+        b.set("holdup_drift", quantity(s.feeder_balance.drift.value, "kg/s"));
+        b.set("holdup_drift_half_width", quantity(s.feeder_balance.drift.half_width, "kg/s"));
+        b.set("supply", quantity(s.feeder_balance.inflow, "kg/s"));
+        b.set("agrees", tested ? io::JsonValue(s.feeder_balance.agrees) : io::JsonValue());
+        b.set("imbalance_fraction",
+              quantity(window && s.mean_rate != 0.0 ? s.feeder_balance.drift.value / s.mean_rate : std::nan(""), "1"));
+        o.set("feeder_balance", std::move(b));
     }
     return o;
 }

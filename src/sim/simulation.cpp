@@ -347,6 +347,19 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
                                      " random positions hold a particle of the largest radius inside the domain and clear "
                                      "of the meshes",
                                  "move or enlarge the region (it must lie in [domain] and outside closed meshes)");
+            if (ins.level_mass > 0.0) {
+                // A target the region cannot hold keeps the valve open for ever: a constant-rate
+                // supply in disguise. Random close packing (0.64) bounds any fill of the region.
+                const double capacity = 0.64 * rho * ins.level_region.volume();
+                if (ins.level_mass > capacity)
+                    throw InputError(ins.where, "insertion.level_mass",
+                                     "level_mass " + std::to_string(ins.level_mass) +
+                                         " kg cannot be reached: level_region holds at most " + std::to_string(capacity) +
+                                         " kg of particles (solid fraction 0.64 x density " + std::to_string(rho) +
+                                         " kg/m^3 x region volume " + std::to_string(ins.level_region.volume()) + " m^3)",
+                                     "lower level_mass (a hopper heap is near solid fraction 0.6 at most), or enlarge "
+                                     "level_region");
+            }
             s.rate_inserters.emplace_back(ins, mat, rho);
         }
     }
@@ -869,6 +882,7 @@ io::Checkpoint Simulation::checkpoint() {
         c.accumulators[p + "inserted_mass"] = r.inserted_mass_ref();
         c.accumulators[p + "owed_mass"] = r.owed_mass_ref();
         c.accumulators[p + "pending_radius"] = r.pending_radius();
+        if (r.level_controlled() && std::isfinite(r.level_ref())) c.accumulators[p + "level"] = r.level_ref();
     }
     // Wall stress bins are averages over the whole run: their sums go into the checkpoint so that
     // a restarted run's averages still cover the time before the restart.
@@ -955,6 +969,7 @@ void Simulation::restore_from(const io::Checkpoint& c, particles::ParticleStore&
         r.inserted_mass_ref() = acc(p + "inserted_mass");
         r.owed_mass_ref() = acc(p + "owed_mass");
         r.pending_radius() = acc(p + "pending_radius");
+        if (c.accumulators.count(p + "level")) r.level_ref() = acc(p + "level");
     }
     s.list = {};
     s.last_stats = {};

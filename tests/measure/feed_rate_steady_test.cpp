@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -66,14 +67,16 @@ TEST(FeedRateSteady, MserSaysARampNeverBecomesSteady) {
 /// of mass m, and a barrel hold-up H∞ (1 − e^{−t/t_fill}) plus noise, sampled every 0.01 s.
 struct LateFeeder {
     double q = 0.02, m = 2e-5, tau = 0.5, t_on = 1.3, h_inf = 0.01, t_fill = 0.3, noise = 1e-4;
-    void events(double end, std::uint64_t seed, std::vector<double>& t, std::vector<double>& mass) const {
-        // Thinning (Lewis & Shedler 1979) of a Poisson process at the peak rate 1.3 Q / m.
+    /// `drift` [1/s]: the rate grows as Q (1 + drift (t − t_on)), as when the hopper fills.
+    void events(double end, std::uint64_t seed, std::vector<double>& t, std::vector<double>& mass,
+                double drift = 0.0) const {
+        // Thinning (Lewis & Shedler 1979) of a Poisson process at the peak rate.
         std::mt19937_64 rng(seed);
-        const double peak = 1.3 * q / m;
+        const double peak = 1.3 * q / m * (1.0 + std::max(0.0, drift) * (end - t_on));
         std::exponential_distribution<double> gap(peak);
         std::uniform_real_distribution<double> u(0.0, 1.0);
         for (double tk = t_on + gap(rng); tk <= end; tk += gap(rng))
-            if (u(rng) * peak <= q / m * (1.0 + 0.3 * std::sin(2 * pi * tk / tau))) {
+            if (u(rng) * peak <= q / m * (1.0 + drift * (tk - t_on)) * (1.0 + 0.3 * std::sin(2 * pi * tk / tau))) {
                 t.push_back(tk);
                 mass.push_back(m);
             }
@@ -187,6 +190,130 @@ TEST(FeedRateSteady, HoldUpDriftBreaksTheMassBalance) {
     // Without the drift the same record balances.
     o.holdup = f.holdup(20.0, 38, 0.0);
     EXPECT_TRUE(summarize_feed_rate(t, m, o).balance.agrees);
+}
+
+/// The feeder's whole hold-up: the barrel's (LateFeeder::holdup) plus a hopper that holds
+/// h0 + fill (1 − e^{−t/t_fill}) + excess · t [kg] — excess = supply − discharge [kg/s] — with noise.
+HoldUpSeries feeder_holdup(const HoldUpSeries& barrel, double h0, double fill, double t_fill, double excess,
+                           std::uint64_t seed, double noise = 1e-4) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> e(0.0, noise);
+    HoldUpSeries h = barrel;
+    for (std::size_t i = 0; i < h.times.size(); ++i)
+        h.mass[i] += h0 + fill * (1.0 - std::exp(-h.times[i] / t_fill)) + excess * h.times[i] + e(rng);
+    return h;
+}
+
+// The constant supply of the 9-s runs exceeded the discharge by 6 % (0.020 against 0.0188 kg/s):
+// the barrel's hold-up is level, but the hopper fills at 0.06 Q. The feeder's hold-up must say so
+// (MSER finds no stationary part of a ramp; its drift's interval holds 0.06 Q); with a supply that
+// matches the discharge (a level-controlled hopper: a fill transient, then level) the record is
+// steady and starts after the hopper's transient.
+TEST(FeedRateSteady, AFillingHopperIsNotSteady) {
+    const LateFeeder f;
+    std::vector<double> t, m;
+    f.events(20.0, 41, t, m);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::detect;
+    o.end_time = 20.0;
+    o.rotation_period = f.tau;
+    o.holdup = f.holdup(20.0, 42);
+    const double excess = 0.06 * f.q;
+    o.feeder_holdup = feeder_holdup(o.holdup, 0.003, 0.0, 1.0, excess, 43);
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    EXPECT_TRUE(s.detection.holdup_steady);  // the barrel alone looks steady, as in the 9-s runs
+    ASSERT_TRUE(s.feeder_balance.measured);
+    EXPECT_FALSE(s.detection.feeder_steady);
+    EXPECT_FALSE(s.steady);
+    EXPECT_NE(s.steady_note.find("feeder's hold-up"), std::string::npos) << s.steady_note;
+    // With a given start (3 s) the barrel balances, the feeder does not, and the drift's interval
+    // holds the excess supply 0.06 Q.
+    FeedRateOptions given = o;
+    given.start_up = FeedRateOptions::StartUp::given;
+    given.start_time = 3.0;
+    const FeedRateSummary g = summarize_feed_rate(t, m, given);
+    EXPECT_TRUE(g.balance.agrees);
+    EXPECT_FALSE(g.feeder_balance.agrees);
+    EXPECT_FALSE(g.steady);
+    EXPECT_NE(g.steady_note.find("supply"), std::string::npos) << g.steady_note;
+    EXPECT_LE(g.feeder_balance.drift.low, excess);
+    EXPECT_GE(g.feeder_balance.drift.high, excess);
+    // The supply by conservation: discharge + dM/dt.
+    EXPECT_NEAR(g.feeder_balance.inflow, g.mean_rate + g.feeder_balance.drift.value, 1e-15);
+
+    // Level-controlled: the hopper fills by 10 g with t_fill = 1 s, then holds. Its transient
+    // 0.01 e^{−t} falls below the noise 1e-4 at t = ln 100 = 4.6 s.
+    o.feeder_holdup = feeder_holdup(o.holdup, 0.003, 0.01, 1.0, 0.0, 43);
+    const FeedRateSummary l = summarize_feed_rate(t, m, o);
+    RecordProperty("feeder_start", std::to_string(l.detection.feeder_start));
+    EXPECT_TRUE(l.steady) << l.steady_note;
+    EXPECT_TRUE(l.feeder_balance.agrees);
+    EXPECT_GT(l.detection.feeder_start, 2.3);  // not before the transient has halved 4 times
+    EXPECT_LT(l.detection.feeder_start, 7.0);
+    EXPECT_GE(l.start_time, l.detection.feeder_start);
+}
+
+// A feed rate that rises by 10 % over the record (the hopper's head grows) while both hold-ups are
+// level: the per-revolution batch rates have a trend, and the slope's interval holds the true one,
+// Q · 0.1 / 18.7 s. MSER alone does not see a drift this slow under this noise (asserted, so the
+// test shows what the trend test adds).
+TEST(FeedRateSteady, ADriftingFeedRateIsNotSteady) {
+    const LateFeeder f;
+    const double drift = 0.1 / (20.0 - f.t_on);  // [1/s]
+    std::vector<double> t, m;
+    f.events(20.0, 44, t, m, drift);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::detect;
+    o.end_time = 20.0;
+    o.rotation_period = f.tau;
+    o.holdup = f.holdup(20.0, 45);
+    o.feeder_holdup = feeder_holdup(o.holdup, 0.003, 0.0, 1.0, 0.0, 46);
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    RecordProperty("trend", std::to_string(s.trend.slope.value));
+    RecordProperty("trend_half_width", std::to_string(s.trend.slope.half_width));
+    EXPECT_TRUE(s.detection.rate_steady);
+    EXPECT_TRUE(s.balance.agrees);
+    EXPECT_TRUE(s.feeder_balance.agrees);
+    ASSERT_TRUE(s.trend.tested);
+    EXPECT_FALSE(s.trend.agrees);
+    EXPECT_FALSE(s.steady);
+    EXPECT_NE(s.steady_note.find("feed rate drifts"), std::string::npos) << s.steady_note;
+    EXPECT_LE(s.trend.slope.low, f.q * drift);
+    EXPECT_GE(s.trend.slope.high, f.q * drift);
+    // Without the drift the same record is steady.
+    std::vector<double> t0, m0;
+    f.events(20.0, 44, t0, m0);
+    const FeedRateSummary g = summarize_feed_rate(t0, m0, o);
+    EXPECT_TRUE(g.trend.agrees);
+    EXPECT_TRUE(g.steady) << g.steady_note;
+}
+
+// The trend test's error rates on 100 records of 37 revolutions each: a stationary feed is called
+// drifting in about 5 % of records (the interval's level; 1 … 12 allowed: binomial tails below
+// 1 %), and the 10 % drift above (3.9 standard errors of the slope: 9e-4 kg/s per batch over 37
+// batches, power ≈ 97 %) is found in ≥ 85.
+TEST(FeedRateSteady, TrendTestFalseAlarmsAndPower) {
+    const LateFeeder f;
+    const int trials = 100;
+    int false_alarms = 0, found = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        FeedRateOptions o;
+        o.start_time = f.t_on;
+        o.end_time = 20.0;
+        o.rotation_period = f.tau;
+        std::vector<double> t, m;
+        f.events(20.0, 2000 + static_cast<std::uint64_t>(trial), t, m);
+        if (!summarize_feed_rate(t, m, o).trend.agrees) ++false_alarms;
+        t.clear();
+        m.clear();
+        f.events(20.0, 5000 + static_cast<std::uint64_t>(trial), t, m, 0.1 / (20.0 - f.t_on));
+        if (!summarize_feed_rate(t, m, o).trend.agrees) ++found;
+    }
+    RecordProperty("false_alarms", false_alarms);
+    RecordProperty("found", found);
+    EXPECT_GE(false_alarms, 1);
+    EXPECT_LE(false_alarms, 12);
+    EXPECT_GE(found, 85);
 }
 
 // Coverage of the mean's interval on the feeder-like discharge: 200 independent records, 95 %.

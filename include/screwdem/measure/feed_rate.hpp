@@ -53,7 +53,10 @@ struct FeedRateOptions {
     enum class StartUp { given, detect };
     StartUp start_up = StartUp::given;  ///< given start_time or detected steady state
     double origin = 0.0;                ///< start of the record, for the detection [s]
-    HoldUpSeries holdup;                ///< hold-up inside the feeder (may be empty) [s, kg]
+    HoldUpSeries holdup;                ///< hold-up inside the barrel (may be empty) [s, kg]
+    /// The feeder's whole hold-up, hopper + barrel (the mass present: inserted minus removed), may
+    /// be empty [s, kg]. A hopper that fills or drains shows here, not in the barrel.
+    HoldUpSeries feeder_holdup;
     double confidence = 0.95;           ///< level of every interval [-]
 };
 
@@ -77,6 +80,17 @@ struct MassBalance {
     Interval drift;          ///< dH/dt: slope through the batch means of the hold-up [kg/s]
     double inflow = 0.0;     ///< Q + dH/dt: mass entering the barrel per second [kg/s]
     bool agrees = false;     ///< the drift's interval contains 0 (inflow = outflow)
+};
+
+/// Trend of the feed rate over (t0, t1]: the least-squares slope of the batch rates (batches of
+/// whole revolutions, in which the flight pulsation cancels, so their residuals are nearly
+/// independent) against the batch centres, with its interval (t_{B−2}). A stationary feed has no
+/// trend; a hopper that fills or drains makes one that MSER and a level hold-up do not see.
+struct RateTrend {
+    bool tested = false;       ///< at least 3 batches (else the interval is NaN)
+    Interval slope;            ///< dQ/dt [kg/s per s]; samples = batches
+    double change_fraction = 0.0;  ///< slope (t1 − t0) / Q: relative change over the interval [-]
+    bool agrees = false;       ///< the slope's interval contains 0 (no trend)
 };
 
 /// Strongest non-zero frequency of the rate fluctuations.
@@ -111,13 +125,18 @@ struct FeedRateSummary {
     SpectrumPeak peak;        ///< dominant fluctuation frequency
     bool start_detected = false;  ///< t0 came from detect_steady_start, not from the options
     SteadyStart detection;    ///< what the detection found (run also when t0 is given)
-    /// Statistics describe a steady state: the detection found one, t0 is not before it, the mass
-    /// balance agrees (when a hold-up is given) and the mean has ≥ 2 batches.
+    /// Statistics describe a steady state: the detection found one in every series, t0 is not
+    /// before it, the barrel's and the feeder's mass balances agree (when their hold-ups are given),
+    /// the batch rates have no trend and the mean has ≥ 3 batches.
     bool steady = false;
     std::string steady_note;  ///< why not steady ("" when steady)
     double batch_length = 0.0;  ///< L_b of the batch means [s]
     Interval mean_interval;   ///< mean rate with its batch-means interval; samples = batches [kg/s]
-    MassBalance balance;      ///< hold-up drift, inflow against outflow
+    MassBalance balance;      ///< barrel hold-up drift, inflow against outflow
+    /// The feeder's whole hold-up (hopper + barrel): its drift dM/dt, and `inflow` = Q + dM/dt, the
+    /// supply (insertion) rate by conservation; agrees when supply = discharge.
+    MassBalance feeder_balance;
+    RateTrend trend;          ///< trend of the batch rates
 
     /// Flat (key, value) pairs for summary.json; keys start with `prefix` (e.g. "" or "plane_0_"):
     /// feed_rate_valid, feed_rate_events, feed_rate_total_mass_kg, feed_rate_start_time_s,
@@ -131,11 +150,18 @@ struct FeedRateSummary {
     /// feed_rate_batch_length_s, per window feed_rate_cv_ci95_{low,high}_window_<l> and
     /// feed_rate_cv_blocks_window_<l>, and with a hold-up holdup_mean_kg, holdup_drift_kg_per_s,
     /// holdup_drift_ci95_half_width_kg_per_s, feed_inflow_kg_per_s, mass_balance_agrees,
-    /// mass_balance_imbalance_fraction. "ci95" follows the confidence (ci90 at 0.9). NaN = undefined.
+    /// mass_balance_imbalance_fraction; the trend feed_rate_steady_start_feeder_s,
+    /// feed_rate_trend_kg_per_s2, feed_rate_trend_ci95_half_width_kg_per_s2,
+    /// feed_rate_trend_change_fraction, feed_rate_trend_agrees; with a feeder hold-up
+    /// feeder_holdup_mean_kg, feeder_holdup_drift_kg_per_s,
+    /// feeder_holdup_drift_ci95_half_width_kg_per_s, feeder_supply_kg_per_s, feeder_balance_agrees.
+    /// "ci95" follows the confidence (ci90 at 0.9). NaN = undefined.
     std::vector<std::pair<std::string, double>> key_values(const std::string& prefix = "") const;
     /// Text keys: feed_rate_start_method, feed_rate_note (when not valid), feed_rate_steady_note
     /// (when not steady).
     std::vector<std::pair<std::string, std::string>> text_values(const std::string& prefix = "") const;
+    /// How t0 was found: "given: output.startup_time" or "detected: MSER-5 on …" naming the series.
+    std::string start_method() const;
     double confidence = 0.95;  ///< level of the intervals [-]
 };
 

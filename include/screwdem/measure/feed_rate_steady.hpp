@@ -13,9 +13,10 @@
 /// to have reached steady state (White 1997); d is searched up to m − 5 so that the statistic never
 /// rests on a handful of batches.
 ///
-/// For a feeder the rule is applied twice — to the discharge-rate series and to the hold-up (the
-/// mass inside the barrel) — and steady state starts at the later of the two: a discharge that
-/// looks level while the barrel still fills or drains is not steady.
+/// For a feeder the rule is applied to the discharge-rate series, to the hold-up (the mass inside
+/// the barrel) and, when given, to the feeder's whole hold-up (hopper + barrel: the mass present),
+/// and steady state starts at the latest of them: a discharge that looks level while the barrel
+/// or the hopper still fills or drains is not steady.
 
 #include <cstddef>
 #include <span>
@@ -52,14 +53,17 @@ struct SteadyStart {
     double rate_bin_width = 0.0; ///< bin width of the rate series MSER ran on [s]
     bool rate_steady = false;    ///< MSER found a stationary part of the discharge rate
     bool holdup_steady = false;  ///< the same for the hold-up (true without a hold-up series)
+    double feeder_start = 0.0;   ///< MSER-5 start of the feeder's whole hold-up [s]; NaN without one
+    bool feeder_steady = true;   ///< the same for the feeder's hold-up (true without that series)
 };
 
 /// Runs MSER-5 on the discharge rate — events (times [s], masses [kg]) binned from `origin` to
 /// `end_time` at τ/16 (a batch of 5 bins spans 5/16 of a revolution, and 10 batches, the least
 /// MSER judges, fit in 3.2 revolutions), or (end − origin)/200 without rotation (τ = 0) — and on
-/// the hold-up samples in (origin, end_time].
+/// the hold-up samples in (origin, end_time], and on the samples of the feeder's whole hold-up
+/// (`feeder`, may be empty) in the same interval.
 SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
                                 const HoldUpSeries& holdup, double origin, double end_time,
-                                double rotation_period);
+                                double rotation_period, const HoldUpSeries& feeder = HoldUpSeries{});
 
 }  // namespace screwdem::measure

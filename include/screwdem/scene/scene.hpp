@@ -107,6 +107,10 @@ struct InsertionSpec {
     double mass_rate = 0.0;         ///< rate: inserted mass per second [kg/s]
     double start_time = 0.0;        ///< rate: first insertion [s]
     double end_time = 1e300;        ///< rate: last insertion [s]
+    /// rate, level-controlled supply: insert (at mass_rate) only while the mass of the particles
+    /// whose centres lie in level_region is below this target [kg]; 0 = no level control.
+    double level_mass = 0.0;
+    Region level_region;            ///< rate: where the level is measured (default: `region`)
     Vec3 velocity;                  ///< initial velocity [m/s]
     std::uint64_t seed = 1;
     SourceLocation where;

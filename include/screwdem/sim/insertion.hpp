@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -55,6 +56,16 @@ std::uint64_t clear_trial_positions(const scene::InsertionSpec& spec, const doma
                                     const ClearancePredicate& clear, std::uint64_t trials);
 
 /// Insertion at a mass rate: call every step; inserts what the elapsed time owes, in batches.
+///
+/// With spec.level_mass > 0 it is a level-controlled supply, like the level-switch refill of a
+/// feeder's hopper: at each call the mass of the particles whose centres lie in spec.level_region
+/// is measured, and mass is owed (at spec.mass_rate) only while that fill is below level_mass;
+/// once the fill reaches the target the debt is dropped and nothing is inserted. A batch also
+/// stops as soon as its own particles bring the fill to the target. At steady state the insertion
+/// thus matches the discharge on average, with mass_rate the largest refill rate (it must exceed
+/// the discharge). The decision depends on the particle state only (a serial sum in storage
+/// order), never on the clock or the thread count; the controller keeps no state beyond the owed
+/// mass and the last measured fill, both checkpointed.
 class RateInserter {
 public:
     RateInserter(const scene::InsertionSpec& spec, std::uint32_t material_index, double density);
@@ -66,12 +77,19 @@ public:
     double inserted_mass() const { return inserted_mass_; }
     /// Mass owed but not yet inserted [kg].
     double owed_mass() const { return owed_mass_; }
+    /// Level control: fill of the level region measured at the last call, before its batch [kg];
+    /// NaN without level control or before the first call.
+    double level() const { return level_; }
+    /// Level control on (spec.level_mass > 0).
+    bool level_controlled() const { return spec_.level_mass > 0.0; }
     /// State for checkpoints.
     double& last_time() { return last_time_; }
     double& inserted_mass_ref() { return inserted_mass_; }
     double& owed_mass_ref() { return owed_mass_; }
     /// Next radius to insert (drawn ahead so the owed mass compares against a real particle).
     double& pending_radius() { return pending_radius_; }
+    /// Last measured fill, for checkpoints [kg].
+    double& level_ref() { return level_; }
 
 private:
     scene::InsertionSpec spec_;
@@ -82,6 +100,7 @@ private:
     double inserted_mass_ = 0.0;
     double owed_mass_ = 0.0;
     double pending_radius_ = 0.0;
+    double level_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace screwdem::sim
