@@ -43,6 +43,10 @@ _RATE_MEMBERS = {
     "feed_rate_bin_width_s": "bin_width", "dominant_frequency_hz": "spectrum.dominant_frequency",
     "dominant_frequency_per_rotation": "spectrum.dominant_frequency_per_rotation",
     "dominant_frequency_resolution_hz": "spectrum.resolution", "dominant_frequency_relative_power": "spectrum.relative_power",
+    "feed_rate_steady_start_feeder_s": "steady_start_feeder", "feed_rate_trend_kg_per_s2": "trend.slope",
+    "feed_rate_trend_ci95_low_kg_per_s2": "trend.low", "feed_rate_trend_ci95_high_kg_per_s2": "trend.high",
+    "feed_rate_trend_ci95_half_width_kg_per_s2": "trend.half_width", "feed_rate_trend_batches": "trend.batches",
+    "feed_rate_trend_change_fraction": "trend.change_fraction", "feed_rate_trend_agrees": "trend.agrees",
 }
 # Flat name (with the window label appended) -> member of feed_rate.windows.<label>.
 _WINDOW_MEMBERS = {
@@ -55,6 +59,12 @@ _BALANCE_MEMBERS = {
     "holdup_mean_kg": "holdup_mean", "holdup_drift_kg_per_s": "holdup_drift",
     "holdup_drift_ci95_half_width_kg_per_s": "holdup_drift_half_width", "feed_inflow_kg_per_s": "inflow",
     "mass_balance_agrees": "agrees", "mass_balance_imbalance_fraction": "imbalance_fraction",
+}
+# The feeder's whole hold-up, hopper + barrel (feed_rate.feeder_balance.<member>).
+_FEEDER_MEMBERS = {
+    "feeder_holdup_mean_kg": "holdup_mean", "feeder_holdup_drift_kg_per_s": "holdup_drift",
+    "feeder_holdup_drift_ci95_half_width_kg_per_s": "holdup_drift_half_width", "feeder_supply_kg_per_s": "supply",
+    "feeder_balance_agrees": "agrees", "feeder_balance_imbalance_fraction": "imbalance_fraction",
 }
 
 
@@ -76,6 +86,8 @@ def _flat_aliases(tree):
         if flat_prefix == "":
             for flat, member in _BALANCE_MEMBERS.items():
                 aliases[flat] = f"{path}.mass_balance.{member}"
+            for flat, member in _FEEDER_MEMBERS.items():
+                aliases[flat] = f"{path}.feeder_balance.{member}"
     return aliases
 
 
@@ -157,6 +169,10 @@ QUANTITIES = {
     "feed_rate_start_time_s": ("start of the feed-rate statistics", "s"),
     "holdup_mean_kg": ("mean barrel hold-up", "kg"),
     "holdup_drift_kg_per_s": ("barrel hold-up drift dH/dt", "kg/s"),
+    "feeder_holdup_mean_kg": ("mean hold-up of the feeder (hopper + barrel)", "kg"),
+    "feeder_holdup_drift_kg_per_s": ("feeder hold-up drift dM/dt", "kg/s"),
+    "feeder_supply_kg_per_s": ("supply into the feeder (discharge + dM/dt)", "kg/s"),
+    "feed_rate_trend_kg_per_s2": ("trend of the per-batch feed rate dQ/dt", "kg/s²"),
     "dominant_frequency_hz": ("dominant frequency of the feed rate", "Hz"),
     "dominant_frequency_per_rotation": ("dominant frequency × τ", "-"),
     "rotation_period": ("rotation period τ", "s"),

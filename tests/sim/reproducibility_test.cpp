@@ -9,7 +9,8 @@
 //    (analytic step-0 force of a sheared pair: tangential damping only, no spring increment).
 // Scenes: a frictional bed (the batched Hertz–Mindlin kernel), the same with rolling resistance
 // (the composed law), a screw spinning up in a closed barrel (mesh contacts), a rate insertion
-// draining into an outlet (slots change), and the bed on two threads.
+// draining into an outlet (slots change), the same with a level-controlled supply, and the bed on
+// two threads.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -127,6 +128,9 @@ std::vector<Scenario> scenarios() {
     v.push_back({"screw spinning up in a closed barrel", screw_spinning_up(), 1, 1750, 700, {}});
     v.push_back({"rate insertion into an outlet", scene::load_case_from_string(feed_and_drain(), "drain.toml"), 1, 2000,
                  1000, {}});
+    // The level controller decides from the state alone, so watching and restarts leave it unchanged.
+    v.push_back({"level-controlled supply into an outlet",
+                 scene::load_case_from_string(test_scenes::level_feed_and_drain(), "level.toml"), 1, 2000, 1000, {}});
     v.push_back({"frictional bed on two threads",
                  scene::load_case_from_string(bed(700, "", "", 0.001, 0.0015), "bed2.toml"), 2, 3000, 500, {}});
     for (auto& c : v) {

@@ -17,8 +17,10 @@
 #include "screwdem/geometry/screw.hpp"
 #include "screwdem/io/checkpoint.hpp"
 #include "screwdem/scene/load_case.hpp"
+#include "screwdem/sim/feed_rate_recompute.hpp"
 #include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
+#include "test_scenes.hpp"
 
 using namespace screwdem;
 
@@ -656,6 +658,55 @@ end_time = 1.0
     EXPECT_NEAR(d.box_wall_force.z, -mass * 9.81, 0.02 * mass * 9.81);
 }
 
+TEST(Simulation, LevelControlledSupplyHoldsTheFillAndMatchesTheDischarge) {
+    // insertion.level_mass over a box drained through a corner outlet (level_region = the box, so
+    // the fill is the mass present). By the controller's design (sim/insertion.hpp): a batch stops
+    // once the fill reaches the target, so it overshoots by less than one particle; between two
+    // calls (1 ms) the outlet removes ~0.01 g (Beverloo, 12 mm hole, 3.5 mm beads), far less than
+    // the 0.2 g a call may refill, so the fill never falls below the target by more than the
+    // particles removed since the last call (one or two). Hence target − 2 m_max ≤ fill ≤
+    // target + m_max, and by conservation the mass inserted over any span equals the mass removed
+    // to within that band's width. A constant 0.2 kg/s (no level control) would add 0.2 kg/s × t.
+    const double target = 0.010;
+    sim::Simulation s(scene::load_case_from_string(test_scenes::level_feed_and_drain(1.0, target), "level.toml"), 1);
+    const double m_max = particles::sphere_mass(0.002, 2500.0);
+    auto present = [&s] {
+        double m = 0;
+        for (double x : s.particles().mass) m += x;
+        return m;
+    };
+    const std::uint64_t every = static_cast<std::uint64_t>(0.01 / s.dt());
+    while (present() < target - m_max && s.time() < 0.2) s.advance(every / 10 + 1);
+    ASSERT_GE(present(), target - m_max) << "the supply never brought the box to its target";
+    const double removed_a = s.remover().removed_mass(0), present_a = present();
+    double lowest = present_a, highest = present_a;
+    for (int k = 0; k < 30; ++k) {  // 0.3 s
+        s.advance(every);
+        lowest = std::min(lowest, present());
+        highest = std::max(highest, present());
+    }
+    RecordProperty("lowest_minus_target", std::to_string(lowest - target));
+    RecordProperty("highest_minus_target", std::to_string(highest - target));
+    EXPECT_GE(lowest, target - 2 * m_max);
+    EXPECT_LE(highest, target + m_max);
+    const double removed = s.remover().removed_mass(0) - removed_a;
+    const double inserted = present() + s.remover().removed_mass(0) - present_a - removed_a;  // conservation
+    EXPECT_GT(removed, 10 * m_max);  // the outlet really drained: otherwise the test shows nothing
+    EXPECT_NEAR(inserted, removed, 3 * m_max);
+}
+
+TEST(Simulation, LevelTargetAboveWhatTheRegionHoldsIsAnInputError) {
+    // The box holds at most 0.64 × 2500 kg/m³ × 4.5e-5 m³ = 0.072 kg.
+    try {
+        sim::Simulation s(scene::load_case_from_string(test_scenes::level_feed_and_drain(1.0, 0.1), "level.toml"), 1);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "insertion.level_mass");
+        EXPECT_NE(std::string(e.what()).find("cannot be reached"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("lower level_mass"), std::string::npos) << e.what();
+    }
+}
+
 TEST(Simulation, RunawayOverlapStopsTheRunNamingTheParticles) {
     // Two spheres driven into each other far faster than the contact can stop them at this dt:
     // the health check must stop the run and name both particles.
@@ -743,6 +794,32 @@ flow_planes = [0.013, 0.049]
         // particle mass over the averaging time.
         EXPECT_NEAR(rate, expected, particles::sphere_mass(0.001, 2500.0) / 0.39 + 1e-12) << plane;
     }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(RunCase, SummarizeRecomputesTheRunsOwnFeedRateStatistics) {
+    // `screwdem summarize` reads run.h5 and case.toml: on a finished run it must reproduce the
+    // feed-rate numbers the run wrote into summary.json (same events, same estimators), to the digit.
+    const auto sc = scene::load_case_from_string(test_scenes::level_feed_and_drain(0.3), "level.toml");
+    const auto dir = run_in_fresh_dir(sc, "screwdem_summarize_test");
+    std::ifstream in(dir / "summary.json");
+    const std::string js((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto group = js.find("\"feed_rate\": {");
+    ASSERT_NE(group, std::string::npos) << js;
+    auto value = [&](const std::string& member) {
+        const std::string key = "\"" + member + "\": {\"value\": ";
+        const auto at = js.find(key, group);
+        EXPECT_NE(at, std::string::npos) << member;
+        return std::stod(js.substr(at + key.size()));
+    };
+    const sim::RecomputedFeedRate r = sim::recompute_feed_rate(dir.string());
+    ASSERT_GT(r.summary.events, 20);  // the outlet drained: otherwise nothing is compared
+    EXPECT_EQ(r.summary.events, static_cast<int>(value("events")));
+    EXPECT_DOUBLE_EQ(r.summary.total_mass, value("total_mass"));
+    EXPECT_DOUBLE_EQ(r.summary.start_time, value("start_time"));
+    EXPECT_DOUBLE_EQ(r.summary.end_time, value("end_time"));
+    EXPECT_DOUBLE_EQ(r.summary.mean_rate, value("mean"));
+    EXPECT_NE(js.find(std::string("\"steady\": ") + (r.summary.steady ? "true" : "false"), group), std::string::npos);
     std::filesystem::remove_all(dir);
 }
 

@@ -50,4 +50,15 @@ rayleigh_fraction = 0.2
 end_time = )" + std::to_string(end_time) + "\n";
 }
 
+/// feed_and_drain with a level-controlled supply: the rate insertion (0.2 kg/s at most) refills
+/// only while the box holds less than `level_mass` [kg] (level_region: the whole box).
+inline std::string level_feed_and_drain(double end_time = 1.0, double level_mass = 0.010) {
+    std::string text = feed_and_drain(end_time);
+    const std::string key = "mass_rate = 0.2\n";
+    text.insert(text.find(key) + key.size(),
+                "level_mass = " + std::to_string(level_mass) +
+                    "\nlevel_region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.05] }\n");
+    return text;
+}
+
 }  // namespace screwdem::test_scenes
