@@ -15,6 +15,13 @@ option(SCREWDEM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SCREWDEM_BUILD_BENCH "Build the Google Benchmark programs in bench/" OFF)
 option(SCREWDEM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SCREWDEM_NATIVE "Compile with -march=native (not portable)" OFF)
+# MPI domain decomposition (docs/parallel.md): on when Open MPI (libopenmpi-dev) or another MPI
+# is found; OFF builds the same program with one rank (the parallel module's serial communicator).
+find_package(MPI QUIET COMPONENTS CXX)
+option(SCREWDEM_MPI "Build the MPI domain decomposition (mpirun -np N screwdem run CASE)" ${MPI_CXX_FOUND})
+if(SCREWDEM_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 # The Python module (python/) is built when Debian's pybind11 is found; OFF skips it. It is built
 # for Debian's /usr/bin/python3 (which has numpy and h5py) unless PYTHON_EXECUTABLE says otherwise.
 if(EXISTS /usr/bin/python3)
@@ -120,7 +127,14 @@ screwdem_module(integrate  DEPS particles)
 screwdem_module(io         DEPS particles scene LIBS hdf5::hdf5 ZLIB::ZLIB)
 screwdem_module(cg         DEPS particles domain)
 screwdem_module(measure    DEPS core)
-screwdem_module(sim        DEPS scene neighbour contact walls integrate io cg geometry measure)
+# parallel: the Communicator interface (serial and MPI); MPI stays private to it.
+if(SCREWDEM_MPI)
+  screwdem_module(parallel DEPS domain PRIVATE_LIBS MPI::MPI_CXX)
+  target_compile_definitions(screwdem_parallel PRIVATE SCREWDEM_HAVE_MPI=1)
+else()
+  screwdem_module(parallel DEPS domain)
+endif()
+screwdem_module(sim        DEPS scene neighbour contact walls integrate io cg geometry measure parallel)
 screwdem_module(app        DEPS sim theory LIBS CLI11::CLI11)
 
 # Version, commit, build type and compiler compiled into the program (summary.json "program",
@@ -199,6 +213,25 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME screw_model_compare_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_model_compare
            --smoke --out ${PROJECT_BINARY_DIR}/screw_model_smoke --screwdem $<TARGET_FILE:screwdem>)
   set_tests_properties(screw_model_compare_smoke PROPERTIES LABELS verification)
+  # The decomposed simulation under mpirun (tests/parallel/mpi_decomposition.cpp): 2 ranks, 3 ranks
+  # on 2 cores (--oversubscribe), and one rank without mpirun. The Open MPI root permissions are
+  # set for these tests only, never in the user's environment.
+  if(SCREWDEM_MPI)
+    add_executable(test_mpi_decomposition tests/parallel/mpi_decomposition.cpp)
+    target_link_libraries(test_mpi_decomposition PRIVATE screwdem_all GTest::gtest)
+    target_compile_definitions(test_mpi_decomposition PRIVATE SCREWDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    set(screwdem_mpi_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+    add_test(NAME mpi_decomposition_np2 COMMAND ${MPIEXEC_EXECUTABLE} -np 2 $<TARGET_FILE:test_mpi_decomposition>)
+    add_test(NAME mpi_decomposition_np3
+             COMMAND ${MPIEXEC_EXECUTABLE} -np 3 --oversubscribe $<TARGET_FILE:test_mpi_decomposition>)
+    add_test(NAME mpi_decomposition_np1 COMMAND $<TARGET_FILE:test_mpi_decomposition>)
+    add_test(NAME mpi_cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/parallel/mpi_cli_test.py
+             --binary $<TARGET_FILE:screwdem> --mpiexec ${MPIEXEC_EXECUTABLE})
+    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_decomposition_np1 mpi_cli PROPERTIES
+                         LABELS unit ENVIRONMENT "${screwdem_mpi_env}" TIMEOUT 300)
+    # Two ranks each: run them one at a time on the 2-core machine.
+    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_cli PROPERTIES RUN_SERIAL ON)
+  endif()
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test feed_rate_self_test PROPERTIES
                        ENVIRONMENT SCREWDEM_BUILD_DIR=${PROJECT_BINARY_DIR})

@@ -15,8 +15,10 @@
 #include "screwdem/core/stop.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/io/run_file.hpp"
+#include "screwdem/parallel/communicator.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/build_info.hpp"
+#include "screwdem/sim/distributed_simulation.hpp"
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
@@ -169,6 +171,9 @@ int main(int argc, char** argv) {
         opt.max_wall_seconds = max_wall;
         opt.overwrite = overwrite;
         opt.force = force;
+        // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
+        if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
+            return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);
         const int code = sim::run_case(sc, opt, std::cout, std::cerr);
         if (io::RunFile::abandoned_any()) {
             // run.h5 was given up after a failed write: the HDF5 exit handler would try to flush
@@ -180,7 +185,8 @@ int main(int argc, char** argv) {
         }
         return code;
     } catch (const InputError& e) {
-        std::cerr << e.what() << "\n";
+        // On several ranks every rank finds the same error: rank 0 reports it.
+        if (!parallel::launched_by_mpi() || parallel::world().rank() == 0) std::cerr << e.what() << "\n";
         return 2;
     } catch (const SimulationError& e) {
         std::cerr << "screwdem: simulation stopped: " << e.what() << "\n";

@@ -278,6 +278,9 @@ private:
         wall_candidates_.clear();
         if (!s.has_box_walls) return;
         wall_candidates_ = contact::wall_candidates(s.store, s.box, s.skin);
+        // Ghosts (distributed runs): their owner adds their wall forces.
+        if (s.ghost_begin < s.store.size())
+            std::erase_if(wall_candidates_, [&](std::uint32_t i) { return i >= s.ghost_begin; });
         contact::zero_far_wall_history(wall_history_, wall_candidates_, s.store.size());
     }
 

@@ -75,6 +75,9 @@ struct SimState {
     bool record_contacts = false;       ///< this step's force stage records every contact (CG, snapshot contact lists)
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step
     std::unique_ptr<Dynamics> dynamics;
+    /// Slots from here on are ghost copies of particles owned by other ranks
+    /// (DistributedSimulation): they take no box-wall contacts. Serial runs have none.
+    std::size_t ghost_begin = static_cast<std::size_t>(-1);
     contact::ContactStats last_stats, last_wall_stats;
     StageTimes timing;                  ///< wall time per stage of step() (not checkpointed)
 };

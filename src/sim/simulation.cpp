@@ -391,6 +391,8 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
 
 Simulation::~Simulation() = default;
 
+SimState& Simulation::state() { return *impl_; }
+
 namespace {
 
 void rebuild(SimState& s, bool allow_sort);

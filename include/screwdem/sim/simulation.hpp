@@ -22,6 +22,8 @@
 
 namespace screwdem::sim {
 
+struct SimState;
+
 /// Whole-system quantities at the current step.
 struct Diagnostics {
     double kinetic_energy = 0.0;     ///< Σ ½ m v² [J]
@@ -158,6 +160,9 @@ public:
     struct Impl;
 
 private:
+    friend class DistributedSimulation;  // works on the state of its rank's part (distributed_simulation.hpp)
+    /// The state the pipeline works on (for DistributedSimulation).
+    SimState& state();
     void setup(const scene::Scene& scene, int threads, const io::Checkpoint* restart);
     /// restore() with the particle arrays given separately (copied or moved out of the checkpoint).
     void restore_from(const io::Checkpoint& c, particles::ParticleStore&& particles);

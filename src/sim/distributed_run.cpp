@@ -1,0 +1,141 @@
+// `screwdem run` on several MPI ranks: the step loop of DistributedSimulation, thermo lines and
+// summary.json written by rank 0.
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <iomanip>
+
+#include "screwdem/core/error.hpp"
+#include "screwdem/io/atomic_file.hpp"
+#include "screwdem/io/json.hpp"
+#include "screwdem/sim/build_info.hpp"
+#include "screwdem/sim/distributed_simulation.hpp"
+
+namespace screwdem::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// CPU time of this process [s] (all its threads).
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+io::JsonObject diagnostics_json(const DistributedDiagnostics& g) {
+    io::JsonObject o;
+    o.set("particles", g.particles);
+    o.set("kinetic_energy", g.kinetic_energy);
+    o.set("rotational_energy", g.rotational_energy);
+    o.set("contacts", g.contacts);
+    o.set("wall_contacts", g.wall_contacts);
+    o.set("contacts_per_particle",
+          g.particles > 0 ? 2.0 * static_cast<double>(g.contacts - g.wall_contacts) / static_cast<double>(g.particles) : 0.0);
+    o.set("max_overlap_ratio", g.max_overlap_ratio);
+    o.set("momentum", std::vector<double>{g.momentum.x, g.momentum.y, g.momentum.z});
+    return o;
+}
+
+}  // namespace
+
+int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel::Communicator& comm,
+                         std::ostream& out, std::ostream& err) {
+    const std::string fix = "run with 1 rank (docs/parallel.md)";
+    if (!opt.restart_dir.empty())
+        throw InputError({opt.restart_dir}, "--restart", "restarts are not supported with several MPI ranks yet", fix);
+    if (opt.max_wall_seconds > 0)
+        throw InputError({}, "--max-wall-seconds", "a wall-time limit (it stops with a checkpoint) is not supported with several MPI ranks yet", fix);
+    check_distributed_support(sc);
+    const bool root = comm.rank() == 0;
+    const fs::path summary_path = fs::path(opt.out_dir) / "summary.json";
+    if (fs::exists(summary_path) && !opt.overwrite)
+        throw InputError({opt.out_dir}, "--out", "the output folder already holds a run (summary.json)",
+                         "choose another --out, or add --overwrite to replace it");
+    try {
+        const auto wall_start = std::chrono::steady_clock::now();
+        const double cpu_start = cpu_seconds();
+        DistributedOptions dopt;
+        dopt.threads = opt.threads;
+        DistributedSimulation sim(sc, comm, dopt);
+        const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        const auto steps = static_cast<std::uint64_t>(std::llround(sc.time.end_time / sim.dt()));
+        const std::uint64_t every = opt.thermo_every > 0 ? opt.thermo_every : std::max<std::uint64_t>(1, steps / 10);
+        const DistributedDiagnostics first = sim.diagnostics();
+        if (root) {
+            out << "screwdem: " << sc.source_file << " on " << comm.describe() << ", " << sim.threads()
+                << " OpenMP thread(s) per rank\n"
+                << "  " << first.particles << " particles, dt " << sim.dt() << " s, " << steps << " steps, law "
+                << sim.law_description() << "\n  slabs along " << "xyz"[sim.slabs().axis] << ", cuts";
+            for (const double c : sim.slabs().cut) out << ' ' << c;
+            out << " m; no run.h5 on several ranks (summary.json only)\n";
+            if (!opt.quiet) out << "  step        time [s]     particles  KE [J]        contacts  ghosts  imbalance\n";
+        }
+        auto thermo = [&](const DistributedDiagnostics& g) {
+            if (!root || opt.quiet) return;
+            out << "  " << std::setw(10) << sim.step_count() << "  " << std::setw(11) << sim.time() << "  "
+                << std::setw(9) << g.particles << "  " << std::setw(12) << g.kinetic_energy << "  " << std::setw(8)
+                << g.contacts << "  " << std::setw(6) << g.ghosts << "  " << std::setw(5) << std::setprecision(3)
+                << g.imbalance << std::setprecision(6) << "\n" << std::flush;
+        };
+        thermo(first);
+        const auto loop_start = std::chrono::steady_clock::now();
+        const double loop_cpu_start = cpu_seconds();
+        while (sim.step_count() < steps) {
+            sim.step();
+            if (sim.step_count() % every == 0 && sim.step_count() < steps) thermo(sim.diagnostics());
+        }
+        const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+        std::vector<double> cpu{cpu_seconds() - loop_cpu_start};
+        const double rank_cpu = cpu[0];
+        comm.sum(std::span<double>(cpu));
+        const DistributedDiagnostics last = sim.diagnostics();
+        thermo(last);
+        if (root) {
+            io::JsonObject s;
+            const BuildInfo& b = build_info();
+            io::JsonObject program;
+            program.set("version", b.version);
+            program.set("commit", b.commit);
+            program.set("command_line", opt.command_line);
+            s.set("program", program);
+            s.set("case", sc.source_file);
+            s.set("finished", iso8601_utc_now());
+            io::JsonObject par;
+            par.set("communicator", comm.describe());
+            par.set("ranks", comm.size());
+            par.set("threads_per_rank", sim.threads());
+            par.set("axis", sim.slabs().axis);
+            par.set("cuts", sim.slabs().cut);
+            par.set("rebuilds", static_cast<std::uint64_t>(sim.rebuild_count()));
+            par.set("migrated", last.migrated);
+            par.set("ghosts", last.ghosts);
+            par.set("imbalance", last.imbalance);
+            s.set("parallel", par);
+            s.set("steps", sim.step_count());
+            s.set("time", sim.time());
+            s.set("dt", sim.dt());
+            s.set("start", diagnostics_json(first));
+            s.set("end", diagnostics_json(last));
+            io::JsonObject timing;
+            timing.set("setup_wall_seconds", setup_seconds);
+            timing.set("loop_wall_seconds", loop_seconds);
+            timing.set("loop_cpu_seconds_rank0", rank_cpu);
+            timing.set("loop_cpu_seconds_all_ranks", cpu[0]);
+            timing.set("cpu_seconds_total", cpu_seconds() - cpu_start);
+            s.set("timing", timing);
+            fs::create_directories(opt.out_dir);
+            io::write_file_atomically(summary_path.string(), io::to_json(s));
+            out << "done: " << sim.step_count() << " steps, " << last.particles << " particles, " << last.contacts
+                << " contacts, " << loop_seconds << " s wall in the loop; " << summary_path.string() << "\n";
+        }
+        return 0;
+    } catch (const InputError&) {
+        throw;  // from the set-up: the same on every rank
+    } catch (const std::exception& e) {
+        // One rank failed (NaN, runaway overlap, a failed write): the others would wait for it.
+        err << "screwdem: simulation stopped on rank " << comm.rank() << ": " << e.what() << "\n";
+        comm.abort(1);
+    }
+    return 1;  // not reached: abort() ends the process
+}
+
+}  // namespace screwdem::sim

@@ -1,0 +1,555 @@
+#include "screwdem/sim/distributed_simulation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+#ifdef SCREWDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include "dynamics.hpp"
+#include "screwdem/core/error.hpp"
+#include "screwdem/integrate/velocity_verlet.hpp"
+#include "sim_state.hpp"
+
+namespace screwdem::sim {
+
+namespace {
+
+/// Histogram bins per rank of the work along the decomposed axis (the cut resolution is the
+/// domain length / (bins_per_rank × ranks)).
+constexpr std::size_t bins_per_rank = 128;
+
+double as_double(std::uint64_t u) { return std::bit_cast<double>(u); }
+std::uint64_t as_id(double d) { return std::bit_cast<std::uint64_t>(d); }
+
+/// Doubles per particle in a migration or new-ghost message: id, x, v, ω, R, m, 1/m, I, 1/I, material.
+constexpr std::size_t particle_record = 16;
+
+void pack_particle(const particles::ParticleStore& p, std::size_t i, std::vector<double>& out) {
+    const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
+    out.insert(out.end(), {as_double(p.id[i]), x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, p.radius[i], p.mass[i],
+                           p.inverse_mass[i], p.inertia[i], p.inverse_inertia[i], static_cast<double>(p.material[i])});
+}
+
+/// Appends the particle of record `r` (particle_record doubles); force and torque zero.
+void unpack_particle(const double* r, particles::ParticleStore& p) {
+    p.id.push_back(as_id(r[0]));
+    p.position.push_back({r[1], r[2], r[3]});
+    p.velocity.push_back({r[4], r[5], r[6]});
+    p.angular_velocity.push_back({r[7], r[8], r[9]});
+    p.force.push_back({});
+    p.torque.push_back({});
+    p.radius.push_back(r[10]);
+    p.mass.push_back(r[11]);
+    p.inverse_mass.push_back(r[12]);
+    p.inertia.push_back(r[13]);
+    p.inverse_inertia.push_back(r[14]);
+    p.material.push_back(static_cast<std::uint32_t>(r[15]));
+}
+
+/// Copies slot i of `from` onto the end of `to` (all arrays, force and torque included).
+void append_slot(const particles::ParticleStore& from, std::size_t i, particles::ParticleStore& to) {
+    to.id.push_back(from.id[i]);
+    to.position.push_back(from.position[i]);
+    to.velocity.push_back(from.velocity[i]);
+    to.angular_velocity.push_back(from.angular_velocity[i]);
+    to.force.push_back(from.force[i]);
+    to.torque.push_back(from.torque[i]);
+    to.radius.push_back(from.radius[i]);
+    to.mass.push_back(from.mass[i]);
+    to.inverse_mass.push_back(from.inverse_mass[i]);
+    to.inertia.push_back(from.inertia[i]);
+    to.inverse_inertia.push_back(from.inverse_inertia[i]);
+    to.material.push_back(from.material[i]);
+}
+
+void truncate(particles::ParticleStore& p, std::size_t n) {
+    p.id.resize(n);
+    p.position.resize(n);
+    p.velocity.resize(n);
+    p.angular_velocity.resize(n);
+    p.force.resize(n);
+    p.torque.resize(n);
+    p.radius.resize(n);
+    p.mass.resize(n);
+    p.inverse_mass.resize(n);
+    p.inertia.resize(n);
+    p.inverse_inertia.resize(n);
+    p.material.resize(n);
+}
+
+bool all_zero(const double* v, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k)
+        if (v[k] != 0.0) return false;
+    return true;
+}
+
+/// Keeps the pairs this rank evaluates: those whose particle of lower id is owned here (slot < owned).
+neighbour::NeighbourList owned_pairs(const neighbour::NeighbourList& list, const std::vector<std::uint64_t>& id,
+                                     std::size_t owned) {
+    neighbour::NeighbourList out;
+    out.offset.assign(list.offset.size(), 0);
+    out.partner.reserve(list.partner.size());
+    for (std::size_t i = 0; i + 1 < list.offset.size(); ++i) {
+        for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+            const std::uint32_t j = list.partner[k];
+            const std::size_t lower = id[i] < id[j] ? i : j;
+            if (lower < owned) out.partner.push_back(j);
+        }
+        out.offset[i + 1] = static_cast<std::uint32_t>(out.partner.size());
+    }
+    return out;
+}
+
+}  // namespace
+
+struct DistributedSimulation::State {
+    parallel::Communicator* comm = nullptr;
+    std::unique_ptr<Simulation> sim;  ///< the serial machinery; its state holds owned + ghosts
+    SimState* s = nullptr;
+    DistributedOptions options;
+    parallel::Slabs slabs;
+    double ghost_width = 0.0;         ///< 2 R_max + skin [m]
+    std::size_t owned = 0;            ///< slots [0, owned) are owned, [owned, size) ghosts
+    std::vector<std::vector<std::uint32_t>> ghost_send;  ///< owned slots copied to rank r each step
+    std::vector<std::size_t> ghost_begin;                 ///< first ghost slot received from rank r
+    std::vector<std::size_t> ghost_count;                 ///< ghosts received from rank r
+    std::vector<std::vector<double>> send, received;      ///< message buffers (kept between steps)
+    std::size_t rebuilds = 0;
+    std::uint64_t migrated = 0;       ///< particles this rank sent away
+    double imbalance = 1.0;
+    bool rotation = false;
+};
+
+void check_distributed_support(const scene::Scene& sc) {
+    const std::string fix = "run with 1 rank (without mpirun, or mpirun -np 1); docs/parallel.md lists what runs on several ranks";
+    auto refuse = [&](const SourceLocation& where, const std::string& key, const std::string& what) {
+        throw InputError(where, key, what + " is not supported with several MPI ranks yet", fix);
+    };
+    if (!sc.meshes.empty()) refuse(sc.meshes.front().where, "mesh", "a triangle-mesh wall ([[mesh]])");
+    for (const auto& ins : sc.insertions)
+        if (ins.kind == scene::InsertionSpec::Kind::rate) refuse(ins.where, "insertion.kind", "rate insertion");
+    if (!sc.outlets.empty()) refuse(sc.outlets.front().where, "outlet", "an outlet ([[outlet]])");
+    if (!sc.coarse_graining.empty()) refuse(sc.coarse_graining.front().where, "cg", "coarse-graining ([[cg]])");
+    const auto& o = sc.output;
+    if (o.snapshot_interval > 0.0) refuse(o.where, "output.snapshot_interval", "particle snapshots (run.h5)");
+    if (o.snapshot_every_steps > 0) refuse(o.where, "output.snapshot_every_steps", "particle snapshots (run.h5)");
+    if (!o.snapshot_times.empty()) refuse(o.where, "output.snapshot_times", "particle snapshots (run.h5)");
+    if (o.snapshot_force || o.snapshot_torque || o.snapshot_contacts)
+        refuse(o.where, "output.snapshot_force", "snapshot contents (run.h5)");
+    if (o.timeseries_interval > 0.0) refuse(o.where, "output.timeseries_interval", "the time series (run.h5)");
+    if (o.checkpoint_interval > 0.0) refuse(o.where, "output.checkpoint_interval", "checkpoints");
+    if (!o.flow_planes.empty()) refuse(o.where, "output.flow_planes", "flow planes");
+}
+
+DistributedSimulation::DistributedSimulation(const scene::Scene& scene, parallel::Communicator& comm,
+                                             const DistributedOptions& options)
+    : st_(std::make_unique<State>()) {
+    State& d = *st_;
+    d.comm = &comm;
+    d.options = options;
+    if (comm.size() > 1) check_distributed_support(scene);
+    d.sim = std::make_unique<Simulation>(scene, options.threads);
+    d.s = &d.sim->state();
+    SimState& s = *d.s;
+    d.rotation = s.dynamics->exerts_torque();
+    // Uniform skins: the ghost width must bound every pair of the list (kinematic skins would
+    // widen some particles' reach beyond 2 R_max + skin).
+    const double r_max = s.neighbours->max_radius();
+    s.neighbours = std::make_unique<neighbour::VerletNeighbours>(s.box, s.skin, r_max);
+    s.neighbours->track_wall_margin(s.has_box_walls);
+    d.ghost_width = s.neighbours->cutoff() * (1.0 + 1e-9);
+    const int axis = options.axis >= 0 ? options.axis : parallel::longest_axis(s.box);
+    d.slabs = parallel::equal_slabs(s.box, axis, comm.size());
+    repartition(true);
+    // Step 0's statistics for this rank's pairs; the forces stay those of the serial set-up.
+    const std::vector<Vec3> force = s.store.force, torque = s.store.torque;
+    s.last_stats = s.dynamics->forces_at_rest(s, s.last_wall_stats);
+    s.store.force = force;
+    s.store.torque = torque;
+}
+
+DistributedSimulation::~DistributedSimulation() = default;
+
+void DistributedSimulation::repartition(bool initial) {
+    State& d = *st_;
+    SimState& s = *d.s;
+    parallel::Communicator& comm = *d.comm;
+    const int P = comm.size(), me = comm.rank();
+    const int axis = d.slabs.axis;
+    // 1. Measured work along the axis: 1 per particle plus 1 per touching pair, the pair counted
+    //    at its particle of lower id (where it is evaluated). At set-up every rank holds all
+    //    particles and all pairs, so its own histogram is the global one.
+    const std::size_t n_local = initial ? s.store.size() : d.owned;
+    std::vector<std::uint64_t> work(bins_per_rank * static_cast<std::size_t>(P), 0);
+    std::vector<std::uint64_t> weight(n_local, 1);
+    {
+        const auto& x = s.store.position;
+        for (std::size_t i = 0; i + 1 < s.list.offset.size(); ++i)
+            for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
+                const std::uint32_t j = s.list.partner[k];
+                const double rs = s.store.radius[i] + s.store.radius[j];
+                if (norm2(s.box.minimum_image(x[i], x[j])) >= rs * rs) continue;
+                const std::size_t lower = s.store.id[i] < s.store.id[j] ? i : j;
+                if (lower < n_local) ++weight[lower];
+            }
+        for (std::size_t i = 0; i < n_local; ++i)
+            work[parallel::work_bin(d.slabs, x[i][axis], work.size())] += weight[i];
+    }
+    if (!initial) comm.sum(std::span<std::uint64_t>(work));
+    if (!d.options.fixed_cuts.empty()) {
+        if (static_cast<int>(d.options.fixed_cuts.size()) != P + 1)
+            throw std::invalid_argument("DistributedOptions::fixed_cuts needs ranks + 1 values");
+        d.slabs.cut = d.options.fixed_cuts;
+    } else {
+        d.slabs = parallel::balanced_slabs(s.box, axis, P, work);
+    }
+    // 2. History keyed by ids, before the slots change (this rank's pairs and its particles' walls).
+    io::Checkpoint h;
+    s.dynamics->export_history(s, h);
+    const std::uint32_t per = h.pair_history.values_per_record;
+    // 3. Owned particles only, wrapped into the box; the new owner of each.
+    truncate(s.store, n_local);
+    if (s.box.any_periodic())
+        for (auto& x : s.store.position) x = s.box.wrap(x);
+    std::vector<int> dest(n_local);
+    std::vector<double> rank_work(static_cast<std::size_t>(P), 0.0);
+    for (std::size_t i = 0; i < n_local; ++i) {
+        dest[i] = d.slabs.owner(s.store.position[i][axis]);
+        rank_work[static_cast<std::size_t>(dest[i])] += static_cast<double>(weight[i]);
+    }
+    if (!initial) comm.sum(std::span<double>(rank_work));
+    d.imbalance = parallel::imbalance(rank_work);
+    // 4. Messages: [particles][pair history][wall history], each section led by its count.
+    //    At set-up nothing travels: every rank keeps its own slab of the full set.
+    std::unordered_map<std::uint64_t, int> dest_of_id;
+    dest_of_id.reserve(n_local);
+    for (std::size_t i = 0; i < n_local; ++i) dest_of_id.emplace(s.store.id[i], dest[i]);
+    io::Checkpoint kept;
+    kept.pair_history.values_per_record = per;
+    kept.wall_history.values_per_record = h.wall_history.values_per_record;
+    std::vector<std::vector<double>> parts(P), pairs(P), walls(P);
+    std::vector<std::uint64_t> part_count(P, 0), pair_count(P, 0), wall_count(P, 0);
+    particles::ParticleStore own;
+    own.reserve(n_local);
+    for (std::size_t i = 0; i < n_local; ++i) {
+        if (dest[i] == me) {
+            append_slot(s.store, i, own);  // with its force: at set-up, the serial set-up's
+        } else if (!initial) {
+            pack_particle(s.store, i, parts[static_cast<std::size_t>(dest[i])]);
+            ++part_count[static_cast<std::size_t>(dest[i])];
+            ++d.migrated;
+        }
+    }
+    for (std::size_t e = 0; e < h.pair_history.id_a.size(); ++e) {
+        const double* v = h.pair_history.values.data() + per * e;
+        if (all_zero(v, per)) continue;  // apart: the default
+        const std::uint64_t a = h.pair_history.id_a[e], b = h.pair_history.id_b[e];
+        const auto it = dest_of_id.find(std::min(a, b));
+        if (it == dest_of_id.end()) continue;  // (set-up: a pair of ghosts-to-be; never otherwise)
+        const int r = it->second;
+        if (r == me || initial) {
+            kept.pair_history.id_a.push_back(a);
+            kept.pair_history.id_b.push_back(b);
+            kept.pair_history.values.insert(kept.pair_history.values.end(), v, v + per);
+        } else {
+            auto& m = pairs[static_cast<std::size_t>(r)];
+            m.push_back(as_double(a));
+            m.push_back(as_double(b));
+            m.insert(m.end(), v, v + per);
+            ++pair_count[static_cast<std::size_t>(r)];
+        }
+    }
+    const std::uint32_t wper = h.wall_history.values_per_record;
+    for (std::size_t e = 0; e < h.wall_history.particle_id.size(); ++e) {
+        const double* v = h.wall_history.values.data() + wper * e;
+        if (all_zero(v, wper)) continue;
+        const auto it = dest_of_id.find(h.wall_history.particle_id[e]);
+        if (it == dest_of_id.end()) continue;  // a ghost's entry: its owner has it
+        const int r = it->second;
+        if (r == me || initial) {
+            kept.wall_history.particle_id.push_back(h.wall_history.particle_id[e]);
+            kept.wall_history.wall_index.push_back(h.wall_history.wall_index[e]);
+            kept.wall_history.values.insert(kept.wall_history.values.end(), v, v + wper);
+        } else {
+            auto& m = walls[static_cast<std::size_t>(r)];
+            m.push_back(as_double(h.wall_history.particle_id[e]));
+            m.push_back(static_cast<double>(h.wall_history.wall_index[e]));
+            m.insert(m.end(), v, v + wper);
+            ++wall_count[static_cast<std::size_t>(r)];
+        }
+    }
+    if (!initial && P > 1) {
+        d.send.assign(P, {});
+        for (int r = 0; r < P; ++r) {
+            auto& m = d.send[static_cast<std::size_t>(r)];
+            m.push_back(static_cast<double>(part_count[r]));
+            m.insert(m.end(), parts[r].begin(), parts[r].end());
+            m.push_back(static_cast<double>(pair_count[r]));
+            m.insert(m.end(), pairs[r].begin(), pairs[r].end());
+            m.push_back(static_cast<double>(wall_count[r]));
+            m.insert(m.end(), walls[r].begin(), walls[r].end());
+        }
+        comm.exchange(d.send, d.received);
+        for (int r = 0; r < P; ++r) {  // rank order: deterministic slots
+            if (r == me) continue;
+            const double* m = d.received[static_cast<std::size_t>(r)].data();
+            const auto np = static_cast<std::size_t>(*m++);
+            for (std::size_t k = 0; k < np; ++k, m += particle_record) unpack_particle(m, own);
+            const auto nh = static_cast<std::size_t>(*m++);
+            for (std::size_t k = 0; k < nh; ++k, m += 2 + per) {
+                kept.pair_history.id_a.push_back(as_id(m[0]));
+                kept.pair_history.id_b.push_back(as_id(m[1]));
+                kept.pair_history.values.insert(kept.pair_history.values.end(), m + 2, m + 2 + per);
+            }
+            const auto nw = static_cast<std::size_t>(*m++);
+            for (std::size_t k = 0; k < nw; ++k, m += 2 + wper) {
+                kept.wall_history.particle_id.push_back(as_id(m[0]));
+                kept.wall_history.wall_index.push_back(static_cast<std::uint32_t>(m[1]));
+                kept.wall_history.values.insert(kept.wall_history.values.end(), m + 2, m + 2 + wper);
+            }
+        }
+    }
+    // Cell order for the pair loop's memory access (the serial engine's sort; no history in slots).
+    if (s.scene.neighbour.sort_every > 0 && own.size() > 1) own.permute(s.neighbours->cell_order(own));
+    s.store = std::move(own);
+    d.owned = s.store.size();
+    // 5. Ghosts: owned particles within the cut-off of another rank's slab.
+    d.ghost_send.assign(P, {});
+    d.ghost_begin.assign(P, d.owned);
+    d.ghost_count.assign(P, 0);
+    if (P > 1) {
+        d.send.assign(P, {});
+        for (std::size_t i = 0; i < d.owned; ++i) {
+            const double c = s.store.position[i][axis];
+            for (int r = 0; r < P; ++r)
+                if (r != me && d.slabs.distance(c, r) < d.ghost_width) {
+                    d.ghost_send[static_cast<std::size_t>(r)].push_back(static_cast<std::uint32_t>(i));
+                    pack_particle(s.store, i, d.send[static_cast<std::size_t>(r)]);
+                }
+        }
+        comm.exchange(d.send, d.received);
+        for (int r = 0; r < P; ++r) {
+            d.ghost_begin[static_cast<std::size_t>(r)] = s.store.size();
+            if (r == me) continue;
+            const auto& m = d.received[static_cast<std::size_t>(r)];
+            const std::size_t n = m.size() / particle_record;
+            for (std::size_t k = 0; k < n; ++k) unpack_particle(m.data() + k * particle_record, s.store);
+            d.ghost_count[static_cast<std::size_t>(r)] = n;
+        }
+    }
+    s.ghost_begin = d.owned;
+    // 6. The list of this rank's pairs, and their history by id.
+    neighbour::NeighbourList full;
+    s.neighbours->build(s.store, full);
+    s.list = owned_pairs(full, s.store.id, d.owned);
+    s.dynamics->import_history(s, kept);
+    s.displacement_bound = 0.0;
+    if (!initial) ++d.rebuilds;
+}
+
+void DistributedSimulation::update_ghosts() {
+    State& d = *st_;
+    SimState& s = *d.s;
+    const int P = d.comm->size();
+    if (P == 1) return;
+    const std::size_t rec = d.rotation ? 9 : 6;
+    d.send.resize(P);
+    for (int r = 0; r < P; ++r) {
+        auto& m = d.send[static_cast<std::size_t>(r)];
+        m.clear();
+        for (const std::uint32_t i : d.ghost_send[static_cast<std::size_t>(r)]) {
+            const Vec3 &x = s.store.position[i], &v = s.store.velocity[i];
+            m.insert(m.end(), {x.x, x.y, x.z, v.x, v.y, v.z});
+            if (d.rotation) {
+                const Vec3& w = s.store.angular_velocity[i];
+                m.insert(m.end(), {w.x, w.y, w.z});
+            }
+        }
+    }
+    d.received.resize(P);
+    for (int r = 0; r < P; ++r) d.received[static_cast<std::size_t>(r)].resize(rec * d.ghost_count[static_cast<std::size_t>(r)]);
+    d.comm->exchange(d.send, d.received, /*known_counts=*/true);
+    for (int r = 0; r < P; ++r) {
+        if (r == d.comm->rank()) continue;
+        const double* m = d.received[static_cast<std::size_t>(r)].data();
+        const std::size_t b = d.ghost_begin[static_cast<std::size_t>(r)];
+        for (std::size_t k = 0; k < d.ghost_count[static_cast<std::size_t>(r)]; ++k, m += rec) {
+            s.store.position[b + k] = {m[0], m[1], m[2]};
+            s.store.velocity[b + k] = {m[3], m[4], m[5]};
+            if (d.rotation) s.store.angular_velocity[b + k] = {m[6], m[7], m[8]};
+        }
+    }
+}
+
+void DistributedSimulation::return_ghost_forces() {
+    State& d = *st_;
+    SimState& s = *d.s;
+    const int P = d.comm->size(), me = d.comm->rank();
+    if (P == 1) return;
+    const std::size_t rec = d.rotation ? 6 : 3;
+    d.send.resize(P);
+    for (int r = 0; r < P; ++r) {
+        auto& m = d.send[static_cast<std::size_t>(r)];
+        m.clear();
+        if (r == me) continue;
+        const std::size_t b = d.ghost_begin[static_cast<std::size_t>(r)];
+        for (std::size_t k = 0; k < d.ghost_count[static_cast<std::size_t>(r)]; ++k) {
+            const Vec3& f = s.store.force[b + k];
+            m.insert(m.end(), {f.x, f.y, f.z});
+            if (d.rotation) {
+                const Vec3& t = s.store.torque[b + k];
+                m.insert(m.end(), {t.x, t.y, t.z});
+            }
+        }
+    }
+    d.received.resize(P);
+    for (int r = 0; r < P; ++r)
+        d.received[static_cast<std::size_t>(r)].resize(r == me ? 0 : rec * d.ghost_send[static_cast<std::size_t>(r)].size());
+    d.comm->exchange(d.send, d.received, /*known_counts=*/true);
+    for (int r = 0; r < P; ++r) {  // rank order: the same sum on every rerun
+        if (r == me) continue;
+        const double* m = d.received[static_cast<std::size_t>(r)].data();
+        for (const std::uint32_t i : d.ghost_send[static_cast<std::size_t>(r)]) {
+            s.store.force[i] += Vec3{m[0], m[1], m[2]};
+            if (d.rotation) s.store.torque[i] += Vec3{m[3], m[4], m[5]};
+            m += rec;
+        }
+    }
+}
+
+void DistributedSimulation::step() {
+    State& d = *st_;
+    SimState& s = *d.s;
+#ifdef SCREWDEM_HAVE_OPENMP
+    if (omp_get_max_threads() != s.threads) omp_set_num_threads(s.threads);
+#endif
+    // The serial step's integration (Simulation::step): the opening half kick merged with the
+    // last step's closing one, forces and torques zeroed in the same pass. Ghosts are kicked too
+    // (harmless: their state is overwritten below) so that their forces are zeroed as well.
+    const double first_kick = s.closing_kick_pending ? s.dt : 0.5 * s.dt;
+    s.closing_kick_pending = false;
+    integrate::kick_drift(s.store, first_kick, s.dt, s.scene.gravity, s.effects.gravity, d.rotation,
+                          /*clear_forces=*/true);
+    ++s.step;
+    s.time = static_cast<double>(s.step) * s.dt;
+    // One decision for all ranks: a rebuild anywhere is a repartition everywhere.
+    double rebuild = s.neighbours->needs_rebuild(s.store) ? 1.0 : 0.0;
+    d.comm->max(std::span<double>(&rebuild, 1));
+    bool cleared = true;
+    if (rebuild > 0.0) {
+        repartition(false);
+        cleared = false;  // migrated and new ghost slots: forces zeroed by the force stage
+    } else {
+        update_ghosts();
+    }
+    s.last_stats = s.dynamics->forces(s, false, s.last_wall_stats, cleared);
+    return_ghost_forces();
+    s.closing_kick_pending = true;
+    if (s.step % 100 == 0) check_health();
+}
+
+void DistributedSimulation::advance(std::uint64_t n) {
+    for (std::uint64_t k = 0; k < n; ++k) step();
+}
+
+double DistributedSimulation::time() const { return st_->s->time; }
+std::uint64_t DistributedSimulation::step_count() const { return st_->s->step; }
+double DistributedSimulation::dt() const { return st_->s->dt; }
+std::size_t DistributedSimulation::owned_count() const { return st_->owned; }
+std::size_t DistributedSimulation::ghost_count() const { return st_->s->store.size() - st_->owned; }
+std::size_t DistributedSimulation::rebuild_count() const { return st_->rebuilds; }
+const parallel::Slabs& DistributedSimulation::slabs() const { return st_->slabs; }
+std::string DistributedSimulation::law_description() const { return st_->s->dynamics->describe(); }
+int DistributedSimulation::threads() const { return st_->s->threads; }
+parallel::Communicator& DistributedSimulation::communicator() const { return *st_->comm; }
+
+particles::ParticleStore DistributedSimulation::owned_at_full_step() const {
+    const State& d = *st_;
+    const SimState& s = *d.s;
+    particles::ParticleStore p;
+    p.reserve(d.owned);
+    for (std::size_t i = 0; i < d.owned; ++i) append_slot(s.store, i, p);
+    // The closing half kick on a copy: looking does not change the run (as Simulation::particles()).
+    if (s.closing_kick_pending) integrate::kick(p, 0.5 * s.dt, s.scene.gravity, s.effects.gravity, d.rotation);
+    return p;
+}
+
+DistributedDiagnostics DistributedSimulation::diagnostics() const {
+    const State& d = *st_;
+    const SimState& s = *d.s;
+    const particles::ParticleStore p = owned_at_full_step();
+    std::vector<double> sums(6, 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        sums[0] += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+        sums[1] += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
+        sums[2] += p.mass[i] * p.velocity[i].x;
+        sums[3] += p.mass[i] * p.velocity[i].y;
+        sums[4] += p.mass[i] * p.velocity[i].z;
+    }
+    d.comm->sum(std::span<double>(sums));
+    std::vector<std::uint64_t> counts{d.owned, s.last_stats.contacts, s.last_wall_stats.contacts,
+                                      s.store.size() - d.owned, d.migrated};
+    d.comm->sum(std::span<std::uint64_t>(counts));
+    double mx = s.last_stats.max_overlap_ratio;
+    d.comm->max(std::span<double>(&mx, 1));
+    DistributedDiagnostics out;
+    out.kinetic_energy = sums[0];
+    out.rotational_energy = sums[1];
+    out.momentum = {sums[2], sums[3], sums[4]};
+    out.particles = counts[0];
+    out.contacts = counts[1];
+    out.wall_contacts = counts[2];
+    out.ghosts = counts[3];
+    out.migrated = counts[4];
+    out.max_overlap_ratio = mx;
+    out.imbalance = d.imbalance;
+    return out;
+}
+
+particles::ParticleStore DistributedSimulation::gather() const {
+    const State& d = *st_;
+    parallel::Communicator& comm = *d.comm;
+    const particles::ParticleStore p = owned_at_full_step();
+    constexpr std::size_t rec = particle_record + 6;
+    std::vector<std::vector<double>> send(comm.size()), received;
+    auto& m = send[0];
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        pack_particle(p, i, m);
+        m.insert(m.end(), {p.force[i].x, p.force[i].y, p.force[i].z, p.torque[i].x, p.torque[i].y, p.torque[i].z});
+    }
+    comm.exchange(send, received);
+    particles::ParticleStore all;
+    if (comm.rank() != 0) return all;
+    for (const auto& r : received)
+        for (std::size_t k = 0; k + rec <= r.size(); k += rec) {
+            unpack_particle(r.data() + k, all);
+            const double* f = r.data() + k + particle_record;
+            all.force.back() = {f[0], f[1], f[2]};
+            all.torque.back() = {f[3], f[4], f[5]};
+        }
+    std::vector<std::uint32_t> order(all.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::uint32_t>(k);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return all.id[a] < all.id[b]; });
+    all.permute(order);
+    return all;
+}
+
+void DistributedSimulation::check_health() const {
+    const State& d = *st_;
+    const SimState& s = *d.s;
+    for (std::size_t i = 0; i < d.owned; ++i) {
+        if (is_finite(s.store.position[i]) && is_finite(s.store.velocity[i])) continue;
+        std::ostringstream m;
+        m << "particle id " << s.store.id[i] << " (rank " << d.comm->rank() << ") has a non-finite position or velocity at step "
+          << s.step << " (t = " << s.time << " s). Likely cause: the time step " << s.dt
+          << " s is too large for the contact stiffness (stability limit " << s.scales.stability_limit << " s).";
+        throw SimulationError(m.str());
+    }
+}
+
+}  // namespace screwdem::sim
