@@ -54,7 +54,7 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
         const auto wall_start = std::chrono::steady_clock::now();
         const double cpu_start = cpu_seconds();
         DistributedOptions dopt;
-        dopt.threads = opt.threads;
+        dopt.threads = opt.threads > 0 ? opt.threads : 1;  // ranks fill the cores; threads only when asked
         DistributedSimulation sim(sc, comm, dopt);
         const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
         const auto steps = static_cast<std::uint64_t>(std::llround(sc.time.end_time / sim.dt()));

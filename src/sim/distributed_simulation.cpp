@@ -437,15 +437,15 @@ void DistributedSimulation::step() {
                           /*clear_forces=*/true);
     ++s.step;
     s.time = static_cast<double>(s.step) * s.dt;
-    // One decision for all ranks: a rebuild anywhere is a repartition everywhere.
+    // Ghosts first, so that the displacement criterion sees their true positions; one decision
+    // for all ranks: a rebuild anywhere is a repartition everywhere.
+    update_ghosts();
     double rebuild = s.neighbours->needs_rebuild(s.store) ? 1.0 : 0.0;
     d.comm->max(std::span<double>(&rebuild, 1));
     bool cleared = true;
     if (rebuild > 0.0) {
         repartition(false);
         cleared = false;  // migrated and new ghost slots: forces zeroed by the force stage
-    } else {
-        update_ghosts();
     }
     s.last_stats = s.dynamics->forces(s, false, s.last_wall_stats, cleared);
     return_ghost_forces();

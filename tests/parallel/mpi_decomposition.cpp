@@ -154,6 +154,62 @@ TEST(Distributed, PairStraddlingACutGetsTheSerialForce) {
     }
 }
 
+TEST(Distributed, ContactHistoryTravelsWithMigratingParticles) {
+    // A ring of three beads closed through the periodic x axis (each pair overlapping 1 µm), on
+    // the floor, sliding along x at 0.3 m/s with different spins (μ = 0.5): the pairs' tangential
+    // springs and the floor's wall history are loaded while the beads cross the cuts together,
+    // carrying the history of their pairs (each at its bead of lower id). A history lost or
+    // garbled in a migration changes the next step's tangential force far beyond rounding.
+    const double R = 0.002, L = 6 * R - 3e-6;
+    std::vector<std::array<double, 10>> rows;
+    const double spin[3] = {0.0, 60.0, -40.0};
+    for (int k = 0; k < 3; ++k) rows.push_back({{0.002 + k * L / 3, 0.01, R - 1e-6, R, 0.3, 0.0, 0.0, 0.0, spin[k], 0.0}});
+    const std::string csv = write_particles("ring", rows);
+    std::ostringstream dom;
+    dom.precision(17);
+    dom << "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [" << L << ", 0.02, 0.02]\nboundary = [\"periodic\", \"walls\", \"walls\"]\n"
+        << "wall_material = \"glass\"\ngravity = [0.0, 0.0, -9.81]\n";
+    const std::string text = case_text(dom.str(), "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
+                                       "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n",
+                                       "[time]\ndt = 2e-5\nend_time = 1.0\n");
+    const scene::Scene sc = scene::load_case_from_string(text, scratch("ring.toml"));
+    sim::DistributedOptions o;
+    o.axis = 0;  // along the sliding direction
+    for (int r = 0; r <= ranks(); ++r) o.fixed_cuts.push_back(L * r / ranks());
+    sim::DistributedSimulation par(sc, comm(), o);
+    std::unique_ptr<sim::Simulation> ser;
+    if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
+    const domain::Box box = sc.box;
+    double worst_velocity = 0.0, worst_spin = 0.0;
+    int all_touching = 0, samples = 0;
+    for (int block = 0; block < 50; ++block) {
+        par.advance(100);
+        const particles::ParticleStore g = par.gather();
+        if (!root()) continue;
+        ser->advance(100);
+        const particles::ParticleStore s = by_id(ser->particles());
+        ++samples;
+        bool touching = true;
+        for (int i = 0; i < 3; ++i)
+            touching = touching && norm(box.minimum_image(s.position[i], s.position[(i + 1) % 3])) < 2 * R;
+        all_touching += touching;
+        worst_velocity = std::max(worst_velocity, max_difference(g.velocity, s.velocity));
+        worst_spin = std::max(worst_spin, max_difference(g.angular_velocity, s.angular_velocity) * R);
+    }
+    const sim::DistributedDiagnostics d = par.diagnostics();
+    if (root()) {
+        std::printf("[ring, %d ranks] all three pairs touching in %d of %d samples, %llu migrations, max |dv| %.3e m/s, "
+                    "max R|dw| %.3e m/s\n",
+                    ranks(), all_touching, samples, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin);
+        EXPECT_GE(all_touching, 40);  // persistent contacts (the ring breathes: a few samples apart)
+        if (ranks() > 1) {
+            EXPECT_GE(d.migrated, 6u);  // the beads crossed cuts, while touching
+        }
+        EXPECT_LE(worst_velocity, 1e-12);
+        EXPECT_LE(worst_spin, 1e-12);
+    }
+}
+
 TEST(Distributed, ChungOoiHertzImpactAcrossACut) {
     // Chung & Ooi test 1 (glass, R = 0.01 m, 10 m/s each way) with the contact on the cut x = 0,
     // dt = t_H / 2000 as the serial test; Hertz theory as there (Johnson 1985, §11.4).
