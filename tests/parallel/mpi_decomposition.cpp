@@ -111,12 +111,15 @@ std::vector<double> cuts_at(double lo, double at, double hi) {
 
 TEST(Distributed, PairStraddlingACutGetsTheSerialForce) {
     // Two beads (R = 2 mm) closing obliquely across the cut x = 0.05 (spinning, μ = 0.5): the
-    // normal, tangential (history) and rolling-free torque paths all cross the cut. The pair is
-    // evaluated on rank 0 (it owns id 1, the lower id); rank 1 receives the force on id 2.
+    // normal, tangential (history) and torque paths all cross the cut. The pair is evaluated on
+    // rank 0 (it owns id 1, the lower id); rank 1 receives the force on id 2. A third bead hits
+    // id 2 from behind on rank 1 meanwhile, so id 2's motion is known on rank 0 only through the
+    // ghost exchange (with two beads alone, a ghost integrated locally would follow its owner).
     const double R = 0.002;
     const std::string csv = write_particles(
         "pair", {{{0.05 - R - 1e-4, 0.02, 0.02, R, 0.2, 0.05, 0.0, 0.0, 0.0, 30.0}},
-                 {{0.05 + R + 1e-4, 0.02, 0.0203, R, -0.2, -0.05, 0.01, 10.0, 0.0, 0.0}}});
+                 {{0.05 + R + 1e-4, 0.02, 0.0203, R, -0.2, -0.05, 0.01, 10.0, 0.0, 0.0}},
+                 {{0.05 + 3 * R + 3e-4, 0.0205, 0.0201, R, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0}}});
     const std::string text = case_text(
         "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.04, 0.04]\nboundary = \"open\"\ngravity = [0.0, 0.0, 0.0]\n",
         "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
@@ -135,7 +138,7 @@ TEST(Distributed, PairStraddlingACutGetsTheSerialForce) {
         if (!root()) continue;
         ser->advance(25);
         const particles::ParticleStore s = by_id(ser->particles());
-        ASSERT_EQ(g.size(), 2u);
+        ASSERT_EQ(g.size(), 3u);
         if (ranks() > 1) {
             EXPECT_EQ(par.owned_count(), 1u);  // rank 0 owns id 1 only: the pair straddles the cut
         }
@@ -155,55 +158,51 @@ TEST(Distributed, PairStraddlingACutGetsTheSerialForce) {
 }
 
 TEST(Distributed, ContactHistoryTravelsWithMigratingParticles) {
-    // A ring of three beads closed through the periodic x axis (each pair overlapping 1 µm), on
-    // the floor, sliding along x at 0.3 m/s with different spins (μ = 0.5): the pairs' tangential
-    // springs and the floor's wall history are loaded while the beads cross the cuts together,
-    // carrying the history of their pairs (each at its bead of lower id). A history lost or
-    // garbled in a migration changes the next step's tangential force far beyond rounding.
-    const double R = 0.002, L = 6 * R - 3e-6;
-    std::vector<std::array<double, 10>> rows;
-    const double spin[3] = {0.0, 60.0, -40.0};
-    for (int k = 0; k < 3; ++k) rows.push_back({{0.002 + k * L / 3, 0.01, R - 1e-6, R, 0.3, 0.0, 0.0, 0.0, spin[k], 0.0}});
-    const std::string csv = write_particles("ring", rows);
-    std::ostringstream dom;
-    dom.precision(17);
-    dom << "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [" << L << ", 0.02, 0.02]\nboundary = [\"periodic\", \"walls\", \"walls\"]\n"
-        << "wall_material = \"glass\"\ngravity = [0.0, 0.0, -9.81]\n";
-    const std::string text = case_text(dom.str(), "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
-                                       "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n",
-                                       "[time]\ndt = 2e-5\nend_time = 1.0\n");
-    const scene::Scene sc = scene::load_case_from_string(text, scratch("ring.toml"));
+    // A slow oblique collision (0.02 m/s normal, 0.004 m/s tangential, μ = 0.5: the contact
+    // sticks) of two beads that both move along x at 0.5 m/s: id 1 (which holds the pair's
+    // history) crosses the cut x = 0.05 in the middle of the ~1 ms contact, so the pair moves
+    // from rank 0 to rank 1 with its tangential spring loaded. A history lost or garbled in a
+    // migration changes the next step's tangential force far beyond rounding.
+    const double R = 0.002, va = 0.51, vb = 0.49;
+    const double xa = 0.05 - va * 0.003;  // at the cut 3 ms in, the contact lasting ~2.5-3.6 ms
+    const std::string csv = write_particles(
+        "oblique", {{{xa, 0.02, 0.02, R, va, 0.0, 0.002, 0.0, 0.0, 0.0}},
+                    {{xa + 2 * R + 5e-5, 0.02, 0.0202, R, vb, 0.0, -0.002, 0.0, 0.0, 0.0}}});
+    const std::string text = case_text(
+        "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.04, 0.04]\nboundary = \"open\"\ngravity = [0.0, 0.0, 0.0]\n",
+        "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
+        "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n", "[time]\ndt = 1e-5\nend_time = 0.01\n");
+    const scene::Scene sc = scene::load_case_from_string(text, scratch("oblique.toml"));
     sim::DistributedOptions o;
-    o.axis = 0;  // along the sliding direction
-    for (int r = 0; r <= ranks(); ++r) o.fixed_cuts.push_back(L * r / ranks());
+    o.fixed_cuts = cuts_at(0.0, 0.05, 0.1);
     sim::DistributedSimulation par(sc, comm(), o);
     std::unique_ptr<sim::Simulation> ser;
     if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
-    const domain::Box box = sc.box;
-    double worst_velocity = 0.0, worst_spin = 0.0;
-    int all_touching = 0, samples = 0;
-    for (int block = 0; block < 50; ++block) {
-        par.advance(100);
+    double worst_velocity = 0.0, worst_spin = 0.0, peak_tangential = 0.0;
+    int touching = 0;
+    for (int k = 0; k < 600; ++k) {
+        par.step();
         const particles::ParticleStore g = par.gather();
         if (!root()) continue;
-        ser->advance(100);
+        ser->step();
         const particles::ParticleStore s = by_id(ser->particles());
-        ++samples;
-        bool touching = true;
-        for (int i = 0; i < 3; ++i)
-            touching = touching && norm(box.minimum_image(s.position[i], s.position[(i + 1) % 3])) < 2 * R;
-        all_touching += touching;
+        const Vec3 n = (s.position[1] - s.position[0]) / norm(s.position[1] - s.position[0]);
+        if (norm(s.position[1] - s.position[0]) < 2 * R) {
+            ++touching;
+            peak_tangential = std::max(peak_tangential, norm(s.force[0] - n * dot(s.force[0], n)));
+        }
         worst_velocity = std::max(worst_velocity, max_difference(g.velocity, s.velocity));
         worst_spin = std::max(worst_spin, max_difference(g.angular_velocity, s.angular_velocity) * R);
     }
     const sim::DistributedDiagnostics d = par.diagnostics();
     if (root()) {
-        std::printf("[ring, %d ranks] all three pairs touching in %d of %d samples, %llu migrations, max |dv| %.3e m/s, "
-                    "max R|dw| %.3e m/s\n",
-                    ranks(), all_touching, samples, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin);
-        EXPECT_GE(all_touching, 40);  // persistent contacts (the ring breathes: a few samples apart)
+        std::printf("[oblique pair migrating, %d ranks] %d steps in contact, peak tangential force %.3e N, %llu migrations, "
+                    "max |dv| %.3e m/s, max R|dw| %.3e m/s\n",
+                    ranks(), touching, peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin);
+        EXPECT_GT(touching, 50);
+        EXPECT_GT(peak_tangential, 0.0);
         if (ranks() > 1) {
-            EXPECT_GE(d.migrated, 6u);  // the beads crossed cuts, while touching
+            EXPECT_EQ(d.migrated, 1u);  // id 1 crossed the cut (id 2 stays on rank 1)
         }
         EXPECT_LE(worst_velocity, 1e-12);
         EXPECT_LE(worst_spin, 1e-12);
