@@ -171,6 +171,11 @@ int main(int argc, char** argv) {
         opt.max_wall_seconds = max_wall;
         opt.overwrite = overwrite;
         opt.force = force;
+        // mpirun -np N with a build without MPI would run N copies of the whole case into one folder.
+        if (!parallel::mpi_built() && parallel::launched_size() > 1)
+            throw InputError({}, "mpirun", "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
+                                               std::to_string(parallel::launched_size()) + " copies of the whole run",
+                             "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
         // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
         if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
             return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);

@@ -1,6 +1,7 @@
 #include "screwdem/parallel/communicator.hpp"
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 
@@ -36,6 +37,12 @@ bool launched_by_mpi() {
     for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
         if (std::getenv(v) != nullptr) return true;
     return false;
+}
+
+int launched_size() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+        if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
+    return 1;
 }
 
 Communicator& world() {

@@ -67,6 +67,10 @@ bool mpi_built();
 /// initialises MPI, so the serial program stays exactly what it was (and runs as root).
 bool launched_by_mpi();
 
+/// Number of processes the MPI launcher started (OMPI_COMM_WORLD_SIZE or PMI_SIZE; 1 when not
+/// launched by one, or when the launcher does not say).
+int launched_size();
+
 /// The process-wide communicator: MPI_COMM_WORLD when the build has MPI and the process was
 /// launched by an MPI launcher (MPI is initialised on the first call, with threads funnelled
 /// for OpenMP inside each rank, and finalised at exit), else a SerialCommunicator.
