@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@
 #include "screwdem/parallel/slab_decomposition.hpp"
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/scene/scene.hpp"
+#include "screwdem/sim/run.hpp"
 #include "screwdem/sim/simulation.hpp"
 
 namespace screwdem::sim {
@@ -95,14 +97,6 @@ private:
     particles::ParticleStore owned_at_full_step() const;
     std::unique_ptr<State> st_;
 };
-
-}  // namespace screwdem::sim
-
-#include <ostream>
-
-#include "screwdem/sim/run.hpp"
-
-namespace screwdem::sim {
 
 /// `screwdem run` on the ranks of `comm` (docs/parallel.md): runs the case to its end time,
 /// printing thermo lines and writing <out>/summary.json from rank 0 (no run.h5 yet). Returns the
