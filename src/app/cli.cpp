@@ -17,9 +17,11 @@
 #include "screwdem/core/stop.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/io/run_file.hpp"
+#include "screwdem/parallel/communicator.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/accuracy_advice.hpp"
 #include "screwdem/sim/build_info.hpp"
+#include "screwdem/sim/distributed_simulation.hpp"
 #include "screwdem/sim/feed_rate_recompute.hpp"
 #include "screwdem/sim/memory_check.hpp"
 #include "screwdem/sim/run.hpp"
@@ -204,6 +206,14 @@ int main(int argc, char** argv) {
         opt.max_wall_seconds = max_wall;
         opt.overwrite = overwrite;
         opt.force = force;
+        // mpirun -np N with a build without MPI would run N copies of the whole case into one folder.
+        if (!parallel::mpi_built() && parallel::launched_size() > 1)
+            throw InputError({}, "mpirun", "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
+                                               std::to_string(parallel::launched_size()) + " copies of the whole run",
+                             "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
+        // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
+        if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
+            return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);
         const int code = sim::run_case(sc, opt, std::cout, std::cerr);
         if (io::RunFile::abandoned_any()) {
             // run.h5 was given up after a failed write: the HDF5 exit handler would try to flush
@@ -215,7 +225,8 @@ int main(int argc, char** argv) {
         }
         return code;
     } catch (const InputError& e) {
-        std::cerr << e.what() << "\n";
+        // On several ranks every rank finds the same error: rank 0 reports it.
+        if (!parallel::launched_by_mpi() || parallel::world().rank() == 0) std::cerr << e.what() << "\n";
         return 2;
     } catch (const SimulationError& e) {
         std::cerr << "screwdem: simulation stopped: " << e.what() << "\n";

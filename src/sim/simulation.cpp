@@ -405,6 +405,8 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
 
 Simulation::~Simulation() = default;
 
+SimState& Simulation::state() { return *impl_; }
+
 namespace {
 
 /// Full rebuild; with allow_sort the particles are sorted by cell first when a locality check is
