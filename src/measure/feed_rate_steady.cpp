@@ -8,7 +8,7 @@
 
 namespace screwdem::measure {
 
-MserResult mser_truncation(std::span<const double> series, std::size_t batch) {
+MserResult mser_truncation(std::span<const double> series, std::size_t batch, std::size_t min_tail) {
     MserResult r;
     r.samples = series.size();
     r.statistic = std::numeric_limits<double>::quiet_NaN();
@@ -34,7 +34,8 @@ MserResult mser_truncation(std::span<const double> series, std::size_t batch) {
         const double left = static_cast<double>(m - k);
         stat[k] = std::max(0.0, s2 - s1 * s1 / left) / (left * left);
     }
-    for (std::size_t d = 0; d + 5 <= m; ++d)
+    const std::size_t tail = std::max<std::size_t>(5, min_tail);
+    for (std::size_t d = 0; d + tail <= m; ++d)
         if (stat[d] < best) {
             best = stat[d];
             best_d = d;
@@ -47,15 +48,21 @@ MserResult mser_truncation(std::span<const double> series, std::size_t batch) {
 
 namespace {
 
-/// MSER-5 on the samples of `h` in (origin, end]: (steady, start time).
-std::pair<bool, double> holdup_start(const HoldUpSeries& h, double origin, double end) {
+/// MSER-5 on the samples of `h` in (origin, end]: (steady, start time); with a rotation the
+/// truncation leaves at least two revolutions of samples (see detect_steady_start).
+std::pair<bool, double> holdup_start(const HoldUpSeries& h, double origin, double end, double rotation_period) {
     std::vector<double> t, m;
     for (std::size_t i = 0; i < h.times.size() && i < h.mass.size(); ++i)
         if (h.times[i] > origin && h.times[i] <= end) {
             t.push_back(h.times[i]);
             m.push_back(h.mass[i]);
         }
-    const MserResult r = mser_truncation(m, 5);
+    std::size_t tail = 5;
+    if (rotation_period > 0.0 && t.size() >= 2) {
+        const double sample = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+        if (sample > 0.0) tail = static_cast<std::size_t>(std::ceil(2.0 * rotation_period / (5.0 * sample)));
+    }
+    const MserResult r = mser_truncation(m, 5, tail);
     // The first kept sample opens the stationary part; without a truncation it starts at origin.
     return {r.steady, r.truncation > 0 && r.truncation < t.size() ? t[r.truncation - 1] : origin};
 }
@@ -86,11 +93,11 @@ SteadyStart detect_steady_start(std::span<const double> times, std::span<const d
     s.rate_start = origin + static_cast<double>(mr.truncation) * width;
     s.start_time = s.rate_start;
     if (!holdup.empty()) {
-        std::tie(s.holdup_steady, s.holdup_start) = holdup_start(holdup, origin, end_time);
+        std::tie(s.holdup_steady, s.holdup_start) = holdup_start(holdup, origin, end_time, rotation_period);
         s.start_time = std::max(s.start_time, s.holdup_start);
     }
     if (!feeder.empty()) {
-        std::tie(s.feeder_steady, s.feeder_start) = holdup_start(feeder, origin, end_time);
+        std::tie(s.feeder_steady, s.feeder_start) = holdup_start(feeder, origin, end_time, rotation_period);
         s.start_time = std::max(s.start_time, s.feeder_start);
     }
     return s;

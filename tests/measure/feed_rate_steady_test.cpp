@@ -338,5 +338,33 @@ TEST(FeedRateSteady, MeanIntervalCoversTheTrueRate) {
     EXPECT_LT(covered, 0.99 * trials);
 }
 
+/// A stationary hold-up that oscillates once per revolution and ends on a flat stretch (the flight
+/// at rest relative to the slot for the last quarter of a revolution, as in a 9-s MCC feeder run):
+/// the last five batches of 5 samples have almost no variance, so an unrestricted MSER puts its
+/// minimum there and calls a stationary record unsteady. Two revolutions of tail keep it honest.
+TEST(FeedRateSteady, AnOscillatingHoldUpEndingFlatIsSteadyFromItsFill) {
+    const double tau = 0.5, dt = 0.01, end = 9.0, h_inf = 9.6e-3, a = 3e-4;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> e(0.0, 2e-5);
+    HoldUpSeries h;
+    for (int i = 1; dt * i <= end + 1e-12; ++i) {
+        const double t = dt * i;
+        const double osc = t < end - 0.25 ? a * std::sin(2 * pi * t / tau) : a * std::sin(2 * pi * (end - 0.25) / tau);
+        h.times.push_back(t);
+        h.mass.push_back(h_inf * (1.0 - std::exp(-t / 0.2)) + osc + (t < end - 0.25 ? e(rng) : 0.0));
+    }
+    // The contrast, on the series itself: searching to the last 5 batches puts d* at the end.
+    EXPECT_FALSE(mser_truncation(h.mass, 5, 5).steady);
+    EXPECT_TRUE(mser_truncation(h.mass, 5, 20).steady);  // 20 batches of 5 samples = 2 τ
+    std::vector<double> t, m;
+    for (double tk = 0.3; tk < end; tk += 0.001) {  // a steady discharge of 1 g/s
+        t.push_back(tk);
+        m.push_back(1e-6);
+    }
+    const SteadyStart s = detect_steady_start(t, m, h, 0.0, end, tau);
+    EXPECT_TRUE(s.holdup_steady);
+    EXPECT_LT(s.holdup_start, 2.0);  // the fill e^{-t/0.2} is below the noise after ~1.5 s
+}
+
 }  // namespace
 }  // namespace screwdem::measure

@@ -34,8 +34,8 @@ struct MserResult {
 };
 
 /// MSER-`batch` truncation (MSER-5 for batch = 5). Needs ≥ 10 batches, else steady = false and
-/// truncation = 0.
-MserResult mser_truncation(std::span<const double> series, std::size_t batch = 5);
+/// truncation = 0. d is searched while at least `min_tail` batches (≥ 5) remain after it.
+MserResult mser_truncation(std::span<const double> series, std::size_t batch = 5, std::size_t min_tail = 5);
 
 /// Mass held inside the feeder (the barrel), sampled: times [s] increasing, mass [kg].
 struct HoldUpSeries {
@@ -61,7 +61,11 @@ struct SteadyStart {
 /// `end_time` at τ/16 (a batch of 5 bins spans 5/16 of a revolution, and 10 batches, the least
 /// MSER judges, fit in 3.2 revolutions), or (end − origin)/200 without rotation (τ = 0) — and on
 /// the hold-up samples in (origin, end_time], and on the samples of the feeder's whole hold-up
-/// (`feeder`, may be empty) in the same interval.
+/// (`feeder`, may be empty) in the same interval. With a rotation, the hold-ups' truncation is
+/// searched only while two revolutions of samples remain after it: a hold-up oscillates once per
+/// revolution (the flight passing the slot), and the last few batches of 5 samples, taken near a
+/// crest, look stationary — MSER's minimum fell at the end of the record of a hold-up stationary
+/// after 2 τ (a 9-s feeder run) until this limit.
 SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
                                 const HoldUpSeries& holdup, double origin, double end_time,
                                 double rotation_period, const HoldUpSeries& feeder = HoldUpSeries{});
