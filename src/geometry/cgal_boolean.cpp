@@ -8,6 +8,7 @@
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -33,7 +34,39 @@ SurfaceMesh to_surface_mesh(const TriangleMesh& m) {
     return sm;
 }
 
-/// Faces of sm (skipping those `drop` rejects) as a TriangleMesh with compacted vertices.
+/// Puts a mesh in an order that depends only on its geometry: vertices sorted by (x, y, z), each
+/// triangle rotated to start at its smallest vertex index (orientation kept), triangles sorted by
+/// their index triples. CGAL's corefinement returns the same triangles in an order that depends on
+/// the addresses of its internal objects (it hashes handles), so the same case gave a differently
+/// ordered barrel — and, through the order of the wall contacts, a different trajectory — when the
+/// program was started from another path.
+void canonical_order(TriangleMesh& m) {
+    std::vector<std::uint32_t> by_position(m.vertices.size());
+    for (std::uint32_t i = 0; i < by_position.size(); ++i) by_position[i] = i;
+    std::sort(by_position.begin(), by_position.end(), [&](std::uint32_t a, std::uint32_t b) {
+        const Vec3 &p = m.vertices[a], &q = m.vertices[b];
+        if (p.x != q.x) return p.x < q.x;
+        if (p.y != q.y) return p.y < q.y;
+        if (p.z != q.z) return p.z < q.z;
+        return a < b;  // equal positions (not produced by the compaction): keep their order
+    });
+    std::vector<std::uint32_t> renumber(m.vertices.size());
+    std::vector<Vec3> vertices(m.vertices.size());
+    for (std::uint32_t k = 0; k < by_position.size(); ++k) {
+        renumber[by_position[k]] = k;
+        vertices[k] = m.vertices[by_position[k]];
+    }
+    m.vertices = std::move(vertices);
+    for (auto& t : m.triangles) {
+        for (auto& i : t) i = renumber[i];
+        const int first = t[0] <= t[1] && t[0] <= t[2] ? 0 : (t[1] <= t[2] ? 1 : 2);
+        std::rotate(t.begin(), t.begin() + first, t.end());
+    }
+    std::sort(m.triangles.begin(), m.triangles.end());
+}
+
+/// Faces of sm (skipping those `drop` rejects) as a TriangleMesh with compacted vertices, in the
+/// canonical order above.
 template <class Drop>
 TriangleMesh to_triangle_mesh(const SurfaceMesh& sm, const std::string& name, Drop drop) {
     TriangleMesh out;
@@ -59,6 +92,7 @@ TriangleMesh to_triangle_mesh(const SurfaceMesh& sm, const std::string& name, Dr
         }
         out.triangles.push_back(t);
     }
+    canonical_order(out);
     return out;
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
@@ -202,4 +203,36 @@ TEST(Hopper, BottomRimMeetsTheBarrelInletWithinTheChordSagitta) {
         ++matched;
     }
     EXPECT_EQ(matched, b.inlet.segments);
+}
+
+/// The barrel of the feeder cases (conical inlet, bottom slot: CGAL corefinement) comes out in the
+/// same order however the heap is laid out: CGAL orders its output by the addresses of its
+/// objects, and a differently ordered barrel gave a different trajectory (wall-contact order) when
+/// screwdem was started from another path. Here the heap layout is changed between two generations
+/// by blocks of growing sizes kept alive.
+TEST(Barrel, GeneratedOrderDoesNotDependOnTheHeapLayout) {
+    BarrelParams b;
+    b.radius = 0.012;
+    b.length = 0.06;
+    b.closed_start = b.closed_end = true;
+    b.slot = SlotSide::bottom;
+    b.slot_length = 0.02;
+    b.slot_angle = 0.5 * pi;
+    b.segments = 48;
+    b.max_axial_cell = 0.004;
+    b.inlet.shape = HopperShape::conical;
+    b.inlet.barrel_radius = b.radius;
+    b.inlet.x_center = 0.015;
+    b.inlet.bottom_radius = 0.008;
+    const TriangleMesh first = generate_barrel(b).mesh;
+    std::vector<std::vector<char>> ballast;
+    for (int k = 0; k < 64; ++k) {
+        ballast.emplace_back(static_cast<std::size_t>(24 + 40 * k), 'x');
+        const TriangleMesh again = generate_barrel(b).mesh;
+        ASSERT_EQ(again.vertices.size(), first.vertices.size());
+        ASSERT_EQ(again.triangles, first.triangles) << "after " << k + 1 << " ballast blocks";
+        for (std::size_t i = 0; i < first.vertices.size(); ++i)
+            ASSERT_TRUE(again.vertices[i].x == first.vertices[i].x && again.vertices[i].y == first.vertices[i].y &&
+                        again.vertices[i].z == first.vertices[i].z);
+    }
 }
