@@ -134,7 +134,7 @@ SpectrumPeak dominant_frequency(std::span<const double> series, double dt, doubl
 namespace {
 
 MassBalance mass_balance(const HoldUpSeries& h, double t0, double t1, double batch_length, std::size_t nb,
-                         double mean_rate, double confidence) {
+                         double mean_rate, double mean_half_width, double confidence) {
     // Batch means of the hold-up over the batches of the mean; a line through them gives dH/dt.
     MassBalance m;
     m.measured = true;
@@ -160,7 +160,12 @@ MassBalance mass_balance(const HoldUpSeries& h, double t0, double t1, double bat
     m.holdup_mean = all_n > 0.0 ? all / all_n : nan;
     m.drift = slope_interval(centre, mean, confidence);
     m.inflow = mean_rate + m.drift.value;
-    m.agrees = m.drift.low <= 0.0 && m.drift.high >= 0.0;
+    // Inflow = outflow when the drift's interval holds 0, or when the whole interval is within the
+    // mean feed rate's own half-width: such a drift cannot move the mean by more than its
+    // uncertainty. Long, precise records otherwise flag drifts of 0.06 % of Q (a 14-s
+    // level-controlled feeder run: dH/dt = -1.1e-5 +- 1.1e-5 kg/s at Q = 0.0188 +- 9.4e-5 kg/s).
+    const double largest = std::max(std::abs(m.drift.low), std::abs(m.drift.high));
+    m.agrees = (m.drift.low <= 0.0 && m.drift.high >= 0.0) || largest <= mean_half_width;
     return m;
 }
 
@@ -248,9 +253,11 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
 
     const auto nb = static_cast<std::size_t>(std::floor(span / s.batch_length * (1.0 + 1e-12)));
     if (!options.holdup.empty())
-        s.balance = mass_balance(options.holdup, t0, t1, s.batch_length, nb, s.mean_rate, options.confidence);
+        s.balance = mass_balance(options.holdup, t0, t1, s.batch_length, nb, s.mean_rate, s.mean_interval.half_width,
+                                 options.confidence);
     if (!options.feeder_holdup.empty())
-        s.feeder_balance = mass_balance(options.feeder_holdup, t0, t1, s.batch_length, nb, s.mean_rate, options.confidence);
+        s.feeder_balance = mass_balance(options.feeder_holdup, t0, t1, s.batch_length, nb, s.mean_rate,
+                                        s.mean_interval.half_width, options.confidence);
     {
         // Trend of the complete batches' rates (the same batches as the mean's interval).
         std::vector<double> centre, rate;

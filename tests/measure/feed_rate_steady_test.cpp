@@ -192,6 +192,26 @@ TEST(FeedRateSteady, HoldUpDriftBreaksTheMassBalance) {
     EXPECT_TRUE(summarize_feed_rate(t, m, o).balance.agrees);
 }
 
+/// A drift that is significant but smaller than the mean feed rate's own half-width (0.2 % of Q
+/// here, against a half-width of about 1.5 %) cannot move the mean by more than its uncertainty:
+/// the balance agrees. The 5 % drift above does not.
+TEST(FeedRateSteady, ASignificantButNegligibleDriftStillBalances) {
+    const LateFeeder f;
+    std::vector<double> t, m;
+    f.events(20.0, 37, t, m);
+    FeedRateOptions o;
+    o.start_up = FeedRateOptions::StartUp::given;
+    o.start_time = 2.0;
+    o.end_time = 20.0;
+    o.rotation_period = f.tau;
+    o.holdup = f.holdup(20.0, 38, 0.002 * f.q);
+    const FeedRateSummary s = summarize_feed_rate(t, m, o);
+    ASSERT_TRUE(s.balance.measured);
+    EXPECT_GT(s.balance.drift.low, 0.0) << "the drift must be significant for this test to mean anything";
+    EXPECT_LT(s.balance.drift.high, s.mean_interval.half_width);
+    EXPECT_TRUE(s.balance.agrees);
+}
+
 /// The feeder's whole hold-up: the barrel's (LateFeeder::holdup) plus a hopper that holds
 /// h0 + fill (1 − e^{−t/t_fill}) + excess · t [kg] — excess = supply − discharge [kg/s] — with noise.
 HoldUpSeries feeder_holdup(const HoldUpSeries& barrel, double h0, double fill, double t_fill, double excess,

@@ -79,7 +79,7 @@ struct MassBalance {
     double holdup_mean = 0.0;  ///< mean hold-up over (t0, t1] [kg]; NaN without samples
     Interval drift;          ///< dH/dt: slope through the batch means of the hold-up [kg/s]
     double inflow = 0.0;     ///< Q + dH/dt: mass entering the barrel per second [kg/s]
-    bool agrees = false;     ///< the drift's interval contains 0 (inflow = outflow)
+    bool agrees = false;     ///< inflow = outflow: the drift's interval contains 0, or lies within ± the mean's half-width
 };
 
 /// Trend of the feed rate over (t0, t1]: the least-squares slope of the batch rates (batches of
