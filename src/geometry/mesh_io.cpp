@@ -316,14 +316,18 @@ TriangleMesh read_mesh(const std::string& path) {
     const bool stl = format == MeshFormat::stl_ascii || format == MeshFormat::stl_binary;
     if (!std::filesystem::is_regular_file(path))
         fail(path, 0, "cannot open mesh file", "check the path (relative paths are relative to the case file)");
-    if (stl) check_stl_before_cgal(path, read_all(path));
+    const bool binary_stl = stl && [&] {
+        const std::string data = read_all(path);
+        check_stl_before_cgal(path, data);
+        return is_binary_stl(data);
+    }();
 
     PolygonSoup soup;
     const bool read = read_soup_with_cgal(path, format, soup);
     const std::string fault = read ? soup_fault(soup) : std::string{};
     if (!read || !fault.empty()) {
         // CGAL says only "refused": re-read the text formats line by line to name the line at fault.
-        if (format != MeshFormat::ply && !(stl && is_binary_stl(read_all(path)))) {
+        if (format != MeshFormat::ply && !binary_stl) {
             const TriangleMesh scanned = format == MeshFormat::off   ? scan_off(path, name)
                                          : format == MeshFormat::obj ? scan_obj(path, name)
                                                                      : scan_ascii_stl(path, name);
@@ -335,8 +339,8 @@ TriangleMesh read_mesh(const std::string& path) {
              : format == MeshFormat::obj ? "keep only v, vt, vn, f, o, g, s, usemtl and mtllib lines, or export as STL, OFF or PLY"
                                          : "export the mesh again (or as PLY)");
     }
+    // STL vertex copies: CGAL's reader merged them (a std::map on the exact point, -0 = +0).
     TriangleMesh m = triangulate(soup, name);
-    if (stl) merge_duplicate_vertices(m);  // CGAL merged already; this also folds -0 onto +0
     require_usable(m, path);
     return m;
 }
