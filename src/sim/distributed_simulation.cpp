@@ -105,6 +105,30 @@ neighbour::NeighbourList owned_pairs(const neighbour::NeighbourList& list, const
     return out;
 }
 
+using MeshHistoryEntry = walls::WallContactHistory<walls::MeshContactHistory>::Entry;
+
+/// Doubles per mesh-contact history entry in a migration message: particle id, mesh, triangle,
+/// patch, stamp, normal (3), tangential spring (3), rolling moment (3).
+constexpr std::size_t mesh_entry_record = 14;
+
+void pack_mesh_entry(std::uint64_t id, std::size_t mesh, const MeshHistoryEntry& e, std::vector<double>& out) {
+    const Vec3 &t = e.value.tangential, &r = e.value.rolling;
+    out.insert(out.end(), {as_double(id), static_cast<double>(mesh), static_cast<double>(e.triangle),
+                           static_cast<double>(e.patch), as_double(e.stamp), e.normal.x, e.normal.y, e.normal.z, t.x,
+                           t.y, t.z, r.x, r.y, r.z});
+}
+
+MeshHistoryEntry unpack_mesh_entry(const double* m) {
+    MeshHistoryEntry e;
+    e.triangle = static_cast<std::uint32_t>(m[2]);
+    e.patch = static_cast<std::uint32_t>(m[3]);
+    e.stamp = as_id(m[4]);
+    e.normal = {m[5], m[6], m[7]};
+    e.value.tangential = {m[8], m[9], m[10]};
+    e.value.rolling = {m[11], m[12], m[13]};
+    return e;
+}
+
 }  // namespace
 
 struct DistributedSimulation::State {
@@ -130,7 +154,8 @@ void check_distributed_support(const scene::Scene& sc) {
     auto refuse = [&](const SourceLocation& where, const std::string& key, const std::string& what) {
         throw InputError(where, key, what + " is not supported with several MPI ranks yet", fix);
     };
-    if (!sc.meshes.empty()) refuse(sc.meshes.front().where, "mesh", "a triangle-mesh wall ([[mesh]])");
+    for (const auto& m : sc.meshes)
+        if (m.stress_axial_bins > 0) refuse(m.where, "mesh.stress_axial_bins", "binned wall stress of a mesh");
     for (const auto& ins : sc.insertions)
         if (ins.kind == scene::InsertionSpec::Kind::rate) refuse(ins.where, "insertion.kind", "rate insertion");
     if (!sc.outlets.empty()) refuse(sc.outlets.front().where, "outlet", "an outlet ([[outlet]])");
@@ -166,9 +191,15 @@ DistributedSimulation::DistributedSimulation(const scene::Scene& scene, parallel
     const int axis = options.axis >= 0 ? options.axis : parallel::longest_axis(s.box);
     d.slabs = parallel::equal_slabs(s.box, axis, comm.size());
     repartition(true);
-    // Step 0's statistics for this rank's pairs; the forces stay those of the serial set-up.
+    // Step 0's statistics for this rank's pairs and owned particles' mesh contacts; the forces
+    // stay those of the serial set-up, the mesh-contact history too (the at-rest evaluation
+    // would claim its entries).
     const std::vector<Vec3> force = s.store.force, torque = s.store.torque;
+    std::vector<walls::WallContactHistory<walls::MeshContactHistory>> mesh_history;
+    for (std::size_t m = 0; m < s.meshes.size(); ++m) mesh_history.push_back(s.meshes[m].history);
+    s.meshes.refresh(s.store, s.skin, s.threads, d.owned);
     s.last_stats = s.dynamics->forces_at_rest(s, s.last_wall_stats);
+    for (std::size_t m = 0; m < s.meshes.size(); ++m) s.meshes[m].history = std::move(mesh_history[m]);
     s.store.force = force;
     s.store.torque = torque;
 }
@@ -197,6 +228,11 @@ void DistributedSimulation::repartition(bool initial) {
                 const std::size_t lower = s.store.id[i] < s.store.id[j] ? i : j;
                 if (lower < n_local) ++weight[lower];
             }
+        // Mesh walls: 1 per candidate triangle of the particle's rows (the narrow phase's work).
+        for (std::size_t m = 0; m < s.meshes.size(); ++m) {
+            const walls::WallCandidates& c = s.meshes[m].candidates;
+            for (std::size_t i = 0; i < std::min(n_local, c.size()); ++i) weight[i] += c.count[i];
+        }
         for (std::size_t i = 0; i < n_local; ++i)
             work[parallel::work_bin(d.slabs, x[i][axis], work.size())] += weight[i];
     }
@@ -283,6 +319,24 @@ void DistributedSimulation::repartition(bool initial) {
             ++wall_count[static_cast<std::size_t>(r)];
         }
     }
+    // Mesh-contact history (kept in the meshes, by id): the entries of particles that leave go
+    // with them; at set-up every rank drops the entries of particles it does not own.
+    std::vector<std::vector<double>> mesh_entries(P);
+    std::vector<std::uint64_t> mesh_entry_count(P, 0);
+    for (std::size_t m = 0; m < s.meshes.size(); ++m) {
+        auto& store = s.meshes[m].history;
+        for (const std::uint64_t id : store.particle_ids()) {
+            const auto it = dest_of_id.find(id);
+            const int r = it == dest_of_id.end() ? -1 : it->second;
+            if (r == me) continue;
+            if (!initial && r >= 0)
+                for (const MeshHistoryEntry& e : store.entries(id)) {
+                    pack_mesh_entry(id, m, e, mesh_entries[static_cast<std::size_t>(r)]);
+                    ++mesh_entry_count[static_cast<std::size_t>(r)];
+                }
+            store.restore(id, {});
+        }
+    }
     if (!initial && P > 1) {
         d.send.assign(P, {});
         for (int r = 0; r < P; ++r) {
@@ -293,6 +347,8 @@ void DistributedSimulation::repartition(bool initial) {
             m.insert(m.end(), pairs[r].begin(), pairs[r].end());
             m.push_back(static_cast<double>(wall_count[r]));
             m.insert(m.end(), walls[r].begin(), walls[r].end());
+            m.push_back(static_cast<double>(mesh_entry_count[r]));
+            m.insert(m.end(), mesh_entries[r].begin(), mesh_entries[r].end());
         }
         comm.exchange(d.send, d.received);
         for (int r = 0; r < P; ++r) {  // rank order: deterministic slots
@@ -311,6 +367,16 @@ void DistributedSimulation::repartition(bool initial) {
                 kept.wall_history.particle_id.push_back(as_id(m[0]));
                 kept.wall_history.wall_index.push_back(static_cast<std::uint32_t>(m[1]));
                 kept.wall_history.values.insert(kept.wall_history.values.end(), m + 2, m + 2 + wper);
+            }
+            // Mesh entries arrive grouped by (mesh, particle), in the sender's list order.
+            const auto ne = static_cast<std::size_t>(*m++);
+            for (std::size_t k = 0; k < ne;) {
+                const std::uint64_t id = as_id(m[0]);
+                const auto mesh = static_cast<std::size_t>(m[1]);
+                std::vector<MeshHistoryEntry> list;
+                for (; k < ne && as_id(m[0]) == id && static_cast<std::size_t>(m[1]) == mesh; ++k, m += mesh_entry_record)
+                    list.push_back(unpack_mesh_entry(m));
+                s.meshes[mesh].history.restore(id, std::move(list));
             }
         }
     }
@@ -343,6 +409,9 @@ void DistributedSimulation::repartition(bool initial) {
         }
     }
     s.ghost_begin = d.owned;
+    // Mesh candidate rows: the slots were renumbered, so every owned particle's rows are built
+    // afresh at the next refresh (ghosts get none: their wall forces are their owner's).
+    if (s.meshes.size() > 0) s.meshes.follow_slots(std::vector<std::uint32_t>(d.owned, walls::no_old_slot), s.step);
     // 6. The list of this rank's pairs, and their history by id.
     neighbour::NeighbourList full;
     s.neighbours->build(s.store, full);
@@ -437,6 +506,8 @@ void DistributedSimulation::step() {
                           /*clear_forces=*/true);
     ++s.step;
     s.time = static_cast<double>(s.step) * s.dt;
+    // Every rank holds every mesh (replicated) and moves it identically.
+    if (s.meshes.size() > 0) s.meshes.move_to(s.time);
     // Ghosts first, so that the displacement criterion sees their true positions; one decision
     // for all ranks: a rebuild anywhere is a repartition everywhere.
     update_ghosts();
@@ -447,6 +518,7 @@ void DistributedSimulation::step() {
         repartition(false);
         cleared = false;  // migrated and new ghost slots: forces zeroed by the force stage
     }
+    if (s.meshes.size() > 0) s.meshes.refresh(s.store, s.skin, s.threads, d.owned);
     s.last_stats = s.dynamics->forces(s, false, s.last_wall_stats, cleared);
     return_ghost_forces();
     s.closing_kick_pending = true;
@@ -508,6 +580,16 @@ DistributedDiagnostics DistributedSimulation::diagnostics() const {
     out.migrated = counts[4];
     out.max_overlap_ratio = mx;
     out.imbalance = d.imbalance;
+    // Mesh loads: each rank's sum over its owned particles' contacts, summed over the ranks.
+    std::vector<double> loads;
+    for (std::size_t m = 0; m < s.meshes.size(); ++m) {
+        const walls::WallLoads& l = s.meshes[m].wall.loads();
+        loads.insert(loads.end(), {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z});
+    }
+    d.comm->sum(std::span<double>(loads));
+    for (std::size_t m = 0; m < s.meshes.size(); ++m)
+        out.mesh_loads.push_back({{loads[6 * m], loads[6 * m + 1], loads[6 * m + 2]},
+                                  {loads[6 * m + 3], loads[6 * m + 4], loads[6 * m + 5]}});
     return out;
 }
 

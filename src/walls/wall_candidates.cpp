@@ -136,8 +136,8 @@ void WallCandidates::restore(const MeshWall& mesh, const TriangleGrid& grid, con
     rows_built += n;
 }
 
-std::size_t WallCandidates::refresh(const MeshWall& mesh, const TriangleGrid& grid, const std::vector<Vec3>& position,
-                                    const std::vector<double>& radius, double skin, int threads) {
+std::size_t WallCandidates::refresh(const MeshWall& mesh, const TriangleGrid& grid, std::span<const Vec3> position,
+                                    std::span<const double> radius, double skin, int threads) {
     const std::size_t n = position.size();
     if (count.size() != n) {  // slots changed without follow_slots(): nothing to keep
         begin.assign(n, 0);

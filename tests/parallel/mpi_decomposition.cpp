@@ -11,7 +11,10 @@
 //    the set of ids are conserved, the total momentum too (Newton's third law across ranks);
 //  - a box settle (walls, gravity): serial state to rounding early on, contacts per particle and
 //    kinetic energy of the serial run at the end;
-//  - a rerun with the same rank count: bit-identical.
+//  - a rerun with the same rank count: bit-identical;
+//  - replicated mesh walls (a screw turning in a closed barrel): serial state and summed mesh
+//    loads to rounding early on, contact statistics later; a bead's mesh-contact history
+//    migrating with it across a cut: the serial velocity to rounding.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -421,6 +424,158 @@ TEST(Distributed, RerunIsBitIdentical) {
     }
 }
 
+namespace {
+
+/// The closed barrel with a rotating screw of cases/screw_closed_barrel.toml (700 beads filled at
+/// random, two meshes), without its stress bins and CG, run briefly.
+scene::Scene screw_case() {
+    const std::string root_dir = SCREWDEM_SOURCE_DIR;
+    std::ifstream f(root_dir + "/cases/screw_closed_barrel.toml");
+    std::stringstream text;
+    text << f.rdbuf();
+    std::string t, line;
+    while (std::getline(text, line)) {
+        if (line.rfind("[[cg]]", 0) == 0) break;
+        if (line.rfind("stress_", 0) != 0) t += line + "\n";  // the barrel's stress bins
+    }
+    t += "[time]\nrayleigh_fraction = 0.15\nend_time = 1.0\n";
+    return scene::load_case_from_string(t, root_dir + "/cases/screw_closed_barrel.toml");
+}
+
+}  // namespace
+
+TEST(Distributed, MeshWallsAreReplicatedScrewAgreesWithSerial) {
+    // Every rank moves both meshes and evaluates its owned beads' mesh contacts. Early on (the
+    // beads falling onto the barrel, the screw turning: mesh contacts on every rank) the state
+    // and the summed mesh loads equal the serial run's to rounding; later the beads' contact
+    // statistics agree with the serial run's, and no bead is lost or doubled.
+    const scene::Scene sc = screw_case();
+    sim::DistributedSimulation par(sc, comm());
+    std::unique_ptr<sim::Simulation> ser;
+    if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
+    double worst_dx = 0, worst_dv = 0, worst_load = 0, peak_load = 0;
+    std::uint64_t wall_contacts = 0;
+    for (int block = 0; block < 10; ++block) {
+        par.advance(100);
+        const auto g = par.gather();
+        const sim::DistributedDiagnostics d = par.diagnostics();
+        if (!root()) continue;
+        ser->advance(100);
+        const auto s = by_id(ser->particles());
+        ASSERT_EQ(g.size(), s.size());
+        worst_dx = std::max(worst_dx, max_difference(g.position, s.position));
+        worst_dv = std::max(worst_dv, max_difference(g.velocity, s.velocity));
+        wall_contacts = std::max(wall_contacts, d.wall_contacts);
+        ASSERT_EQ(d.mesh_loads.size(), 2u);
+        for (std::size_t m = 0; m < 2; ++m) {
+            const auto [f, t] = ser->mesh_load(m);
+            peak_load = std::max(peak_load, norm(f));
+            worst_load = std::max(worst_load, norm(d.mesh_loads[m].first - f));
+            worst_load = std::max(worst_load, norm(d.mesh_loads[m].second - t) / 0.025);  // torque / R_b
+        }
+    }
+    if (root()) {
+        std::printf("[screw, %d ranks] 1000 steps: max |dx| %.3e m, |dv| %.3e m/s, mesh load |dF| %.3e of %.3e N, "
+                    "%llu wall contacts\n",
+                    ranks(), worst_dx, worst_dv, worst_load, peak_load, static_cast<unsigned long long>(wall_contacts));
+        EXPECT_GT(wall_contacts, 100u);  // the beads do touch the meshes
+        EXPECT_GT(peak_load, 0.0);
+        EXPECT_LE(worst_dx, 1e-12);
+        EXPECT_LE(worst_dv, 1e-10);
+        EXPECT_LE(worst_load, 1e-9 * peak_load);
+    }
+    // Then 0.035–0.07 s later (600–1200 more steps, the bed stirred by the screw): contact
+    // statistics averaged over 6 samples 100 steps apart against the serial run's. Round-off
+    // grows into a different realisation (averaged over steps 2200–3200 the coordination numbers
+    // of the two differed by 0.04–1.6 % at 1–3 ranks; here by < 0.05 %): 5 % tolerance.
+    par.advance(600);
+    if (root()) ser->advance(600);
+    double z_par = 0, z_ser = 0, w_par = 0, w_ser = 0, ke_par = 0, ke_ser = 0;
+    sim::DistributedDiagnostics d;
+    for (int k = 0; k < 6; ++k) {
+        par.advance(100);
+        d = par.diagnostics();
+        if (!root()) continue;
+        ser->advance(100);
+        const sim::Diagnostics s = ser->diagnostics();
+        const double n = static_cast<double>(d.particles);
+        z_par += 2.0 * static_cast<double>(d.contacts - d.wall_contacts) / n / 6;
+        z_ser += 2.0 * static_cast<double>(s.contacts - s.wall_contacts) / n / 6;
+        w_par += static_cast<double>(d.wall_contacts) / n / 6;
+        w_ser += static_cast<double>(s.wall_contacts) / n / 6;
+        ke_par += d.kinetic_energy / 6;
+        ke_ser += s.kinetic_energy / 6;
+    }
+    const auto g = par.gather();
+    if (root()) {
+        std::printf("[screw, %d ranks] steps 1700-2200: contacts per particle %.4f (serial %.4f), mesh contacts per "
+                    "particle %.4f (%.4f), KE %.4e J (%.4e), %zu rebuilds, %llu migrations, imbalance %.3f\n",
+                    ranks(), z_par, z_ser, w_par, w_ser, ke_par, ke_ser, par.rebuild_count(),
+                    static_cast<unsigned long long>(d.migrated), d.imbalance);
+        EXPECT_EQ(d.particles, 700u);
+        std::set<std::uint64_t> ids(g.id.begin(), g.id.end());
+        EXPECT_EQ(ids.size(), 700u);
+        EXPECT_NEAR(z_par, z_ser, 0.05 * z_ser);
+        EXPECT_NEAR(w_par, w_ser, 0.05 * w_ser);
+        if (ranks() > 1) {
+            EXPECT_GT(d.migrated, 0u);
+        }
+    }
+}
+
+TEST(Distributed, MeshContactHistoryTravelsWithMigratingParticles) {
+    // A bead resting (gravity) on a plate that translates along x at 0.5 m/s; the bead starts at
+    // 0.49 m/s, so friction (μ = 0.5) drags it up to the plate's speed and the tangential spring
+    // of its mesh contact is loaded. It crosses the cut x = 0.05 3 ms in, migrating with that
+    // history: a spring lost or garbled in the migration changes the tangential force, and the
+    // bead's velocity, far beyond rounding.
+    const std::string plate = scratch("plate_r" + std::to_string(comm().rank()) + ".off");
+    {
+        std::ofstream f(plate);
+        f << "OFF\n4 2 0\n-0.2 -0.01 0\n0.3 -0.01 0\n0.3 0.05 0\n-0.2 0.05 0\n3 0 1 2\n3 0 2 3\n";
+    }
+    const double R = 0.002, v = 0.49;
+    const std::string csv = write_particles("on_plate", {{{0.05 - 0.5 * 0.003, 0.02, R - 2e-6, R, v, 0.0, 0.0, 0.0, 0.0, 0.0}}});
+    const std::string text = case_text(
+        "[domain]\nlo = [0.0, 0.0, -0.01]\nhi = [0.1, 0.04, 0.03]\nboundary = \"open\"\ngravity = [0.0, 0.0, -9.81]\n",
+        "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
+        "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n"
+        "[[mesh]]\nname = \"plate\"\nfile = \"" + plate + "\"\nmaterial = \"glass\"\nmotion = \"translate\"\n"
+        "velocity = [0.5, 0.0, 0.0]\n",
+        "[time]\ndt = 1e-5\nend_time = 0.01\n");
+    const scene::Scene sc = scene::load_case_from_string(text, scratch("on_plate.toml"));
+    sim::DistributedOptions o;
+    o.fixed_cuts = cuts_at(0.0, 0.05, 0.1);
+    sim::DistributedSimulation par(sc, comm(), o);
+    std::unique_ptr<sim::Simulation> ser;
+    if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
+    double worst_velocity = 0.0, worst_spin = 0.0, peak_tangential = 0.0;
+    for (int k = 0; k < 600; ++k) {
+        par.step();
+        const particles::ParticleStore g = par.gather();
+        if (!root()) continue;
+        ser->step();
+        const particles::ParticleStore s = by_id(ser->particles());
+        peak_tangential = std::max(peak_tangential, std::hypot(s.force[0].x, s.force[0].y));
+        worst_velocity = std::max(worst_velocity, max_difference(g.velocity, s.velocity));
+        worst_spin = std::max(worst_spin, max_difference(g.angular_velocity, s.angular_velocity) * R);
+    }
+    const sim::DistributedDiagnostics d = par.diagnostics();
+    if (root()) {
+        std::printf("[bead on a moving plate, %d ranks] peak tangential force %.3e N, %llu migrations, max |dv| %.3e m/s, "
+                    "max R|dw| %.3e m/s, %llu mesh contacts\n",
+                    ranks(), peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin,
+                    static_cast<unsigned long long>(d.wall_contacts));
+        EXPECT_EQ(d.wall_contacts, 1u);  // still on the plate
+        EXPECT_GT(peak_tangential, 0.0);
+        if (ranks() > 1) {
+            EXPECT_EQ(d.migrated, 1u);
+        }
+        EXPECT_LE(worst_velocity, 1e-12);
+        EXPECT_LE(worst_spin, 1e-12);
+    }
+}
+
 TEST(Distributed, RefusesWhatItDoesNotSupport) {
     const std::string root_dir = SCREWDEM_SOURCE_DIR;
     const scene::Scene sc = scene::load_case(root_dir + "/cases/demo_settle.toml");
@@ -432,8 +587,16 @@ TEST(Distributed, RefusesWhatItDoesNotSupport) {
         EXPECT_NE(m.find("output.snapshot_interval"), std::string::npos) << m;
         EXPECT_NE(m.find("run with 1 rank"), std::string::npos) << m;
     }
-    const scene::Scene mesh = scene::load_case(root_dir + "/cases/screw_closed_barrel.toml");
-    EXPECT_THROW(sim::check_distributed_support(mesh), InputError);
+    // Mesh walls run; their binned wall stress and the feeder's rate insertion do not yet.
+    const scene::Scene bins = scene::load_case(root_dir + "/cases/screw_closed_barrel.toml");
+    try {
+        sim::check_distributed_support(bins);
+        ADD_FAILURE() << "binned mesh stress was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("mesh.stress_axial_bins"), std::string::npos) << e.what();
+    }
+    const scene::Scene feeder = scene::load_case(root_dir + "/cases/feeder_demo.toml");
+    EXPECT_THROW(sim::check_distributed_support(feeder), InputError);
 }
 
 int main(int argc, char** argv) {

@@ -5,18 +5,24 @@
 /// particles of other ranks within the cut-off 2 R_max + skin of its slab; ghosts' positions and
 /// velocities are exchanged every step, owned particles migrate (with their contact history) at
 /// neighbour rebuilds, when the cuts are also moved to balance the measured work (particles plus
-/// contacts). Each pair is evaluated on exactly one rank, the owner of its particle of lower id
+/// contacts plus mesh candidate triangles). Each pair is evaluated on exactly one rank, the owner of its particle of lower id
 /// (as LAMMPS' "newton on": the force on the ghost partner is sent back to its owner), so a pair
 /// straddling a cut gets the serial force to rounding and its tangential history exists once.
 ///
-/// Scope: box cases (box walls, gravity, periodic axes including the decomposed one), particles
-/// from fills and imports at set-up; check_distributed_support() names what is not supported yet.
+/// Mesh walls are replicated: every rank moves every mesh and evaluates the contacts of its owned
+/// particles only (their candidate rows and contact history live with the owner and migrate with
+/// the particle); the mesh loads are summed over the ranks (diagnostics()).
+///
+/// Scope: box cases (box walls, gravity, periodic axes including the decomposed one) and mesh
+/// walls, particles from fills and imports at set-up; check_distributed_support() names what is
+/// not supported yet.
 /// Set-up is the serial Simulation's, done on every rank (deterministic), then cut to the slab.
 
 #include <cstdint>
 #include <memory>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "screwdem/parallel/communicator.hpp"
@@ -43,12 +49,15 @@ struct DistributedDiagnostics {
     double kinetic_energy = 0.0;      ///< Σ ½ m v² [J]
     double rotational_energy = 0.0;   ///< Σ ½ I ω² [J]
     std::uint64_t contacts = 0;       ///< particle-pair + box-wall contacts of the last step
-    std::uint64_t wall_contacts = 0;  ///< box-wall contacts of the last step
+    std::uint64_t wall_contacts = 0;  ///< box-wall and mesh-wall contacts of the last step
     double max_overlap_ratio = 0.0;   ///< max δ / R [-]
     Vec3 momentum;                    ///< Σ m v [kg m/s]
     double imbalance = 1.0;           ///< largest rank work / mean rank work at the last rebuild [-]
     std::uint64_t ghosts = 0;         ///< ghost copies held, summed over ranks
     std::uint64_t migrated = 0;       ///< particles that changed rank so far, summed over ranks
+    /// Per mesh wall, the force [N] and torque about its axis point [N m] the particles exert on
+    /// it at the last step, summed over the ranks.
+    std::vector<std::pair<Vec3, Vec3>> mesh_loads;
 };
 
 /// Throws InputError naming the first case feature (or run option) that the distributed run does

@@ -44,9 +44,10 @@ struct WallCandidates {
 
     /// Rebuilds the rows whose centre moved past its allowance in the body frame (and rows not
     /// built yet) at the current pose; `threads` > 1 finds and builds them in parallel (same
-    /// rows for any thread count). Returns the number of rows rebuilt.
-    std::size_t refresh(const MeshWall& mesh, const TriangleGrid& grid, const std::vector<Vec3>& position,
-                        const std::vector<double>& radius, double skin, int threads = 1);
+    /// rows for any thread count). The rows are those of the slots in `position` (a prefix of the
+    /// store may be passed: a rank's owned particles, not its ghosts). Returns the rows rebuilt.
+    std::size_t refresh(const MeshWall& mesh, const TriangleGrid& grid, std::span<const Vec3> position,
+                        std::span<const double> radius, double skin, int threads = 1);
 
     /// Rows follow their particles after a change of slots: new slot s takes the row of old slot
     /// old_slot_of_new[s], or none (no_old_slot: built at the next refresh()).

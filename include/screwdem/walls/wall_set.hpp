@@ -75,9 +75,15 @@ public:
     /// Rebuilds the candidate rows of the particles that moved past their allowance in a wall's
     /// body frame (WallCandidates::refresh); call every step after the walls moved, before
     /// evaluate(). Returns the rows rebuilt.
-    std::size_t refresh(const particles::ParticleStore& p, double skin, int threads = 1) {
+    /// With `slots` < p.size() only the first `slots` particles get rows (evaluate() then visits
+    /// those only): a rank's owned particles, whose wall forces it computes, not its ghosts.
+    std::size_t refresh(const particles::ParticleStore& p, double skin, int threads = 1,
+                        std::size_t slots = static_cast<std::size_t>(-1)) {
+        const std::size_t k = std::min(slots, p.size());
         std::size_t n = 0;
-        for (auto& s : walls_) n += s.candidates.refresh(s.wall, s.grid, p.position, p.radius, skin, threads);
+        for (auto& s : walls_)
+            n += s.candidates.refresh(s.wall, s.grid, std::span<const Vec3>(p.position.data(), k),
+                                      std::span<const double>(p.radius.data(), k), skin, threads);
         return n;
     }
     /// Candidate rows rebuilt at the saved body-frame centres of each wall (checkpoint restore).
