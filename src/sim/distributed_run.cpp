@@ -109,6 +109,23 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
             par.set("migrated", last.migrated);
             par.set("ghosts", last.ghosts);
             par.set("imbalance", last.imbalance);
+            {
+                // Traffic over the loop (summed over ranks), per step: the scaling model's input.
+                const Traffic& t = last.traffic;
+                const double n = t.steps > 0 ? static_cast<double>(t.steps) : 1.0;
+                io::JsonObject tr;
+                tr.set("steps", t.steps);
+                tr.set("rebuilds", t.rebuilds);
+                tr.set("halo_bytes_per_step", static_cast<double>(t.halo_bytes) / n);
+                tr.set("halo_messages_per_step", static_cast<double>(t.halo_messages) / n);
+                tr.set("rebuild_bytes_per_step", static_cast<double>(t.rebuild_bytes) / n);
+                tr.set("rebuild_messages_per_step", static_cast<double>(t.rebuild_messages) / n);
+                tr.set("collectives_per_step", static_cast<double>(t.collectives) / n);
+                tr.set("ghosts_per_rank", static_cast<double>(last.ghosts) / comm.size());
+                tr.set("note", "bytes and messages sent to other ranks, summed over the ranks; the per-step rebuild vote is "
+                               "one collective (MPI reductions and count exchanges are not in the bytes)");
+                par.set("traffic", tr);
+            }
             s.set("parallel", par);
             s.set("steps", sim.step_count());
             s.set("time", sim.time());

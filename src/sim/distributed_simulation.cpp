@@ -129,6 +129,15 @@ MeshHistoryEntry unpack_mesh_entry(const double* m) {
     return e;
 }
 
+/// Adds the point-to-point part of one exchange (what this rank sends to the others) to a tally.
+void count_traffic(const std::vector<std::vector<double>>& send, int me, std::uint64_t& bytes, std::uint64_t& messages) {
+    for (std::size_t r = 0; r < send.size(); ++r) {
+        if (static_cast<int>(r) == me || send[r].empty()) continue;
+        bytes += sizeof(double) * send[r].size();
+        ++messages;
+    }
+}
+
 }  // namespace
 
 struct DistributedSimulation::State {
@@ -147,6 +156,7 @@ struct DistributedSimulation::State {
     std::uint64_t migrated = 0;       ///< particles this rank sent away
     double imbalance = 1.0;
     bool rotation = false;
+    Traffic traffic;                  ///< this rank's messages and bytes so far
 };
 
 void check_distributed_support(const scene::Scene& sc) {
@@ -350,6 +360,7 @@ void DistributedSimulation::repartition(bool initial) {
             m.push_back(static_cast<double>(mesh_entry_count[r]));
             m.insert(m.end(), mesh_entries[r].begin(), mesh_entries[r].end());
         }
+        count_traffic(d.send, me, d.traffic.rebuild_bytes, d.traffic.rebuild_messages);
         comm.exchange(d.send, d.received);
         for (int r = 0; r < P; ++r) {  // rank order: deterministic slots
             if (r == me) continue;
@@ -398,6 +409,7 @@ void DistributedSimulation::repartition(bool initial) {
                     pack_particle(s.store, i, d.send[static_cast<std::size_t>(r)]);
                 }
         }
+        count_traffic(d.send, me, d.traffic.rebuild_bytes, d.traffic.rebuild_messages);
         comm.exchange(d.send, d.received);
         for (int r = 0; r < P; ++r) {
             d.ghost_begin[static_cast<std::size_t>(r)] = s.store.size();
@@ -442,6 +454,7 @@ void DistributedSimulation::update_ghosts() {
     }
     d.received.resize(P);
     for (int r = 0; r < P; ++r) d.received[static_cast<std::size_t>(r)].resize(rec * d.ghost_count[static_cast<std::size_t>(r)]);
+    count_traffic(d.send, d.comm->rank(), d.traffic.halo_bytes, d.traffic.halo_messages);
     d.comm->exchange(d.send, d.received, /*known_counts=*/true);
     for (int r = 0; r < P; ++r) {
         if (r == d.comm->rank()) continue;
@@ -479,6 +492,7 @@ void DistributedSimulation::return_ghost_forces() {
     d.received.resize(P);
     for (int r = 0; r < P; ++r)
         d.received[static_cast<std::size_t>(r)].resize(r == me ? 0 : rec * d.ghost_send[static_cast<std::size_t>(r)].size());
+    count_traffic(d.send, d.comm->rank(), d.traffic.halo_bytes, d.traffic.halo_messages);
     d.comm->exchange(d.send, d.received, /*known_counts=*/true);
     for (int r = 0; r < P; ++r) {  // rank order: the same sum on every rerun
         if (r == me) continue;
@@ -513,8 +527,11 @@ void DistributedSimulation::step() {
     update_ghosts();
     double rebuild = s.neighbours->needs_rebuild(s.store) ? 1.0 : 0.0;
     d.comm->max(std::span<double>(&rebuild, 1));
+    ++d.traffic.steps;
+    ++d.traffic.collectives;
     bool cleared = true;
     if (rebuild > 0.0) {
+        ++d.traffic.rebuilds;
         repartition(false);
         cleared = false;  // migrated and new ghost slots: forces zeroed by the force stage
     }
@@ -580,6 +597,14 @@ DistributedDiagnostics DistributedSimulation::diagnostics() const {
     out.migrated = counts[4];
     out.max_overlap_ratio = mx;
     out.imbalance = d.imbalance;
+    std::vector<std::uint64_t> traffic{d.traffic.halo_bytes, d.traffic.halo_messages, d.traffic.rebuild_bytes,
+                                       d.traffic.rebuild_messages};
+    d.comm->sum(std::span<std::uint64_t>(traffic));
+    out.traffic = d.traffic;  // steps, rebuilds, collectives: the same on every rank
+    out.traffic.halo_bytes = traffic[0];
+    out.traffic.halo_messages = traffic[1];
+    out.traffic.rebuild_bytes = traffic[2];
+    out.traffic.rebuild_messages = traffic[3];
     // Mesh loads: each rank's sum over its owned particles' contacts, summed over the ranks.
     std::vector<double> loads;
     for (std::size_t m = 0; m < s.meshes.size(); ++m) {

@@ -44,6 +44,20 @@ struct DistributedOptions {
 };
 
 /// Sums over all ranks at the current full step.
+/// Point-to-point traffic of a decomposed run (messages to other ranks and their payload), for
+/// the scaling model of docs/parallel.md. Per rank in DistributedSimulation, summed over the ranks
+/// in DistributedDiagnostics; the all-to-all of message sizes before a migration and the
+/// reductions are not in the bytes (`collectives` counts the per-step rebuild vote).
+struct Traffic {
+    std::uint64_t steps = 0;             ///< steps counted
+    std::uint64_t rebuilds = 0;          ///< repartitions (migration + new ghosts) among them
+    std::uint64_t collectives = 0;       ///< reductions on the step path (the rebuild vote)
+    std::uint64_t halo_bytes = 0;        ///< ghost updates + ghost forces returned, every step [B]
+    std::uint64_t halo_messages = 0;     ///< their non-empty messages
+    std::uint64_t rebuild_bytes = 0;     ///< migrations + new ghost sets, at repartitions [B]
+    std::uint64_t rebuild_messages = 0;  ///< their non-empty messages
+};
+
 struct DistributedDiagnostics {
     std::uint64_t particles = 0;      ///< particles present
     double kinetic_energy = 0.0;      ///< Σ ½ m v² [J]
@@ -58,6 +72,7 @@ struct DistributedDiagnostics {
     /// Per mesh wall, the force [N] and torque about its axis point [N m] the particles exert on
     /// it at the last step, summed over the ranks.
     std::vector<std::pair<Vec3, Vec3>> mesh_loads;
+    Traffic traffic;  ///< messages and bytes so far, summed over the ranks
 };
 
 /// Throws InputError naming the first case feature (or run option) that the distributed run does
