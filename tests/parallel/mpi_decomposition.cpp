@@ -405,6 +405,22 @@ TEST(Distributed, BoxSettleAgreesWithSerial) {
             EXPECT_LT(d.imbalance, 1.3);
         }
     }
+    // The traffic tally of one step without a repartition: every ghost costs its update out
+    // (x, v, ω: 9 doubles) and its force and torque back (6 doubles), 120 B; each rank sends one
+    // update and one force message to each rank it exchanges ghosts with (here its neighbours).
+    sim::DistributedDiagnostics before = par.diagnostics(), after = before;
+    for (int k = 0; k < 50; ++k) {
+        before = par.diagnostics();
+        par.step();
+        after = par.diagnostics();
+        if (after.traffic.rebuilds == before.traffic.rebuilds) break;
+    }
+    if (root()) {
+        EXPECT_EQ(after.traffic.rebuilds, before.traffic.rebuilds);
+        EXPECT_EQ(after.traffic.steps, before.traffic.steps + 1);
+        EXPECT_EQ(after.traffic.halo_bytes - before.traffic.halo_bytes, 120u * after.ghosts);
+        EXPECT_EQ(after.traffic.halo_messages - before.traffic.halo_messages, ranks() > 1 ? 4u * (ranks() - 1) : 0u);
+    }
 }
 
 TEST(Distributed, RerunIsBitIdentical) {
