@@ -225,8 +225,8 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME accuracy_feeder_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/accuracy_feeder
            --smoke --binary $<TARGET_FILE:screwdem>)
   set_tests_properties(accuracy_feeder_smoke PROPERTIES LABELS verification)
-  # The decomposed simulation under mpirun (tests/parallel/mpi_decomposition.cpp): 2 ranks, 3 ranks
-  # on 2 cores (--oversubscribe), and one rank without mpirun. The Open MPI root permissions are
+  # The decomposed simulation under mpirun (tests/parallel/mpi_decomposition.cpp): 2 ranks, 3 and
+  # 4 ranks on 2 cores (--oversubscribe), and one rank without mpirun. The Open MPI root permissions are
   # set for these tests only, never in the user's environment.
   if(SCREWDEM_MPI)
     add_executable(test_mpi_decomposition tests/parallel/mpi_decomposition.cpp)
@@ -237,12 +237,16 @@ if(SCREWDEM_BUILD_TESTS)
     add_test(NAME mpi_decomposition_np3
              COMMAND ${MPIEXEC_EXECUTABLE} -np 3 --oversubscribe $<TARGET_FILE:test_mpi_decomposition>)
     add_test(NAME mpi_decomposition_np1 COMMAND $<TARGET_FILE:test_mpi_decomposition>)
+    # 4 ranks: a 2 x 1 x 2 grid of rank boxes (the tests that run quickly on 2 cores).
+    add_test(NAME mpi_decomposition_np4
+             COMMAND ${MPIEXEC_EXECUTABLE} -np 4 --oversubscribe $<TARGET_FILE:test_mpi_decomposition>
+                     --gtest_filter=Distributed.GridOfRanks*:Distributed.PairAcrossTheEdge*:Distributed.PairStraddling*:Distributed.MeshContactHistory*)
     add_test(NAME mpi_cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/parallel/mpi_cli_test.py
              --binary $<TARGET_FILE:screwdem> --mpiexec ${MPIEXEC_EXECUTABLE})
-    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_decomposition_np1 mpi_cli PROPERTIES
+    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_decomposition_np1 mpi_decomposition_np4 mpi_cli PROPERTIES
                          LABELS unit ENVIRONMENT "${screwdem_mpi_env}" TIMEOUT 300)
     # Two ranks each: run them one at a time on the 2-core machine.
-    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_cli PROPERTIES RUN_SERIAL ON)
+    set_tests_properties(mpi_decomposition_np2 mpi_decomposition_np3 mpi_decomposition_np4 mpi_cli PROPERTIES RUN_SERIAL ON)
   endif()
   # The tools import the screwdem Python module from this build (tools/use_screwdem.py).
   set_tests_properties(verify_chung_ooi_cli plot_profile_self_test janssen_compare_self_test feed_rate_self_test PROPERTIES

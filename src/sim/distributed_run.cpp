@@ -64,9 +64,15 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
             out << "screwdem: " << sc.source_file << " on " << comm.describe() << ", " << sim.threads()
                 << " OpenMP thread(s) per rank\n"
                 << "  " << first.particles << " particles, dt " << sim.dt() << " s, " << steps << " steps, law "
-                << sim.law_description() << "\n  slabs along " << "xyz"[sim.slabs().axis] << ", cuts";
-            for (const double c : sim.slabs().cut) out << ' ' << c;
-            out << " m; no run.h5 on several ranks (summary.json only)\n";
+                << sim.law_description() << "\n  rank grid " << sim.grid().dims()[0] << " x " << sim.grid().dims()[1]
+                << " x " << sim.grid().dims()[2];
+            for (int a = 0; a < 3; ++a) {
+                if (sim.grid().axis[static_cast<std::size_t>(a)].count() < 2) continue;
+                out << ", cuts along " << "xyz"[a];
+                for (const double c : sim.grid().axis[static_cast<std::size_t>(a)].cut) out << ' ' << c;
+                out << " m";
+            }
+            out << "; no run.h5 on several ranks (summary.json only)\n";
             if (!opt.quiet) out << "  step        time [s]     particles  KE [J]        contacts  ghosts  imbalance\n";
         }
         auto thermo = [&](const DistributedDiagnostics& g) {
@@ -103,8 +109,16 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
             par.set("communicator", comm.describe());
             par.set("ranks", comm.size());
             par.set("threads_per_rank", sim.threads());
-            par.set("axis", sim.slabs().axis);
-            par.set("cuts", sim.slabs().cut);
+            par.set("grid", std::vector<double>{static_cast<double>(sim.grid().dims()[0]),
+                                                static_cast<double>(sim.grid().dims()[1]),
+                                                static_cast<double>(sim.grid().dims()[2])});
+            {
+                io::JsonObject cuts;  // the cut positions of each divided axis [m]
+                for (int a = 0; a < 3; ++a)
+                    if (sim.grid().axis[static_cast<std::size_t>(a)].count() > 1)
+                        cuts.set(std::string(1, "xyz"[a]), sim.grid().axis[static_cast<std::size_t>(a)].cut);
+                par.set("cuts", cuts);
+            }
             par.set("rebuilds", static_cast<std::uint64_t>(sim.rebuild_count()));
             par.set("migrated", last.migrated);
             par.set("ghosts", last.ghosts);

@@ -1,6 +1,7 @@
 #include "screwdem/sim/distributed_simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <sstream>
@@ -145,7 +146,7 @@ struct DistributedSimulation::State {
     std::unique_ptr<Simulation> sim;  ///< the serial machinery; its state holds owned + ghosts
     SimState* s = nullptr;
     DistributedOptions options;
-    parallel::Slabs slabs;
+    parallel::Grid grid;              ///< rank boxes
     double ghost_width = 0.0;         ///< 2 R_max + skin [m]
     std::size_t owned = 0;            ///< slots [0, owned) are owned, [owned, size) ghosts
     std::vector<std::vector<std::uint32_t>> ghost_send;  ///< owned slots copied to rank r each step
@@ -198,8 +199,20 @@ DistributedSimulation::DistributedSimulation(const scene::Scene& scene, parallel
     s.neighbours = std::make_unique<neighbour::VerletNeighbours>(s.box, s.skin, r_max);
     s.neighbours->track_wall_margin(s.has_box_walls);
     d.ghost_width = s.neighbours->cutoff() * (1.0 + 1e-9);
-    const int axis = options.axis >= 0 ? options.axis : parallel::longest_axis(s.box);
-    d.slabs = parallel::equal_slabs(s.box, axis, comm.size());
+    // The grid's shape from the extent the particles occupy (a periodic axis: its period), the
+    // same on every rank (all hold every particle at set-up). Fixed cuts are slabs.
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const Vec3& x : s.store.position)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], x[a]);
+            hi[a] = std::max(hi[a], x[a]);
+        }
+    Vec3 extent;
+    for (int a = 0; a < 3; ++a)
+        extent[a] = s.box.periodic(a) || s.store.size() == 0 ? s.box.length(a) : std::max(hi[a] - lo[a], 0.0) + 2 * r_max;
+    const int only_axis = options.axis >= 0 ? options.axis
+                                            : (options.fixed_cuts.empty() ? -1 : parallel::longest_axis(s.box));
+    d.grid = parallel::equal_grid(s.box, parallel::grid_dims(comm.size(), extent, only_axis));
     repartition(true);
     // Step 0's statistics for this rank's pairs and owned particles' mesh contacts; the forces
     // stay those of the serial set-up, the mesh-contact history too (the at-rest evaluation
@@ -221,12 +234,15 @@ void DistributedSimulation::repartition(bool initial) {
     SimState& s = *d.s;
     parallel::Communicator& comm = *d.comm;
     const int P = comm.size(), me = comm.rank();
-    const int axis = d.slabs.axis;
-    // 1. Measured work along the axis: 1 per particle plus 1 per touching pair, the pair counted
-    //    at its particle of lower id (where it is evaluated). At set-up every rank holds all
-    //    particles and all pairs, so its own histogram is the global one.
+    const std::array<int, 3> dims = d.grid.dims();
+    // 1. Measured work along each divided axis: 1 per particle plus 1 per touching pair, the pair
+    //    counted at its particle of lower id (where it is evaluated). At set-up every rank holds
+    //    all particles and all pairs, so its own histograms are the global ones. One array holds
+    //    the histograms of the three axes (bins_per_rank per slab of a divided axis, none else).
     const std::size_t n_local = initial ? s.store.size() : d.owned;
-    std::vector<std::uint64_t> work(bins_per_rank * static_cast<std::size_t>(P), 0);
+    std::array<std::size_t, 4> first{0, 0, 0, 0};
+    for (std::size_t a = 0; a < 3; ++a) first[a + 1] = first[a] + (dims[a] > 1 ? bins_per_rank * dims[a] : 0);
+    std::vector<std::uint64_t> work(first[3], 0);
     std::vector<std::uint64_t> weight(n_local, 1);
     {
         const auto& x = s.store.position;
@@ -243,16 +259,23 @@ void DistributedSimulation::repartition(bool initial) {
             const walls::WallCandidates& c = s.meshes[m].candidates;
             for (std::size_t i = 0; i < std::min(n_local, c.size()); ++i) weight[i] += c.count[i];
         }
-        for (std::size_t i = 0; i < n_local; ++i)
-            work[parallel::work_bin(d.slabs, x[i][axis], work.size())] += weight[i];
+        for (std::size_t a = 0; a < 3; ++a) {
+            const std::size_t bins = first[a + 1] - first[a];
+            if (bins == 0) continue;
+            for (std::size_t i = 0; i < n_local; ++i)
+                work[first[a] + parallel::work_bin(d.grid.axis[a], x[i][static_cast<int>(a)], bins)] += weight[i];
+        }
     }
-    if (!initial) comm.sum(std::span<std::uint64_t>(work));
+    if (!initial && !work.empty()) comm.sum(std::span<std::uint64_t>(work));
     if (!d.options.fixed_cuts.empty()) {
         if (static_cast<int>(d.options.fixed_cuts.size()) != P + 1)
             throw std::invalid_argument("DistributedOptions::fixed_cuts needs ranks + 1 values");
-        d.slabs.cut = d.options.fixed_cuts;
+        const int a = d.options.axis >= 0 ? d.options.axis : parallel::longest_axis(s.box);
+        d.grid.axis[static_cast<std::size_t>(a)].cut = d.options.fixed_cuts;
     } else {
-        d.slabs = parallel::balanced_slabs(s.box, axis, P, work);
+        std::array<std::span<const std::uint64_t>, 3> hist;
+        for (std::size_t a = 0; a < 3; ++a) hist[a] = std::span<const std::uint64_t>(work.data() + first[a], first[a + 1] - first[a]);
+        d.grid = parallel::balanced_grid(s.box, dims, hist);
     }
     // 2. History keyed by ids, before the slots change (this rank's pairs and its particles' walls).
     io::Checkpoint h;
@@ -265,7 +288,7 @@ void DistributedSimulation::repartition(bool initial) {
     std::vector<int> dest(n_local);
     std::vector<double> rank_work(static_cast<std::size_t>(P), 0.0);
     for (std::size_t i = 0; i < n_local; ++i) {
-        dest[i] = d.slabs.owner(s.store.position[i][axis]);
+        dest[i] = d.grid.owner(s.store.position[i]);
         rank_work[static_cast<std::size_t>(dest[i])] += static_cast<double>(weight[i]);
     }
     if (!initial) comm.sum(std::span<double>(rank_work));
@@ -395,16 +418,16 @@ void DistributedSimulation::repartition(bool initial) {
     if (s.scene.neighbour.sort_every > 0 && own.size() > 1) own.permute(s.neighbours->cell_order(own));
     s.store = std::move(own);
     d.owned = s.store.size();
-    // 5. Ghosts: owned particles within the cut-off of another rank's slab.
+    // 5. Ghosts: owned particles within the cut-off of another rank's box.
     d.ghost_send.assign(P, {});
     d.ghost_begin.assign(P, d.owned);
     d.ghost_count.assign(P, 0);
     if (P > 1) {
         d.send.assign(P, {});
         for (std::size_t i = 0; i < d.owned; ++i) {
-            const double c = s.store.position[i][axis];
+            const Vec3& c = s.store.position[i];
             for (int r = 0; r < P; ++r)
-                if (r != me && d.slabs.distance(c, r) < d.ghost_width) {
+                if (r != me && d.grid.distance(c, r) < d.ghost_width) {
                     d.ghost_send[static_cast<std::size_t>(r)].push_back(static_cast<std::uint32_t>(i));
                     pack_particle(s.store, i, d.send[static_cast<std::size_t>(r)]);
                 }
@@ -552,7 +575,7 @@ double DistributedSimulation::dt() const { return st_->s->dt; }
 std::size_t DistributedSimulation::owned_count() const { return st_->owned; }
 std::size_t DistributedSimulation::ghost_count() const { return st_->s->store.size() - st_->owned; }
 std::size_t DistributedSimulation::rebuild_count() const { return st_->rebuilds; }
-const parallel::Slabs& DistributedSimulation::slabs() const { return st_->slabs; }
+const parallel::Grid& DistributedSimulation::grid() const { return st_->grid; }
 std::string DistributedSimulation::law_description() const { return st_->s->dynamics->describe(); }
 int DistributedSimulation::threads() const { return st_->s->threads; }
 parallel::Communicator& DistributedSimulation::communicator() const { return *st_->comm; }

@@ -336,6 +336,100 @@ TEST(Distributed, PeriodicGasConservesParticlesAndMomentumAcrossCuts) {
     }
 }
 
+TEST(Distributed, PairAcrossTheEdgeOfFourRankBoxesGetsTheSerialForce) {
+    // x and z periodic (0.1 m), y closed and only as wide as the beads: with 4 ranks the grid is
+    // 2 x 1 x 2 and the cuts fall between the two beads on both x and z, so they sit in
+    // diagonally opposite boxes (ranks 0 and 3) and collide across the edge where four boxes
+    // meet. The pair is found only if the ghost test measures the distance to a box in 3-D
+    // (a test per axis, or an L1 distance, misses it).
+    const double R = 0.002, h = 0.0016, v = 0.1 / std::sqrt(2.0);
+    const std::string csv = write_particles(
+        "edge", {{{0.05 - h, 0.01, 0.05 - h, R, v, 0.0, v, 0.0, 0.0, 0.0}},
+                 {{0.05 + h, 0.01, 0.05 + h, R, -v, 0.0, -v, 0.0, 0.0, 0.0}}});
+    const std::string text = case_text(
+        "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.02, 0.1]\nboundary = [\"periodic\", \"walls\", \"periodic\"]\n"
+        "wall_material = \"glass\"\ngravity = [0.0, 0.0, 0.0]\n",
+        "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
+        "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n", "[time]\ndt = 1e-5\nend_time = 0.01\n");
+    const scene::Scene sc = scene::load_case_from_string(text, scratch("edge.toml"));
+    sim::DistributedSimulation par(sc, comm());
+    std::unique_ptr<sim::Simulation> ser;
+    if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
+    const auto dims = par.grid().dims();
+    double worst = 0.0;
+    for (int k = 0; k < 10; ++k) {
+        par.advance(100);
+        const auto g = par.gather();
+        if (!root()) continue;
+        ser->advance(100);
+        worst = std::max(worst, max_difference(g.velocity, by_id(ser->particles()).velocity));
+    }
+    if (root()) {
+        const auto s = by_id(ser->particles());
+        std::printf("[pair across a box edge, %d x %d x %d grid] serial v_x after %.4f and %.4f m/s, max |dv| %.3e m/s\n",
+                    dims[0], dims[1], dims[2], s.velocity[0].x, s.velocity[1].x, worst);
+        EXPECT_LT(s.velocity[0].x, 0.0);  // the serial beads did collide and rebound
+        if (ranks() == 4) {
+            EXPECT_EQ(dims, (std::array<int, 3>{2, 1, 2}));
+        }
+        EXPECT_LE(worst, 1e-12);
+    }
+}
+
+TEST(Distributed, GridOfRanksMatchesSerialThenConserves) {
+    // The periodic gas (2L x L x L, all axes periodic) on a grid of rank boxes: with 4 ranks the
+    // smallest cut area is a 2 x 1 x 2 grid (parallel::grid_dims), so ghosts also come from the
+    // diagonal neighbour, across two periodic boundaries. Before round-off grows (1000 steps,
+    // the first collisions) the state is the serial one to rounding; over 4000 more steps the
+    // particle set and the total momentum are conserved across the cuts.
+    const scene::Scene sc = periodic_gas(6);
+    sim::DistributedSimulation par(sc, comm());
+    std::unique_ptr<sim::Simulation> ser;
+    if (root()) ser = std::make_unique<sim::Simulation>(sc, 1);
+    const sim::DistributedDiagnostics d0 = par.diagnostics();
+    std::uint64_t collisions = 0;
+    for (int k = 0; k < 10; ++k) {
+        par.advance(100);
+        collisions += par.diagnostics().contacts;
+    }
+    const auto g = par.gather();
+    const auto dims = par.grid().dims();
+    int divided = 0;
+    for (const int p : dims) divided += p > 1 ? 1 : 0;
+    if (root()) {
+        ser->advance(1000);
+        const auto s = by_id(ser->particles());
+        const double dx = max_difference(g.position, s.position), dv = max_difference(g.velocity, s.velocity);
+        std::printf("[gas on a %d x %d x %d grid] 1000 steps: max |dx| %.3e m, max |dv| %.3e m/s, %llu contacts in 10 "
+                    "samples\n", dims[0], dims[1], dims[2], dx, dv, static_cast<unsigned long long>(collisions));
+        ASSERT_EQ(g.size(), s.size());
+        EXPECT_EQ(dims[0] * dims[1] * dims[2], ranks());
+        if (ranks() == 4) {
+            EXPECT_EQ(divided, 2);
+        }
+        EXPECT_GT(collisions, 10u);
+        EXPECT_LE(dx, 1e-12);
+        EXPECT_LE(dv, 1e-10);
+    }
+    par.advance(4000);
+    const sim::DistributedDiagnostics d = par.diagnostics();
+    const auto h = par.gather();
+    if (root()) {
+        const std::set<std::uint64_t> ids(h.id.begin(), h.id.end());
+        double scale = 0;
+        for (std::size_t i = 0; i < h.size(); ++i) scale += h.mass[i] * norm(h.velocity[i]);
+        std::printf("[gas on a %d x %d x %d grid] 5000 steps: %llu particles, %llu migrations, |dP| %.3e\n", dims[0], dims[1],
+                    dims[2], static_cast<unsigned long long>(d.particles), static_cast<unsigned long long>(d.migrated),
+                    norm(d.momentum - d0.momentum));
+        EXPECT_EQ(d.particles, 216u);
+        EXPECT_EQ(ids.size(), 216u);
+        if (ranks() > 1) {
+            EXPECT_GT(d.migrated, 50u);
+        }
+        EXPECT_LE(norm(d.momentum - d0.momentum), 1e-12 * scale);
+    }
+}
+
 namespace {
 
 /// A small bed settling under gravity in a box with walls on every face: 8 x 8 x 16 beads on a

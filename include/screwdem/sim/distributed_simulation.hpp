@@ -1,13 +1,14 @@
 #pragma once
 /// \file
-/// A simulation split over the ranks of a Communicator by slab domain decomposition
-/// (docs/parallel.md). Each rank owns the particles of its slab and holds ghost copies of the
-/// particles of other ranks within the cut-off 2 R_max + skin of its slab; ghosts' positions and
-/// velocities are exchanged every step, owned particles migrate (with their contact history) at
-/// neighbour rebuilds, when the cuts are also moved to balance the measured work (particles plus
-/// contacts plus mesh candidate triangles). Each pair is evaluated on exactly one rank, the owner of its particle of lower id
-/// (as LAMMPS' "newton on": the force on the ghost partner is sent back to its owner), so a pair
-/// straddling a cut gets the serial force to rounding and its tangential history exists once.
+/// A simulation split over the ranks of a Communicator by domain decomposition into a grid of
+/// rank boxes (parallel/grid_decomposition.hpp, docs/parallel.md). Each rank owns the particles
+/// of its box and holds ghost copies of the particles of other ranks within the cut-off
+/// 2 R_max + skin of its box; ghosts' positions and velocities are exchanged every step, owned
+/// particles migrate (with their contact history) at neighbour rebuilds, when the cuts are also
+/// moved to balance the measured work (particles plus contacts plus mesh candidate triangles).
+/// Each pair is evaluated on exactly one rank, the owner of its particle of lower id (as LAMMPS'
+/// "newton on": the force on the ghost partner is sent back to its owner), so a pair straddling a
+/// cut gets the serial force to rounding and its tangential history exists once.
 ///
 /// Mesh walls are replicated: every rank moves every mesh and evaluates the contacts of its owned
 /// particles only (their candidate rows and contact history live with the owner and migrate with
@@ -16,7 +17,7 @@
 /// Scope: box cases (box walls, gravity, periodic axes including the decomposed one) and mesh
 /// walls, particles from fills and imports at set-up; check_distributed_support() names what is
 /// not supported yet.
-/// Set-up is the serial Simulation's, done on every rank (deterministic), then cut to the slab.
+/// Set-up is the serial Simulation's, done on every rank (deterministic), then cut to the rank's box.
 
 #include <cstdint>
 #include <memory>
@@ -26,7 +27,7 @@
 #include <vector>
 
 #include "screwdem/parallel/communicator.hpp"
-#include "screwdem/parallel/slab_decomposition.hpp"
+#include "screwdem/parallel/grid_decomposition.hpp"
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/scene/scene.hpp"
 #include "screwdem/sim/run.hpp"
@@ -37,13 +38,16 @@ namespace screwdem::sim {
 /// How the decomposition is made (not physics; nothing here is in the case file).
 struct DistributedOptions {
     int threads = 1;          ///< OpenMP threads per rank (0: as Simulation chooses)
-    int axis = -1;            ///< decomposed axis; -1: the box's longest axis
-    /// Fixed cut positions [m] (ranks + 1 values, from lo to hi), for tests; empty: cuts balanced
-    /// on the measured work at set-up and at every neighbour rebuild.
+    /// >= 0: slabs along this axis only; -1: the grid of px × py × pz boxes with the smallest cut
+    /// area for the particles' extent (parallel::grid_dims: slabs along a long feeder, a 2-D or
+    /// 3-D grid for a box-like bed).
+    int axis = -1;
+    /// Fixed cut positions [m] (ranks + 1 values, from lo to hi) of slabs along `axis` (or the
+    /// box's longest axis), for tests; empty: cuts balanced on the measured work at set-up and at
+    /// every neighbour rebuild.
     std::vector<double> fixed_cuts;
 };
 
-/// Sums over all ranks at the current full step.
 /// Point-to-point traffic of a decomposed run (messages to other ranks and their payload), for
 /// the scaling model of docs/parallel.md. Per rank in DistributedSimulation, summed over the ranks
 /// in DistributedDiagnostics; the all-to-all of message sizes before a migration and the
@@ -58,6 +62,7 @@ struct Traffic {
     std::uint64_t rebuild_messages = 0;  ///< their non-empty messages
 };
 
+/// Sums over all ranks at the current full step.
 struct DistributedDiagnostics {
     std::uint64_t particles = 0;      ///< particles present
     double kinetic_energy = 0.0;      ///< Σ ½ m v² [J]
@@ -83,7 +88,7 @@ void check_distributed_support(const scene::Scene& scene);
 /// called by all ranks in the same order.
 class DistributedSimulation {
 public:
-    /// Sets the case up (the serial set-up, on every rank) and keeps this rank's slab. Collective.
+    /// Sets the case up (the serial set-up, on every rank) and keeps this rank's box. Collective.
     DistributedSimulation(const scene::Scene& scene, parallel::Communicator& comm, const DistributedOptions& options = {});
     ~DistributedSimulation();
     DistributedSimulation(const DistributedSimulation&) = delete;
@@ -100,7 +105,7 @@ public:
     std::size_t owned_count() const;    ///< particles this rank owns
     std::size_t ghost_count() const;    ///< ghost copies this rank holds
     std::size_t rebuild_count() const;  ///< neighbour rebuilds (= repartitions) so far
-    const parallel::Slabs& slabs() const;  ///< the current cuts
+    const parallel::Grid& grid() const;  ///< the current rank boxes (cuts per axis)
     std::string law_description() const;   ///< the composed contact law
     int threads() const;                   ///< OpenMP threads of this rank
     parallel::Communicator& communicator() const;
