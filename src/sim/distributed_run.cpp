@@ -21,7 +21,7 @@ namespace {
 /// CPU time of this process [s] (all its threads).
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-io::JsonObject diagnostics_json(const DistributedDiagnostics& g) {
+io::JsonObject diagnostics_json(const DistributedDiagnostics& g, const std::vector<std::string>& mesh_names) {
     io::JsonObject o;
     o.set("particles", g.particles);
     o.set("kinetic_energy", g.kinetic_energy);
@@ -32,6 +32,18 @@ io::JsonObject diagnostics_json(const DistributedDiagnostics& g) {
           g.particles > 0 ? 2.0 * static_cast<double>(g.contacts - g.wall_contacts) / static_cast<double>(g.particles) : 0.0);
     o.set("max_overlap_ratio", g.max_overlap_ratio);
     o.set("momentum", std::vector<double>{g.momentum.x, g.momentum.y, g.momentum.z});
+    if (!g.mesh_loads.empty()) {
+        // Force [N] and torque about the mesh's axis point [N m] of the last step, summed over ranks.
+        io::JsonObject meshes;
+        for (std::size_t m = 0; m < g.mesh_loads.size() && m < mesh_names.size(); ++m) {
+            io::JsonObject l;
+            const auto& [f, t] = g.mesh_loads[m];
+            l.set("force", std::vector<double>{f.x, f.y, f.z});
+            l.set("torque", std::vector<double>{t.x, t.y, t.z});
+            meshes.set(mesh_names[m], l);
+        }
+        o.set("mesh_loads", meshes);
+    }
     return o;
 }
 
@@ -144,8 +156,8 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
             s.set("steps", sim.step_count());
             s.set("time", sim.time());
             s.set("dt", sim.dt());
-            s.set("start", diagnostics_json(first));
-            s.set("end", diagnostics_json(last));
+            s.set("start", diagnostics_json(first, sim.mesh_names()));
+            s.set("end", diagnostics_json(last, sim.mesh_names()));
             io::JsonObject timing;
             timing.set("setup_wall_seconds", setup_seconds);
             timing.set("loop_wall_seconds", loop_seconds);

@@ -577,6 +577,11 @@ std::size_t DistributedSimulation::ghost_count() const { return st_->s->store.si
 std::size_t DistributedSimulation::rebuild_count() const { return st_->rebuilds; }
 const parallel::Grid& DistributedSimulation::grid() const { return st_->grid; }
 std::string DistributedSimulation::law_description() const { return st_->s->dynamics->describe(); }
+std::vector<std::string> DistributedSimulation::mesh_names() const {
+    std::vector<std::string> names;
+    for (std::size_t m = 0; m < st_->s->meshes.size(); ++m) names.push_back(st_->s->meshes[m].wall.name());
+    return names;
+}
 int DistributedSimulation::threads() const { return st_->s->threads; }
 parallel::Communicator& DistributedSimulation::communicator() const { return *st_->comm; }
 

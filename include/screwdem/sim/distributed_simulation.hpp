@@ -107,6 +107,7 @@ public:
     std::size_t rebuild_count() const;  ///< neighbour rebuilds (= repartitions) so far
     const parallel::Grid& grid() const;  ///< the current rank boxes (cuts per axis)
     std::string law_description() const;   ///< the composed contact law
+    std::vector<std::string> mesh_names() const;  ///< names of the mesh walls, in case order
     int threads() const;                   ///< OpenMP threads of this rank
     parallel::Communicator& communicator() const;
 
