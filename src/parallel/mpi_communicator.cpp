@@ -57,13 +57,32 @@ public:
                   bool known_counts) override {
         const int p = size_;
         if (static_cast<int>(send.size()) != p) throw std::logic_error("exchange: one send buffer per rank expected");
+        if (known_counts && static_cast<int>(received.size()) == p) {
+            // Sizes known on both sides (the per-step ghost exchanges): messages only between the
+            // ranks that have something for each other — the neighbouring boxes — so the cost
+            // does not grow with the rank count as an all-to-all's does. Same bytes as below.
+            requests_.clear();
+            for (int r = 0; r < p; ++r) {
+                if (r == rank_ || received[r].empty()) continue;
+                requests_.emplace_back();
+                check(MPI_Irecv(received[r].data(), static_cast<int>(received[r].size()), MPI_DOUBLE, r, exchange_tag,
+                                MPI_COMM_WORLD, &requests_.back()),
+                      "MPI_Irecv");
+            }
+            for (int r = 0; r < p; ++r) {
+                if (r == rank_ || send[r].empty()) continue;
+                requests_.emplace_back();
+                check(MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_DOUBLE, r, exchange_tag,
+                                MPI_COMM_WORLD, &requests_.back()),
+                      "MPI_Isend");
+            }
+            received[rank_] = send[rank_];
+            check(MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+            return;
+        }
         std::vector<int> scount(p), rcount(p), sdispl(p), rdispl(p);
         for (int r = 0; r < p; ++r) scount[r] = static_cast<int>(send[r].size());
-        if (known_counts && static_cast<int>(received.size()) == p) {
-            for (int r = 0; r < p; ++r) rcount[r] = static_cast<int>(received[r].size());
-        } else {
-            check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Alltoall");
-        }
+        check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Alltoall");
         std::size_t st = 0, rt = 0;
         for (int r = 0; r < p; ++r) {
             sdispl[r] = static_cast<int>(st);
@@ -119,6 +138,8 @@ private:
     int rank_ = 0, size_ = 1;
     bool owns_ = false;
     std::vector<double> sbuf_, rbuf_;
+    std::vector<MPI_Request> requests_;    ///< the point-to-point exchange's requests (kept between calls)
+    static constexpr int exchange_tag = 7;  ///< tag of the point-to-point exchange's messages
 };
 
 }  // namespace

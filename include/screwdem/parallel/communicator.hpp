@@ -35,7 +35,9 @@ public:
     /// Personalised all-to-all exchange: send[r] goes to rank r (send.size() == size()); on return
     /// received[r] holds what rank r sent here (received[rank()] = send[rank()]). The values are
     /// moved as bytes, so ids bit-cast into doubles travel unchanged. `known_counts`: the caller
-    /// already sized received[r] to what rank r sends (saves the exchange of counts).
+    /// already sized received[r] to what rank r sends; then only the ranks with something to
+    /// send or receive exchange messages (point to point: the neighbouring boxes), otherwise the
+    /// counts go all-to-all first and the data follows all-to-all.
     virtual void exchange(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& received,
                           bool known_counts = false) = 0;
     /// Ends the whole run at once with this exit code (after an error on one rank, which the
