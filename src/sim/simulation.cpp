@@ -321,7 +321,8 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
         if (ins.kind == scene::InsertionSpec::Kind::fill && ins.method == scene::InsertionSpec::Method::dense) {
             if (restart) continue;
             std::mt19937_64 rng(ins.seed);
-            const auto rep = dense_fill(s.store, ins, mat, rho, s.box, world_triangles(s.meshes), clear, s.next_id, rng);
+            const auto rep = dense_fill(s.store, ins, mat, rho, s.box, world_triangles(s.meshes), clear, scene.gravity,
+                                        s.next_id, rng);
             s.inserted += rep.inserted;
             s.fill_summaries.push_back({k, rep.inserted, rep.volume_fraction, rep.max_overlap_ratio, rep.free_volume});
             std::string solids;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <fstream>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -15,6 +16,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "../app/cli_support.hpp"
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/geometry/screw.hpp"
@@ -383,4 +385,95 @@ TEST(DenseFill, ReportSurvivesARestart) {
     EXPECT_EQ(b.fill_summaries()[0].volume_fraction, a.fill_summaries()[0].volume_fraction);
     EXPECT_EQ(b.fill_summaries()[0].max_overlap_ratio, a.fill_summaries()[0].max_overlap_ratio);
     EXPECT_EQ(b.fill_summaries()[0].particles, a.particle_count());
+}
+
+namespace {
+
+/// The walled box of box_case with other boundaries, gravity and a loose target (0.2: no growth,
+/// so the fill itself costs nothing).
+std::string open_box_case(const std::string& boundary, const std::string& gravity, const std::string& extra = {}) {
+    std::string text = box_case(0.2, 0.005);
+    auto replace = [&text](const std::string& a, const std::string& b) { text.replace(text.find(a), a.size(), b); };
+    replace("boundary = [\"walls\", \"walls\", \"walls\"]", "boundary = " + boundary);
+    replace("gravity = [0.0, 0.0, 0.0]", "gravity = " + gravity);
+    // The region stays clear of the domain's faces, so only what lies beyond it can hold it.
+    replace("region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.016, 0.016, 0.016] }",
+            "region = { kind = \"box\", lo = [0.002, 0.002, 0.004], hi = [0.014, 0.014, 0.014] }");
+    return text + extra;
+}
+
+/// A floor under the region: a closed slab 2 mm thick below z = 0.002 m, written as an OFF file
+/// (12 triangles, normals outward); returns its [[mesh]] block.
+std::string floor_mesh() {
+    const auto dir = cli_test::scratch("dense_floor");
+    const auto file = dir / "floor.off";
+    std::ofstream off(file);
+    off << "OFF\n8 12 0\n";
+    for (int k = 0; k < 8; ++k)
+        off << (k & 1 ? 0.026 : -0.01) << ' ' << (k & 2 ? 0.026 : -0.01) << ' ' << (k & 4 ? 0.002 : 0.0) << '\n';
+    // Faces of the cube with vertex k = x + 2y + 4z, counter-clockwise seen from outside.
+    off << "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n";
+    return "\n[[mesh]]\nname = \"floor\"\nfile = \"" + file.string() + "\"\nmaterial = \"steel\"\n";
+}
+
+std::string fill_error(const std::string& text) {
+    try {
+        const auto sc = scene::load_case_from_string(text, "open_fill.toml");
+        sim::Simulation sim(sc, 1);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+}  // namespace
+
+TEST(DenseFill, RegionThatNothingBoundsIsAnInputErrorNamingTheFace) {
+    // Open on every axis, no mesh, no gravity: the packing would drift out of the domain.
+    const std::string m = fill_error(open_box_case(R"(["open", "open", "open"])", "[0.0, 0.0, 0.0]"));
+    EXPECT_NE(m.find("open_fill.toml:"), std::string::npos) << m;
+    EXPECT_NE(m.find("is not closed"), std::string::npos) << m;
+    EXPECT_NE(m.find("key 'insertion.region'"), std::string::npos) << m;
+    EXPECT_NE(m.find("-x face (x = 0.002 m)"), std::string::npos) << m;  // the first face checked
+    EXPECT_NE(m.find("25 of 25 rays"), std::string::npos) << m;
+    EXPECT_NE(m.find("fix:"), std::string::npos) << m;
+
+    // Walls along x and y, open along z and gravity along -z: the top is held by gravity, the
+    // bottom by nothing.
+    const std::string bottom = fill_error(open_box_case(R"(["walls", "walls", "open"])", "[0.0, 0.0, -9.81]"));
+    EXPECT_NE(bottom.find("-z face (z = 0.004 m)"), std::string::npos) << bottom;
+    // Periodic along x and y with the region inside (not spanning): its images hold it there.
+    const std::string periodic = fill_error(open_box_case(R"(["periodic", "periodic", "open"])", "[0.0, 0.0, -9.81]"));
+    EXPECT_NE(periodic.find("-z face"), std::string::npos) << periodic;
+}
+
+TEST(DenseFill, RegionHeldByMeshesWallsPeriodicImagesAndGravityIsAccepted) {
+    // A floor mesh under the region and gravity: closed below, open above but held.
+    EXPECT_EQ(fill_error(open_box_case(R"(["walls", "walls", "open"])", "[0.0, 0.0, -9.81]", floor_mesh())), "no error");
+    EXPECT_EQ(fill_error(open_box_case(R"(["periodic", "periodic", "open"])", "[0.0, 0.0, -9.81]", floor_mesh())),
+              "no error");
+    // Without gravity the open top is not held.
+    const std::string top = fill_error(open_box_case(R"(["walls", "walls", "open"])", "[0.0, 0.0, 0.0]", floor_mesh()));
+    EXPECT_NE(top.find("+z face (z = 0.014 m)"), std::string::npos) << top;
+}
+
+TEST(DenseFill, ScrewChannelWithoutItsBarrelIsOpenRadially) {
+    // The periodic screw channel with the barrel: closed (flights, shaft, barrel, periodic x).
+    std::string text = screw_case(0.2);
+    EXPECT_EQ(fill_error(text), "no error");
+    const std::string barrel = "[[mesh]]\nname = \"barrel\"";
+    const std::size_t at = text.find(barrel), end = text.find("[[insertion]]");
+    text.erase(at, end - at);
+    const std::string m = fill_error(text);
+    EXPECT_NE(m.find("outer (radius 0.01 m) face"), std::string::npos) << m;
+}
+
+TEST(DenseFill, RunOfAnOpenRegionExitsWithCodeTwo) {
+    const auto dir = cli_test::scratch("dense_open");
+    std::ofstream(dir / "open_fill.toml") << open_box_case(R"(["open", "open", "open"])", "[0.0, 0.0, 0.0]");
+    const auto r = cli_test::run({"screwdem", "run", "open_fill.toml", "--out", "out"}, dir);
+    EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find("open_fill.toml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is not closed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("fix:"), std::string::npos) << r.err;
 }

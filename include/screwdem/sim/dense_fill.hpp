@@ -47,12 +47,14 @@ struct DenseFillReport {
 /// Fills spec.region (method = "dense") to spec.volume_fraction of its free volume. `triangles`
 /// are the mesh walls in the world frame at t = 0 (the particles must not overlap them), `clear`
 /// the insertion predicate (clear(x, 0) is false inside a solid mesh); particles already in
-/// `store` stay where they are and are obstacles. Throws InputError naming the [[insertion]]
-/// block when the target cannot be reached (the region jams below it) or the region has no free
-/// volume.
+/// `store` stay where they are and are obstacles; `gravity` [m/s^2] holds a packing whose region
+/// is open upwards. Throws InputError naming the [[insertion]] region when the region is not
+/// closed (a face beyond which no mesh, domain wall or periodic image stands, checked by rays
+/// through each face before anything is placed), when the target cannot be reached (the region
+/// jams below it; the message gives the fraction reached) or when the region has no free volume.
 DenseFillReport dense_fill(particles::ParticleStore& store, const scene::InsertionSpec& spec,
                            std::uint32_t material_index, double density, const domain::Box& box,
                            const std::vector<walls::TriangleGeometry>& triangles, const ClearancePredicate& clear,
-                           std::uint64_t& next_id, std::mt19937_64& rng);
+                           const Vec3& gravity, std::uint64_t& next_id, std::mt19937_64& rng);
 
 }  // namespace screwdem::sim
