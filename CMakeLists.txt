@@ -222,6 +222,11 @@ if(SCREWDEM_BUILD_TESTS)
   add_test(NAME screw_model_compare_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_model_compare
            --smoke --out ${PROJECT_BINARY_DIR}/screw_model_smoke --screwdem $<TARGET_FILE:screwdem>)
   set_tests_properties(screw_model_compare_smoke PROPERTIES LABELS verification)
+  # Partly filled periodic screw with gravity: one short run at F = 1 against the plug formula,
+  # mass conservation of the periodic cell (tools/screw_fill_study, docs/validation.md §9).
+  add_test(NAME screw_fill_study_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/screw_fill_study
+           --smoke --out ${PROJECT_BINARY_DIR}/screw_fill_smoke --screwdem $<TARGET_FILE:screwdem>)
+  set_tests_properties(screw_fill_study_smoke PROPERTIES LABELS verification)
   add_test(NAME accuracy_feeder_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/accuracy_feeder
            --smoke --binary $<TARGET_FILE:screwdem>)
   set_tests_properties(accuracy_feeder_smoke PROPERTIES LABELS verification)
