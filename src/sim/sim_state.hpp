@@ -83,4 +83,9 @@ struct SimState {
     StageTimes timing;                  ///< wall time per stage of step() (not checkpointed)
 };
 
+/// The state behind a Simulation, with what only its own requests set.
+struct Simulation::Impl : SimState {
+    bool want_energy = false;           ///< the next step sums the elastic energy (a sampling step)
+};
+
 }  // namespace screwdem::sim

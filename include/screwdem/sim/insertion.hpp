@@ -82,14 +82,24 @@ public:
     double level() const { return level_; }
     /// Level control on (spec.level_mass > 0).
     bool level_controlled() const { return spec_.level_mass > 0.0; }
-    /// State for checkpoints.
-    double& last_time() { return last_time_; }
-    double& inserted_mass_ref() { return inserted_mass_; }
-    double& owed_mass_ref() { return owed_mass_; }
-    /// Next radius to insert (drawn ahead so the owed mass compares against a real particle).
-    double& pending_radius() { return pending_radius_; }
-    /// Last measured fill, for checkpoints [kg].
-    double& level_ref() { return level_; }
+    /// Everything a restart needs to continue the insertion exactly (saved in checkpoints).
+    struct State {
+        double last_time = -1.0;      ///< time of the last call [s] (-1 before the first)
+        double inserted_mass = 0.0;   ///< mass inserted so far [kg]
+        double owed_mass = 0.0;       ///< mass owed but not yet inserted [kg]
+        double pending_radius = 0.0;  ///< next radius, drawn ahead so the debt compares against a real particle [m]
+        double level = std::numeric_limits<double>::quiet_NaN();  ///< last measured fill [kg] (NaN: none)
+    };
+    /// The state to checkpoint.
+    State state() const { return {last_time_, inserted_mass_, owed_mass_, pending_radius_, level_}; }
+    /// Continues from a checkpointed state.
+    void restore(const State& s) {
+        last_time_ = s.last_time;
+        inserted_mass_ = s.inserted_mass;
+        owed_mass_ = s.owed_mass;
+        pending_radius_ = s.pending_radius;
+        level_ = s.level;
+    }
 
 private:
     scene::InsertionSpec spec_;

@@ -44,10 +44,21 @@ public:
     /// Total number of removed particles (outlets + lost).
     std::uint64_t removed_count() const { return removed_; }
     const std::vector<scene::OutletSpec>& outlets() const { return outlets_; }
-    /// State for checkpoints.
-    std::vector<double>& removed_mass_ref() { return removed_mass_; }
-    std::uint64_t& lost_ref() { return lost_; }
-    std::uint64_t& removed_ref() { return removed_; }
+    /// The totals a restart continues from (saved in checkpoints; the records are in run.h5).
+    struct State {
+        std::uint64_t removed = 0;          ///< particles removed (outlets + lost)
+        std::uint64_t lost = 0;             ///< particles that left through open box faces
+        std::vector<double> removed_mass;   ///< mass removed per outlet [kg]
+    };
+    /// The totals to checkpoint.
+    State state() const { return {removed_, lost_, removed_mass_}; }
+    /// Continues from checkpointed totals (removed_mass resized to the outlets, missing ones 0).
+    void restore(const State& s) {
+        removed_ = s.removed;
+        lost_ = s.lost;
+        removed_mass_ = s.removed_mass;
+        removed_mass_.resize(outlets_.size(), 0.0);
+    }
     bool active(const domain::Box& box) const;
 
 private:
