@@ -69,4 +69,11 @@ std::optional<std::string> first_case_difference(const std::string& first, const
     return std::nullopt;
 }
 
+std::string physics_text(const std::string& text) {
+    std::string out;
+    for (const auto& [key, value] : leaves(text, "case text"))
+        if (!may_differ(key)) out += key + " = " + value + "\n";
+    return out;
+}
+
 }  // namespace screwdem::scene

@@ -126,29 +126,6 @@ void clear_previous_run(const fs::path& dir) {
                 fs::remove(e.path());
 }
 
-/// The resolved case text followed by the content hashes of the files it reads (particles,
-/// meshes): what a checkpoint records and a restart compares key by key.
-std::string case_identity(const scene::Scene& sc) {
-    std::ostringstream t;
-    t << sc.resolved_toml << "\n[content_hashes]\n";
-    auto hash_of = [](const std::string& path) {
-        std::string bytes;
-        try {
-            bytes = io::read_whole_file(path);
-        } catch (const InputError&) {
-            return std::string("unreadable");  // reported by the set-up, which reads it too
-        }
-        char h[64];
-        std::snprintf(h, sizeof h, "fnv1a64:%016llx (%zu bytes)",
-                      static_cast<unsigned long long>(io::fnv1a64(bytes.data(), bytes.size())), bytes.size());
-        return std::string(h);
-    };
-    for (std::size_t k = 0; k < sc.imports.size(); ++k)
-        t << "\"import." << k << "\" = \"" << hash_of(sc.imports[k].file) << "\"\n";
-    for (std::size_t k = 0; k < sc.meshes.size(); ++k)
-        if (!sc.meshes[k].file.empty()) t << "\"mesh." << k << "\" = \"" << hash_of(sc.meshes[k].file) << "\"\n";
-    return t.str();
-}
 
 /// Refuses a folder that holds another run unless --overwrite (its checkpoints would be mixed with
 /// the new run's, and a later --restart would continue the wrong run); with it, clears that run.

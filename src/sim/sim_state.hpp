@@ -86,6 +86,7 @@ struct SimState {
 /// The state behind a Simulation, with what only its own requests set.
 struct Simulation::Impl : SimState {
     bool want_energy = false;           ///< the next step sums the elastic energy (a sampling step)
+    std::string case_hash;              ///< case_hash_of(case_identity(scene)), once asked for
 };
 
 }  // namespace screwdem::sim

@@ -37,6 +37,12 @@ std::optional<std::string> first_case_difference(const std::string& first, const
                                                  const std::string& first_name = "the first case",
                                                  const std::string& second_name = "the second case");
 
+/// The keys of a resolved case text that first_case_difference compares (every key but title,
+/// time.end_time, [output] and the `*.file` paths) as "key = value" lines in key order: what a
+/// restart may not change, and the text the case hash is taken of. Throws InputError when the
+/// text does not parse.
+std::string physics_text(const std::string& text);
+
 /// Every key the loader accepts, as schema paths without indices ("domain.lo",
 /// "materials.youngs_modulus", "insertion.size.radius", "mesh.parameters", top-level "title").
 std::vector<std::string> accepted_keys();

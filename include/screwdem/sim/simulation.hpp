@@ -64,6 +64,16 @@ struct TimeScales {
     double stability_limit = 0.0;    ///< largest stable dt [s] (see time_scales())
 };
 
+/// The resolved case text (Scene::resolved_toml) followed by a [content_hashes] table of the
+/// particle and mesh files it reads (FNV-1a 64 of their bytes): what a checkpoint records and a
+/// restart compares key by key (scene::first_case_difference).
+std::string case_identity(const scene::Scene& scene);
+
+/// The case hash of such a text: FNV-1a 64 of its scene::physics_text (every key a restart may not
+/// change, the mesh files' content hashes included; not those of particle imports, which a restart
+/// does not read), as 16 hexadecimal digits.
+std::string case_hash_of(const std::string& identity);
+
 /// A running simulation of one scene.
 class Simulation {
 public:
@@ -155,7 +165,8 @@ public:
     void restore(const io::Checkpoint& c);
     /// As above, taking the particle arrays over instead of copying them.
     void restore(io::Checkpoint&& c);
-    /// Hash of the physics-relevant resolved case (guards restarts).
+    /// Hash of the physics-relevant resolved case: case_hash_of(case_identity(scene())), taken
+    /// once (guards restarts; recorded in run.h5 and summary.json).
     std::string case_hash() const;
 
     /// Health check: throws SimulationError naming particle, step and likely cause on NaN/Inf or a
