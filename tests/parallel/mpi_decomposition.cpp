@@ -430,6 +430,43 @@ TEST(Distributed, GridOfRanksMatchesSerialThenConserves) {
     }
 }
 
+// 10^5 steps (issue-length check, ~1-5 min on 2 cores: not in CI; run with
+// --gtest_also_run_disabled_tests --gtest_filter=*Over1e5Steps under mpirun): the periodic gas
+// crossing every cut thousands of times, the particle set and the momentum conserved throughout.
+TEST(Distributed, DISABLED_PeriodicGasConservesOver1e5Steps) {
+    const scene::Scene sc = periodic_gas(6);
+    sim::DistributedSimulation par(sc, comm());
+    const sim::DistributedDiagnostics d0 = par.diagnostics();
+    double scale = 0;
+    {
+        const auto g = par.gather();
+        for (std::size_t i = 0; i < g.size(); ++i) scale += g.mass[i] * norm(g.velocity[i]);
+    }
+    std::uint64_t min_count = d0.particles, max_count = d0.particles;
+    double worst = 0;
+    for (int block = 0; block < 100; ++block) {
+        par.advance(1000);
+        const sim::DistributedDiagnostics d = par.diagnostics();
+        min_count = std::min(min_count, d.particles);
+        max_count = std::max(max_count, d.particles);
+        worst = std::max(worst, norm(d.momentum - d0.momentum));
+    }
+    const sim::DistributedDiagnostics d = par.diagnostics();
+    const auto g = par.gather();
+    if (root()) {
+        const std::set<std::uint64_t> ids(g.id.begin(), g.id.end());
+        std::printf("[periodic gas, %d ranks, 1e5 steps] particles %llu..%llu, %llu ids, %llu migrations, %zu rebuilds, "
+                    "|dP| %.3e of sum m|v| %.3e\n",
+                    ranks(), static_cast<unsigned long long>(min_count), static_cast<unsigned long long>(max_count),
+                    static_cast<unsigned long long>(ids.size()), static_cast<unsigned long long>(d.migrated),
+                    par.rebuild_count(), worst, scale);
+        EXPECT_EQ(min_count, 216u);
+        EXPECT_EQ(max_count, 216u);
+        EXPECT_EQ(ids.size(), 216u);
+        EXPECT_LE(worst, 1e-12 * scale);
+    }
+}
+
 namespace {
 
 /// A small bed settling under gravity in a box with walls on every face: 8 x 8 x 16 beads on a
