@@ -59,10 +59,17 @@ struct ContactLaw {
             const double shift = 0.5 * p.half_overlap_lever * s.overlap;
             const double c_i = s.radius_i - shift;
             const double c_j = s.radius_j - shift;  // wall: ω_j = 0, so c_j plays no role
-            const Vec3 v_t = s.relative_velocity - n * v_n + cross(n, s.omega_i * c_i + s.omega_j * c_j);
+            // Component by component, in the order of the products the batch kernel (compiled with
+            // FMA contraction) was first established with.
+            const Vec3& w_i = s.omega_i;
+            const Vec3& w_j = s.omega_j;
+            const Vec3 a{w_i.x * c_i + w_j.x * c_j, w_i.y * c_i + w_j.y * c_j, w_i.z * c_i + w_j.z * c_j};
+            const Vec3& v = s.relative_velocity;
+            const Vec3 v_t{v.x - n.x * v_n + (n.y * a.z - n.z * a.y), v.y - n.y * v_n + (n.z * a.x - n.x * a.z),
+                           v.z - n.z * v_n + (n.x * a.y - n.y * a.x)};
             const Vec3 f_t = Tangential::template force<Normal, WantEnergy>(
                 c, no, s.effective_mass, std::fabs(f_n), n, v_t, p, *tangential_history, r.energy);
-            r.force += f_t;
+            r.force = Vec3{n.x * f_n + f_t.x, n.y * f_n + f_t.y, n.z * f_n + f_t.z};  // = n f_n + f_t
             const Vec3 nxf = cross(n, f_t);
             r.torque_i = nxf * (-c_i);
             r.torque_j = nxf * (-c_j);

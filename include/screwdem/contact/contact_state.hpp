@@ -4,6 +4,8 @@
 /// plane walls and (later) triangle-mesh walls, so all use one contact law (the lesson of LAMMPS
 /// GRANULAR: one model object for pairs and walls).
 
+#include <cmath>
+
 #include "screwdem/core/vec3.hpp"
 
 namespace screwdem::contact {
@@ -41,5 +43,29 @@ struct ContactResult {
     double normal_force = 0.0;  ///< signed normal force F_n (positive = repulsive) [N]
     double energy = 0.0;     ///< elastic energy stored in the contact [J] (only when requested)
 };
+
+/// Fills the geometry of the ContactState of touching particles i, j with separation d = x_i − x_j
+/// (minimum image), |d|² = dist2, radii R_i, R_j and 1/m_i + 1/m_j = M, and returns 1/min(R_i, R_j)
+/// for the statistics. One square root (the distance) and one division: with P = R_i R_j,
+/// S = R_i + R_j and q = 1/(P S M |d|),
+///   1/|d| = P S M q,   R* = P/S = P² M |d| q,   m* = 1/M = P S |d| q,   1/min(R) = max(R) S M |d| q,
+/// instead of four divisions (the divider is the scarce unit of the pair loop). The scalar pair
+/// loop and the batch kernel both call this, so their geometry is one formula.
+[[gnu::always_inline]] inline double set_pair_geometry(ContactState& cs, const Vec3& d, double dist2, double ri,
+                                                       double rj, double M) {
+    const double rsum = ri + rj;
+    const double dist = std::sqrt(dist2);
+    const double P = ri * rj;
+    const double q = 1.0 / (P * rsum * M * dist);
+    cs.distance = dist;
+    cs.normal = d * (P * rsum * M * q);
+    cs.overlap = rsum - dist;
+    cs.radius_i = ri;
+    cs.radius_j = rj;
+    const double dq = dist * q;
+    cs.effective_radius = P * P * M * dq;
+    cs.effective_mass = P * rsum * dq;
+    return (ri > rj ? ri : rj) * rsum * M * dq;
+}
 
 }  // namespace screwdem::contact

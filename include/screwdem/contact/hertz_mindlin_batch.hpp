@@ -8,13 +8,19 @@
 /// pair into the batch and scatters the results (pair_forces.hpp); everything else — other laws,
 /// mixed materials — goes through the composed law.
 ///
-/// Same formulas, term by term, as ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>,
-/// NoRolling, NoCohesion>::evaluate (normal_models.hpp, tangential_models.hpp, contact_law.hpp);
-/// the sliding/sticking branch becomes a select. tests/contact/hertz_mindlin_batch_test.cpp holds
-/// the two to 1e-12. The batch serves every step of that law, sampling steps included (energies
-/// come from hertz_mindlin_batch_energy after the forces), so watching a run never changes it.
+/// One formula source: each lane calls ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>,
+/// NoRolling, NoCohesion>::evaluate and set_pair_geometry, the code of the scalar pair loop and of
+/// the walls (normal_models.hpp, tangential_models.hpp, contact_law.hpp, contact_state.hpp). This
+/// file alone is compiled with FMA contraction (CMakeLists.txt), so on a CPU with FMA its results
+/// differ from the scalar loop's by the rounding of fused a·b + c (tests/contact/
+/// hertz_mindlin_batch_test.cpp). The batch serves every step of that law, sampling steps
+/// included (energies come from hertz_mindlin_batch_energy after the forces), so watching a run
+/// never changes it.
 
 #include <cstdint>
+
+#include "screwdem/contact/contact_state.hpp"
+#include "screwdem/contact/interaction_table.hpp"
 
 namespace screwdem::contact {
 
@@ -37,15 +43,8 @@ struct HertzMindlinBatch {
 
 /// Material and run constants of the batch (one material pair).
 struct HertzMindlinConstants {
-    double youngs_eff = 0.0;           ///< Y* [Pa]
-    double shear_eff = 0.0;            ///< G* [Pa]
-    double normal_damping = 0.0;       ///< PairCoefficients::hertz_normal_damping
-    double tangential_damping = 0.0;   ///< PairCoefficients::hertz_tangential_damping
-    double friction = 0.0;             ///< μ
-    double dt = 0.0;                   ///< time step [s]
-    double half_overlap_lever = 1.0;   ///< LawParams::half_overlap_lever
-    double tangential_damping_on = 1.0;  ///< LawParams::tangential_damping
-    bool clamp_normal_force = false;   ///< LawParams::clamp_normal_force
+    PairCoefficients coefficients;  ///< the material pair's coefficients
+    LawParams params;               ///< the run's options of the law
 };
 
 /// Evaluates pairs [0, n) of the batch (n <= capacity).

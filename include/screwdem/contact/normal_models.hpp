@@ -50,7 +50,7 @@ struct HertzTsuji {
         o.damping_root = std::sqrt(m_eff * o.root);
         const double gamma_n = c.hertz_normal_damping * o.damping_root;
         const double f = o.stiffness * delta - gamma_n * v_n;
-        o.force = clamp ? std::max(f, 0.0) : f;
+        o.force = clamp ? (f > 0.0 ? f : 0.0) : f;  // a select (no branch): the batch kernel vectorises it
         return o;
     }
     /// Elastic energy ∫F dδ = 8/15 Y* sqrt(R*) δ^(5/2) = 2/5 k_n δ² [J].
@@ -76,7 +76,7 @@ struct LinearSpringDashpot {
         o.damping_root = std::sqrt(m_eff * c.normal_stiffness);
         const double gamma_n = -2.0 * c.beta * o.damping_root;
         const double f = o.stiffness * delta - gamma_n * v_n;
-        o.force = clamp ? std::max(f, 0.0) : f;
+        o.force = clamp ? (f > 0.0 ? f : 0.0) : f;  // a select (no branch): the batch kernel vectorises it
         return o;
     }
     /// Elastic energy ½ k_n δ² [J].

@@ -156,35 +156,19 @@ struct PeriodicShift {
 };
 
 /// The ContactState of the touching pair (i, j) with separation d (minimum image) and |d|² = dist2,
-/// and 1/min(R_i, R_j) for the statistics. One square root (the distance) and one division: with
-/// P = R_i R_j, S = R_i + R_j, M = 1/m_i + 1/m_j and q = 1/(P S M |d|),
-///   1/|d| = P S M q,   R* = P/S = P² M |d| q,   m* = 1/M = P S |d| q,   1/min(R) = max(R) S M |d| q,
-/// instead of four divisions (the divider is the scarce unit of the pair loop).
+/// and 1/min(R_i, R_j) for the statistics (set_pair_geometry: one square root, one division).
 template <class Law>
 [[gnu::always_inline]] inline ContactState pair_contact_state(const particles::ParticleStore& s, std::uint32_t i,
                                                               std::uint32_t j, const Vec3& d, double dist2,
                                                               const Vec3& vi, double& inv_min_radius) {
     const double ri = s.radius[i], rj = s.radius[j];
-    const double rsum = ri + rj;
-    const double dist = std::sqrt(dist2);
-    const double P = ri * rj;
-    const double M = s.inverse_mass[i] + s.inverse_mass[j];
-    const double q = 1.0 / (P * rsum * M * dist);
     ContactState cs;
-    cs.distance = dist;
-    cs.normal = d * (P * rsum * M * q);
-    cs.overlap = rsum - dist;
+    inv_min_radius = set_pair_geometry(cs, d, dist2, ri, rj, s.inverse_mass[i] + s.inverse_mass[j]);
     cs.relative_velocity = vi - s.velocity[j];
     if constexpr (Law::exerts_torque) {
         cs.omega_i = s.angular_velocity[i];
         cs.omega_j = s.angular_velocity[j];
     }
-    cs.radius_i = ri;
-    cs.radius_j = rj;
-    const double dq = dist * q;
-    cs.effective_radius = P * P * M * dq;
-    cs.effective_mass = P * rsum * dq;
-    inv_min_radius = std::max(ri, rj) * rsum * M * dq;
     if constexpr (Law::needs_rolling_inertia) {
         const double ai = s.inertia[i] + s.mass[i] * ri * ri;
         const double aj = s.inertia[j] + s.mass[j] * rj * rj;
@@ -267,19 +251,7 @@ void pair_range(const particles::ParticleStore& s, const neighbour::NeighbourLis
 using BatchedHertzMindlinLaw = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, NoRolling, NoCohesion>;
 
 /// The batch kernel's constants for one material pair.
-inline HertzMindlinConstants batch_constants(const PairCoefficients& c0, const LawParams& p) {
-    HertzMindlinConstants hc;
-    hc.youngs_eff = c0.youngs_eff;
-    hc.shear_eff = c0.shear_eff;
-    hc.normal_damping = c0.hertz_normal_damping;
-    hc.tangential_damping = c0.hertz_tangential_damping;
-    hc.friction = c0.friction;
-    hc.dt = p.dt;
-    hc.half_overlap_lever = p.half_overlap_lever;
-    hc.tangential_damping_on = p.tangential_damping;
-    hc.clamp_normal_force = p.clamp_normal_force;
-    return hc;
-}
+inline HertzMindlinConstants batch_constants(const PairCoefficients& c0, const LawParams& p) { return {c0, p}; }
 
 /// Adds the batch's results to the particles (in batch order) and writes back its histories.
 template <bool Halo>

@@ -27,8 +27,9 @@ struct IncrementalProjection {
     static constexpr const char* name = "incremental";
     /// Updates ξ for the current unit normal n and tangential velocity v_t over dt.
     static void update(Vec3& xi, const Vec3& n, const Vec3& v_t, double dt) {
-        xi += v_t * dt;
-        xi -= dot(xi, n) * n;
+        xi = Vec3{xi.x + v_t.x * dt, xi.y + v_t.y * dt, xi.z + v_t.z * dt};
+        const double xi_n = dot(xi, n);
+        xi = Vec3{xi.x - xi_n * n.x, xi.y - xi_n * n.y, xi.z - xi_n * n.z};
     }
 };
 
@@ -67,17 +68,20 @@ struct MindlinHistory {
         Spring::update(h, n, v_t, p.dt);
         const double cap = c.friction * fn_abs;
         const double h2 = norm2(h);
-        const double spring2 = t.stiffness * t.stiffness * h2;
-        Vec3 f;
-        if (spring2 > cap * cap) {
-            // Sliding: Coulomb force along -ξ, history reset so that k_t ξ = μ|F_n|
-            // (one sqrt and one division: s = 1/(k_t |ξ|)).
-            const double s = 1.0 / (std::sqrt(h2) * t.stiffness);
-            f = h * (-cap * t.stiffness * s);
-            h *= cap * s;
-        } else {
-            f = h * (-t.stiffness) - v_t * (p.tangential_damping * t.damping);
-        }
+        // Sliding when |k_t ξ| > μ|F_n|: the Coulomb force along -ξ and the history reset so that
+        // k_t ξ = μ|F_n| (one sqrt and one division: s = 1/(k_t |ξ|)); else spring and dashpot.
+        // Three factors chosen by selects, not a branch, so that the batch kernel, which evaluates
+        // this same code lane by lane, vectorises (hertz_mindlin_batch.cpp); a + v·0 = a, so the
+        // sliding force is that of the branch, bit for bit.
+        const bool slide = t.stiffness * t.stiffness * h2 > cap * cap;
+        const double s = 1.0 / (std::sqrt(slide ? h2 : 1.0) * t.stiffness);
+        const double a_f = slide ? -cap * t.stiffness * s : -t.stiffness;
+        const double a_v = slide ? 0.0 : -p.tangential_damping * t.damping;
+        const double a_h = slide ? cap * s : 1.0;
+        // Component by component: the batch kernel is compiled with FMA contraction, and this order
+        // of the products is the one its results were first established with.
+        const Vec3 f{h.x * a_f + v_t.x * a_v, h.y * a_f + v_t.y * a_v, h.z * a_f + v_t.z * a_v};
+        h *= a_h;
         xi = h;
         if constexpr (WantEnergy) energy += 0.5 * t.stiffness * norm2(h);
         return f;
