@@ -80,7 +80,7 @@ void run(benchmark::State& state, double mu, double mu_r, double k_c) {
     std::size_t contacts = 0;
     for (auto _ : state) {
         store.clear_forces();
-        contacts += compute_pair_forces<Law>(store, bed.list, h, t, bed.box, p, scratch).contacts;
+        contacts += compute_pair_forces<Law>({store, bed.list, h, t, bed.box, p}, scratch).contacts;
         benchmark::DoNotOptimize(store.force.data());
         benchmark::ClobberMemory();
     }

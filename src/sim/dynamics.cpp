@@ -68,10 +68,13 @@ public:
         auto rows_done = [&](int range, std::uint32_t b, std::uint32_t e) {
             if (with_box_walls) box_walls.add_slots(b, e, box_wall_stats_[static_cast<std::size_t>(range)]);
         };
-        contact::ContactStats st = contact::compute_pair_forces<Law>(s.store, s.list, pair_history_, s.table, s.box,
-                                                                     s.params, scratch_, want_energy, record,
-                                                                     /*zero_first=*/!forces_cleared, rows_done,
-                                                                     with_box_walls ? box_wall_work() : contact::RowWork{});
+        contact::PairRequest request;
+        request.energy = want_energy;
+        request.record = record;
+        request.zero_first = !forces_cleared;
+        if (with_box_walls) request.row_work = box_wall_work();
+        contact::ContactStats st = contact::compute_pair_forces<Law>(
+            {s.store, s.list, pair_history_, s.table, s.box, s.params}, scratch_, request, rows_done);
         wall_stats = {};
         if (with_box_walls) {
             for (auto& ws : box_wall_stats_) {

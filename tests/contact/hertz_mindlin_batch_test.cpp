@@ -1,5 +1,7 @@
-// The vectorised Hertz–Mindlin batch kernel against the composed law it replaces in the pair
-// loop: same forces, torques and tangential history to rounding, over many steps in which contacts
+// The vectorised Hertz–Mindlin batch kernel against the composed law, one contact at a time. Each
+// batch lane runs the composed law's own code, but the batch file alone is compiled with FMA
+// contraction and scatters its forces pair by pair (the composed loop sums a row in registers),
+// so on a CPU with FMA the two agree to rounding, not bit for bit: over many steps in which contacts
 // start, stick, slide and end, with one material (the branch-free uniform path) and two materials
 // (pairs of the batch's material go through the batch, the others through the composed law), with
 // one and two threads; and two threads (halo buffers, zeroing inside the ranges) against one.
@@ -71,7 +73,7 @@ double max_diff(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 class BatchKernel : public ::testing::TestWithParam<std::tuple<int, bool>> {};
 
 TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
-    using Law = detail::BatchedHertzMindlinLaw;
+    using Law = BatchedHertzMindlinLaw;
     set_threads(std::get<0>(GetParam()));
     System batched = make_system(11, std::get<1>(GetParam()));
     System scalar = batched;
@@ -85,11 +87,10 @@ TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
     for (int step = 0; step < 60; ++step) {
         for (System* s : {&batched, &scalar})
             for (std::size_t i = 0; i < s->store.size(); ++i) s->store.force[i] = s->store.torque[i] = Vec3{};
-        use_batched_kernel = true;
-        const ContactStats a = compute_pair_forces<Law>(batched.store, batched.list, hb, batched.table, batched.box, p, sb);
-        use_batched_kernel = false;
-        const ContactStats b = compute_pair_forces<Law>(scalar.store, scalar.list, hs, scalar.table, scalar.box, p, ss);
-        use_batched_kernel = true;
+        const ContactStats a =
+            compute_pair_forces<Law>({batched.store, batched.list, hb, batched.table, batched.box, p}, sb);
+        const ContactStats b = compute_pair_forces<Law>({scalar.store, scalar.list, hs, scalar.table, scalar.box, p},
+                                                        ss, {.evaluator = PairEvaluator::composed});
         ASSERT_EQ(a.contacts, b.contacts);
         ASSERT_NEAR(a.max_overlap, b.max_overlap, 1e-15);
         ASSERT_NEAR(a.max_overlap_ratio, b.max_overlap_ratio, 1e-12 * b.max_overlap_ratio);
@@ -135,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(ThreadsAndMaterials, BatchKernel,
 // steps in which contacts start and end; the slots are in random order, so about half of range 0's
 // partners are in range 1 and the halo carries a large share of the forces.
 TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
-    using Law = detail::BatchedHertzMindlinLaw;
+    using Law = BatchedHertzMindlinLaw;
     for (const bool one_material : {true, false}) {
         System two = make_system(5, one_material);
         System one = two;
@@ -151,13 +152,11 @@ TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
                 two.store.force[i] = two.store.torque[i] = Vec3{1.0, -2.0, 3.0};
             one.store.clear_forces();
             set_threads(2);
-            use_batched_kernel = true;
-            const ContactStats a = compute_pair_forces<Law>(two.store, two.list, h2, two.table, two.box, p, s2,
-                                                            false, nullptr, /*zero_first=*/true);
+            const ContactStats a =
+                compute_pair_forces<Law>({two.store, two.list, h2, two.table, two.box, p}, s2, {.zero_first = true});
             set_threads(1);
-            use_batched_kernel = false;
-            const ContactStats b = compute_pair_forces<Law>(one.store, one.list, h1, one.table, one.box, p, s1);
-            use_batched_kernel = true;
+            const ContactStats b = compute_pair_forces<Law>({one.store, one.list, h1, one.table, one.box, p}, s1,
+                                                            {.evaluator = PairEvaluator::composed});
             ASSERT_EQ(a.contacts, b.contacts);
             const double fscale = max_abs(one.store.force), tscale = max_abs(one.store.torque);
             EXPECT_LE(max_diff(two.store.force, one.store.force), 1e-12 * fscale) << "step " << step;
@@ -175,5 +174,48 @@ TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
             EXPECT_EQ(max_abs(s2.torque[c]), 0.0);
         }
     }
+    set_threads(1);
+}
+
+// A sampling step (energies and a record of every contact asked for) gives the forces, torques and
+// tangential history of a plain step, bit for bit, for both evaluators and with one and two
+// threads: watching a run never changes it. The energy is the one of the law's formulas.
+TEST(BatchKernel, SamplingRequestGivesThePlainStepsBits) {
+    using Law = BatchedHertzMindlinLaw;
+    for (const PairEvaluator evaluator : {PairEvaluator::fastest, PairEvaluator::composed})
+        for (const int threads : {1, 2})
+            for (const bool one_material : {true, false}) {
+                set_threads(threads);
+                System plain = make_system(7, one_material);
+                System sampled = plain;
+                PairHistory hp, hs;
+                hp.prepare<Law>(plain.list.pair_count());
+                hs.prepare<Law>(sampled.list.pair_count());
+                ForceScratch sp, ss;
+                LawParams p;
+                p.dt = 2e-6;
+                std::vector<RecordedContact> record;
+                for (int step = 0; step < 20; ++step) {
+                    plain.store.clear_forces();
+                    sampled.store.clear_forces();
+                    record.clear();
+                    const ContactStats a = compute_pair_forces<Law>(
+                        {plain.store, plain.list, hp, plain.table, plain.box, p}, sp, {.evaluator = evaluator});
+                    const ContactStats b = compute_pair_forces<Law>(
+                        {sampled.store, sampled.list, hs, sampled.table, sampled.box, p}, ss,
+                        {.energy = true, .record = &record, .evaluator = evaluator});
+                    ASSERT_EQ(a.contacts, b.contacts);
+                    ASSERT_EQ(record.size(), b.contacts);
+                    ASSERT_GT(b.elastic_energy, 0.0);
+                    for (std::size_t i = 0; i < plain.store.size(); ++i) {
+                        ASSERT_EQ(plain.store.force[i], sampled.store.force[i]) << "step " << step << " slot " << i;
+                        ASSERT_EQ(plain.store.torque[i], sampled.store.torque[i]) << "step " << step << " slot " << i;
+                    }
+                    ASSERT_EQ(hp.tangential, hs.tangential) << "step " << step;
+                    for (System* s : {&plain, &sampled})
+                        for (std::size_t i = 0; i < s->store.size(); ++i)
+                            s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
+                }
+            }
     set_threads(1);
 }

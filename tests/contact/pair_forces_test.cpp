@@ -71,7 +71,7 @@ TEST(PairForces, MatchesDirectSumOverAllPairsAndNewtonsThirdLaw) {
     PairHistory h;
     h.prepare<FrictionLaw>(s.list.pair_count());
     ForceScratch scratch;
-    const ContactStats st = compute_pair_forces<FrictionLaw>(s.store, s.list, h, s.table, s.box, params(), scratch, true);
+    const ContactStats st = compute_pair_forces<FrictionLaw>({s.store, s.list, h, s.table, s.box, params()}, scratch, {.energy = true});
     ASSERT_GT(st.contacts, 100u);
 
     // Direct O(N²) sum with periodic images found by shifting by ±L (not minimum_image).
@@ -145,7 +145,7 @@ TEST(PairForces, ThreadCountIndependentAndBitIdenticalRepeats) {
         ForceScratch scratch;
         for (int step = 0; step < 3; ++step) {  // history carried over steps; buffers reused
             store.clear_forces();
-            compute_pair_forces<FrictionLaw>(store, s.list, h, s.table, s.box, params(), scratch);
+            compute_pair_forces<FrictionLaw>({store, s.list, h, s.table, s.box, params()}, scratch);
         }
         return store;
     };

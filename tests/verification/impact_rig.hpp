@@ -52,7 +52,7 @@ struct Rig {
         if (wall)
             compute_box_wall_forces<L>(store, box, 1, wall_history, table, params);
         else
-            compute_pair_forces<L>(store, list, pair_history, table, box, params, scratch);
+            compute_pair_forces<L>({store, list, pair_history, table, box, params}, scratch);
     }
 
     /// One velocity-Verlet step.

@@ -35,6 +35,14 @@ struct TangentialCoefficients {
     double damping = 0.0;
 };
 
+/// F_n = k_n δ − γ_n v_n [N], clamped at F_n >= 0 when asked; a select, not a branch, so that the
+/// batch kernel (which runs this code lane by lane) vectorises it.
+[[gnu::always_inline]] inline double spring_dashpot_force(double stiffness, double delta, double gamma_n, double v_n,
+                                                          bool clamp) {
+    const double f = stiffness * delta - gamma_n * v_n;
+    return clamp ? (f > 0.0 ? f : 0.0) : f;
+}
+
 /// Hertz elastic force + Tsuji damping (LIGGGHTS form).
 struct HertzTsuji {
     static constexpr const char* name = "hertz";
@@ -49,8 +57,7 @@ struct HertzTsuji {
         // c.hertz_normal_damping, the contact part sqrt(m* sqrt(R* δ)) is shared with γ_t.
         o.damping_root = std::sqrt(m_eff * o.root);
         const double gamma_n = c.hertz_normal_damping * o.damping_root;
-        const double f = o.stiffness * delta - gamma_n * v_n;
-        o.force = clamp ? (f > 0.0 ? f : 0.0) : f;  // a select (no branch): the batch kernel vectorises it
+        o.force = spring_dashpot_force(o.stiffness, delta, gamma_n, v_n, clamp);
         return o;
     }
     /// Elastic energy ∫F dδ = 8/15 Y* sqrt(R*) δ^(5/2) = 2/5 k_n δ² [J].
@@ -75,8 +82,7 @@ struct LinearSpringDashpot {
         o.stiffness = c.normal_stiffness;
         o.damping_root = std::sqrt(m_eff * c.normal_stiffness);
         const double gamma_n = -2.0 * c.beta * o.damping_root;
-        const double f = o.stiffness * delta - gamma_n * v_n;
-        o.force = clamp ? (f > 0.0 ? f : 0.0) : f;  // a select (no branch): the batch kernel vectorises it
+        o.force = spring_dashpot_force(o.stiffness, delta, gamma_n, v_n, clamp);
         return o;
     }
     /// Elastic energy ½ k_n δ² [J].
