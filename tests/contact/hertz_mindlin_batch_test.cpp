@@ -177,44 +177,53 @@ TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
     set_threads(1);
 }
 
+namespace {
+
+/// One system with its history and buffers, evaluated through requests.
+struct Evaluation {
+    System sys;
+    PairHistory history;
+    ForceScratch scratch;
+
+    explicit Evaluation(const System& s) : sys(s) { history.prepare<BatchedHertzMindlinLaw>(sys.list.pair_count()); }
+    ContactStats forces(const LawParams& p, const PairRequest& request) {
+        sys.store.clear_forces();
+        return compute_pair_forces<BatchedHertzMindlinLaw>({sys.store, sys.list, history, sys.table, sys.box, p},
+                                                           scratch, request);
+    }
+    void drift(double dt) {
+        for (std::size_t i = 0; i < sys.store.size(); ++i) sys.store.position[i] += sys.store.velocity[i] * dt;
+    }
+};
+
+}  // namespace
+
 // A sampling step (energies and a record of every contact asked for) gives the forces, torques and
 // tangential history of a plain step, bit for bit, for both evaluators and with one and two
 // threads: watching a run never changes it. The energy is the one of the law's formulas.
 TEST(BatchKernel, SamplingRequestGivesThePlainStepsBits) {
-    using Law = BatchedHertzMindlinLaw;
     for (const PairEvaluator evaluator : {PairEvaluator::fastest, PairEvaluator::composed})
         for (const int threads : {1, 2})
             for (const bool one_material : {true, false}) {
                 set_threads(threads);
-                System plain = make_system(7, one_material);
-                System sampled = plain;
-                PairHistory hp, hs;
-                hp.prepare<Law>(plain.list.pair_count());
-                hs.prepare<Law>(sampled.list.pair_count());
-                ForceScratch sp, ss;
+                Evaluation plain(make_system(7, one_material)), sampled(plain.sys);
                 LawParams p;
                 p.dt = 2e-6;
                 std::vector<RecordedContact> record;
                 for (int step = 0; step < 20; ++step) {
-                    plain.store.clear_forces();
-                    sampled.store.clear_forces();
                     record.clear();
-                    const ContactStats a = compute_pair_forces<Law>(
-                        {plain.store, plain.list, hp, plain.table, plain.box, p}, sp, {.evaluator = evaluator});
-                    const ContactStats b = compute_pair_forces<Law>(
-                        {sampled.store, sampled.list, hs, sampled.table, sampled.box, p}, ss,
-                        {.energy = true, .record = &record, .evaluator = evaluator});
+                    const ContactStats a = plain.forces(p, {.evaluator = evaluator});
+                    const ContactStats b = sampled.forces(p, {.energy = true, .record = &record, .evaluator = evaluator});
                     ASSERT_EQ(a.contacts, b.contacts);
                     ASSERT_EQ(record.size(), b.contacts);
                     ASSERT_GT(b.elastic_energy, 0.0);
-                    for (std::size_t i = 0; i < plain.store.size(); ++i) {
-                        ASSERT_EQ(plain.store.force[i], sampled.store.force[i]) << "step " << step << " slot " << i;
-                        ASSERT_EQ(plain.store.torque[i], sampled.store.torque[i]) << "step " << step << " slot " << i;
+                    for (std::size_t i = 0; i < plain.sys.store.size(); ++i) {
+                        ASSERT_EQ(plain.sys.store.force[i], sampled.sys.store.force[i]) << "step " << step << " slot " << i;
+                        ASSERT_EQ(plain.sys.store.torque[i], sampled.sys.store.torque[i]) << "step " << step << " slot " << i;
                     }
-                    ASSERT_EQ(hp.tangential, hs.tangential) << "step " << step;
-                    for (System* s : {&plain, &sampled})
-                        for (std::size_t i = 0; i < s->store.size(); ++i)
-                            s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
+                    ASSERT_EQ(plain.history.tangential, sampled.history.tangential) << "step " << step;
+                    plain.drift(20.0 * p.dt);
+                    sampled.drift(20.0 * p.dt);
                 }
             }
     set_threads(1);

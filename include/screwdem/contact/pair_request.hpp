@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "screwdem/core/vec3.hpp"
@@ -81,37 +82,21 @@ struct PairRequest {
 };
 
 /// Tag: the evaluation adds elastic energies and records contacts.
-struct WithEnergy {
-    static constexpr bool value = true;
-};
+struct WithEnergy : std::true_type {};
 /// Tag: forces only (every step that nobody samples).
-struct WithoutEnergy {
-    static constexpr bool value = false;
-};
+struct WithoutEnergy : std::false_type {};
 /// Tag: some axis is periodic, separations take the minimum image.
-struct MinimumImage {
-    static constexpr bool value = true;
-};
+struct MinimumImage : std::true_type {};
 /// Tag: no periodic axis.
-struct PlainImage {
-    static constexpr bool value = false;
-};
+struct PlainImage : std::false_type {};
 /// Tag: the range has partners above its end (several ranges), written through the halo buffers.
-struct HaloWrites {
-    static constexpr bool value = true;
-};
+struct HaloWrites : std::true_type {};
 /// Tag: one range owns every slot (no compare in the hottest loop).
-struct OwnedWrites {
-    static constexpr bool value = false;
-};
+struct OwnedWrites : std::false_type {};
 /// Tag: every particle has one material (uniform coefficients, no material test).
-struct OneMaterial {
-    static constexpr bool value = true;
-};
+struct OneMaterial : std::true_type {};
 /// Tag: particles of several materials.
-struct MixedMaterials {
-    static constexpr bool value = false;
-};
+struct MixedMaterials : std::false_type {};
 
 /// Calls f(On{}) when `on`, else f(Off{}): a run-time choice mapped to a tag type, once.
 template <class On, class Off, class F>

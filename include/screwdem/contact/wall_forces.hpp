@@ -19,15 +19,16 @@
 
 namespace screwdem::contact {
 
-/// One particle-wall contact. `normal` is the unit vector from the wall contact point towards the
-/// particle centre, `overlap` δ = R_i - distance(centre, wall) > 0 [m], `wall_velocity` the wall's
-/// velocity at the contact point [m/s]. Returns the force and torque on the particle (torque_j is
-/// meaningless). Histories may be null when the law needs none.
-template <class Law, bool WantEnergy = false>
-inline ContactResult evaluate_wall_contact(const Vec3& normal, double overlap, const Vec3& velocity_i,
-                                           const Vec3& omega_i, const Vec3& wall_velocity, double radius_i,
-                                           double mass_i, double inertia_i, const PairCoefficients& c,
-                                           const LawParams& p, Vec3* tangential_history, Vec3* rolling_history) {
+/// The ContactState of one particle-wall contact, the one wall state of box faces and meshes.
+/// `normal` is the unit vector from the wall contact point towards the particle centre, `overlap`
+/// δ = R_i - distance(centre, wall) > 0 [m], `wall_velocity` the wall's velocity at the contact
+/// point [m/s] (a moving wall's rotation is already in it). Wall conventions: R_j = 0, ω_j = 0,
+/// R* = R_i, m* = m_i, and for EPSD rolling I_r = I_i + m_i R_i² (Ai et al. 2011, eq. 32 with an
+/// infinitely heavy wall).
+template <class Law>
+[[gnu::always_inline]] inline ContactState wall_contact_state(const Vec3& normal, double overlap, const Vec3& velocity_i,
+                                                              const Vec3& omega_i, const Vec3& wall_velocity,
+                                                              double radius_i, double mass_i, double inertia_i) {
     ContactState cs;
     cs.normal = normal;
     cs.overlap = overlap;
@@ -40,6 +41,18 @@ inline ContactResult evaluate_wall_contact(const Vec3& normal, double overlap, c
     cs.effective_mass = mass_i;
     if constexpr (Law::needs_rolling_inertia) cs.rolling_inertia = inertia_i + mass_i * radius_i * radius_i;
     (void)inertia_i;
+    return cs;
+}
+
+/// One particle-wall contact (wall_contact_state for the arguments): the force and torque on the
+/// particle (torque_j is meaningless). Histories may be null when the law needs none.
+template <class Law, bool WantEnergy = false>
+inline ContactResult evaluate_wall_contact(const Vec3& normal, double overlap, const Vec3& velocity_i,
+                                           const Vec3& omega_i, const Vec3& wall_velocity, double radius_i,
+                                           double mass_i, double inertia_i, const PairCoefficients& c,
+                                           const LawParams& p, Vec3* tangential_history, Vec3* rolling_history) {
+    const ContactState cs =
+        wall_contact_state<Law>(normal, overlap, velocity_i, omega_i, wall_velocity, radius_i, mass_i, inertia_i);
     return Law::template evaluate<WantEnergy>(cs, c, p, tangential_history, rolling_history);
 }
 

@@ -2,15 +2,15 @@
 /// \file
 /// Adapter from the composed particle contact law (contact::ContactLaw, contact_law.hpp) to the
 /// wall-law functor interface of evaluate_wall_contacts, so pairs and meshes share one law and
-/// one coefficient table (LAMMPS GRANULAR lesson, STYLE.md). Wall conventions of
-/// contact::ContactState: radius_j = 0, ω_j = 0, R* = R_i, m* = m_i, relative velocity
-/// v_i - v_wall(c) (the wall's rotation is already in v_wall at the contact point), and for
-/// EPSD rolling I_r = I_i + m_i R_i^2 (Ai et al. 2011, eq. 32 with an infinitely heavy wall).
+/// one coefficient table (LAMMPS GRANULAR lesson, STYLE.md). A mesh contact goes through
+/// contact::evaluate_wall_contact, the entry point of the box faces too, so both build the one
+/// wall contact state (contact::wall_contact_state, its conventions there).
 
 #include <cstddef>
 
 #include "screwdem/contact/contact_law.hpp"
 #include "screwdem/contact/interaction_table.hpp"
+#include "screwdem/contact/wall_forces.hpp"
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/walls/wall_forces.hpp"
 
@@ -33,21 +33,10 @@ struct MeshContactLaw {
     WallForce operator()(std::size_t slot, const Vec3& /*c*/, const Vec3& n, double delta,
                          const Vec3& wall_velocity, MeshContactHistory& h, WallMaterialPair m) const {
         const particles::ParticleStore& p = *particles;
-        contact::ContactState s;
-        s.normal = n;
-        s.overlap = delta;
-        s.distance = p.radius[slot] - delta;
-        s.relative_velocity = p.velocity[slot] - wall_velocity;
-        s.omega_i = p.angular_velocity[slot];
-        s.radius_i = p.radius[slot];
-        s.effective_radius = p.radius[slot];
-        s.effective_mass = p.mass[slot];
-        if constexpr (Law::needs_rolling_inertia)
-            s.rolling_inertia = p.inertia[slot] + p.mass[slot] * p.radius[slot] * p.radius[slot];
-        const contact::ContactResult r =
-            Law::evaluate(s, table->pair(m.particle, m.wall), params,
-                          Law::needs_tangential_history ? &h.tangential : nullptr,
-                          Law::needs_rolling_history ? &h.rolling : nullptr);
+        const contact::ContactResult r = contact::evaluate_wall_contact<Law>(
+            n, delta, p.velocity[slot], p.angular_velocity[slot], wall_velocity, p.radius[slot], p.mass[slot],
+            Law::needs_rolling_inertia ? p.inertia[slot] : 0.0, table->pair(m.particle, m.wall), params,
+            Law::needs_tangential_history ? &h.tangential : nullptr, Law::needs_rolling_history ? &h.rolling : nullptr);
         return {r.force, r.torque_i};
     }
 };
