@@ -207,6 +207,33 @@ inline void record_batch(const HertzMindlinBatch& b, int nb, const Vec3* x, std:
     }
 }
 
+/// What one flush adds to a range's statistics.
+struct BatchTally {
+    std::size_t contacts = 0;
+    double energy = 0.0;
+    double max_overlap = 0.0;
+    double max_ratio = 0.0;
+};
+
+/// Evaluates batch pairs [0, nb) and scatters them (with energy: adds their energy and appends
+/// them to `record`). Not inlined: the candidate loop stays small, and the evaluator's state,
+/// passed by value, stays in registers there.
+template <class Energy, class Writes>
+[[gnu::noinline]] BatchTally flush_batch(HertzMindlinBatch& b, int nb, const HertzMindlinConstants& hc,
+                                         ForceTarget& out, Vec3* ht, const Vec3* v, const Vec3* w,
+                                         const double* inv_m, const Vec3* x, std::vector<RecordedContact>* record) {
+    BatchTally t;
+    gather_batch_velocities(b, nb, v, w, inv_m);
+    evaluate_hertz_mindlin_batch(b, nb, hc);
+    if constexpr (Energy::value) {
+        t.energy = hertz_mindlin_batch_energy(b, nb, hc);
+        if (record) record_batch(b, nb, x, *record);
+    }
+    scatter_batch<Writes>(b, nb, out, ht, t.max_overlap, t.max_ratio);
+    t.contacts = static_cast<std::size_t>(nb);
+    return t;
+}
+
 }  // namespace detail
 
 /// BatchedHertzMindlinLaw through the batch kernel, on every step (with energy on sampling steps,
@@ -232,7 +259,7 @@ struct HertzMindlinBatchEvaluator {
     ForceTarget& out;
     ContactStats& st;
     HertzMindlinBatch& b;
-    const HertzMindlinConstants hc;  ///< of the material pair (m0, m0)
+    const HertzMindlinConstants& hc;  ///< of the material pair (m0, m0)
     const std::uint32_t m0;
     const Vec3* x = sys.store.position.data();
     const Vec3* v = sys.store.velocity.data();
@@ -304,14 +331,11 @@ struct HertzMindlinBatchEvaluator {
         __builtin_prefetch(out.torque + j, 1);
     }
     [[gnu::always_inline]] void flush() {
-        detail::gather_batch_velocities(b, nb, v, w, inv_m);
-        evaluate_hertz_mindlin_batch(b, nb, hc);
-        if constexpr (Energy::value) {
-            tally.energy += hertz_mindlin_batch_energy(b, nb, hc);
-            if (st.record) detail::record_batch(b, nb, x, *st.record);
-        }
-        detail::scatter_batch<Writes>(b, nb, out, ht, tally.max_overlap, tally.max_ratio);
-        tally.contacts += static_cast<std::size_t>(nb);
+        const detail::BatchTally f = detail::flush_batch<Energy, Writes>(b, nb, hc, out, ht, v, w, inv_m, x, st.record);
+        tally.contacts += f.contacts;
+        tally.energy += f.energy;
+        tally.max_overlap = std::max(tally.max_overlap, f.max_overlap);
+        tally.max_ratio = std::max(tally.max_ratio, f.max_ratio);
         nb = 0;
     }
 };

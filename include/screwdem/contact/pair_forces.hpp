@@ -43,8 +43,8 @@ void batched_range(const PairSystem& sys, std::uint32_t b, std::uint32_t e, Forc
     ForceTarget out = target;  // a local copy: its pointers stay in registers
     const std::uint32_t m0 = sys.store.material[b];
     HertzMindlinBatch batch;
-    HertzMindlinBatchEvaluator<Energy, Writes, Materials> ev{
-        sys, out, st, batch, HertzMindlinConstants{sys.table.pair(m0, m0), sys.params}, m0};
+    const HertzMindlinConstants constants{sys.table.pair(m0, m0), sys.params};
+    HertzMindlinBatchEvaluator<Energy, Writes, Materials> ev{sys, out, st, batch, constants, m0};
     run_evaluator<Image>(sys, b, e, ev);
     target.halo_end = out.halo_end;
 }
