@@ -294,39 +294,58 @@ scene::Scene periodic_gas(std::size_t per_axis) {
 
 }  // namespace
 
+namespace {
+
+/// What a conservation run of the gas saw: particle counts at every check, the largest momentum
+/// change, the set of ids at the start and at the end, and the final diagnostics.
+struct GasRun {
+    std::uint64_t min_count = 0, max_count = 0;
+    double worst_momentum = 0, scale = 0;  ///< |ΔP| [kg m/s]; Σ m |v|, the momentum's rounding scale
+    std::set<std::uint64_t> ids0, ids;
+    sim::DistributedDiagnostics d0, d;
+};
+
+/// Runs `blocks` × `steps` steps of `par`, checking count and momentum after every block.
+GasRun run_gas(sim::DistributedSimulation& par, int blocks, std::uint64_t steps) {
+    GasRun r;
+    r.d0 = par.diagnostics();
+    {
+        const auto g = par.gather();  // rank 0 holds all, the others nothing
+        r.ids0.insert(g.id.begin(), g.id.end());
+        for (std::size_t i = 0; i < g.size(); ++i) r.scale += g.mass[i] * norm(g.velocity[i]);
+    }
+    r.min_count = r.max_count = r.d0.particles;
+    for (int block = 0; block < blocks; ++block) {
+        par.advance(steps);
+        const sim::DistributedDiagnostics d = par.diagnostics();
+        r.min_count = std::min(r.min_count, d.particles);
+        r.max_count = std::max(r.max_count, d.particles);
+        r.worst_momentum = std::max(r.worst_momentum, norm(d.momentum - r.d0.momentum));
+    }
+    r.d = par.diagnostics();
+    const auto g = par.gather();
+    r.ids.insert(g.id.begin(), g.id.end());
+    return r;
+}
+
+}  // namespace
+
 TEST(Distributed, PeriodicGasConservesParticlesAndMomentumAcrossCuts) {
     const scene::Scene sc = periodic_gas(6);  // 216 beads
     sim::DistributedSimulation par(sc, comm());
-    const sim::DistributedDiagnostics d0 = par.diagnostics();
-    std::set<std::uint64_t> ids0;
-    double scale = 0;  // Σ m |v|: the momentum's rounding scale
-    {
-        const auto g = par.gather();  // rank 0 holds all, the others nothing
-        ids0.insert(g.id.begin(), g.id.end());
-        for (std::size_t i = 0; i < g.size(); ++i) scale += g.mass[i] * norm(g.velocity[i]);
-    }
-    std::uint64_t min_count = d0.particles, max_count = d0.particles;
-    double worst_momentum = 0;
-    for (int block = 0; block < 40; ++block) {
-        par.advance(500);
-        const sim::DistributedDiagnostics d = par.diagnostics();
-        min_count = std::min(min_count, d.particles);
-        max_count = std::max(max_count, d.particles);
-        worst_momentum = std::max(worst_momentum, norm(d.momentum - d0.momentum));
-    }
-    const sim::DistributedDiagnostics d = par.diagnostics();
-    const auto g = par.gather();
+    const GasRun run = run_gas(par, 40, 500);
+    const auto &d0 = run.d0, &d = run.d;
+    const double worst_momentum = run.worst_momentum, scale = run.scale;
     if (root()) {
         std::printf("[periodic gas, %d ranks] %llu particles, %zu rebuilds, %llu migrations, %llu ghosts, contacts %llu, "
                     "|dP| %.3e of sum m|v| %.3e, KE %.3e -> %.3e J\n",
                     ranks(), static_cast<unsigned long long>(d.particles), par.rebuild_count(),
                     static_cast<unsigned long long>(d.migrated), static_cast<unsigned long long>(d.ghosts),
                     static_cast<unsigned long long>(d.contacts), worst_momentum, scale, d0.kinetic_energy, d.kinetic_energy);
-        EXPECT_EQ(min_count, 216u);
-        EXPECT_EQ(max_count, 216u);
-        const std::set<std::uint64_t> ids(g.id.begin(), g.id.end());
-        EXPECT_EQ(ids, ids0);  // every particle once, none lost or duplicated
-        EXPECT_EQ(g.size(), 216u);
+        EXPECT_EQ(run.min_count, 216u);
+        EXPECT_EQ(run.max_count, 216u);
+        EXPECT_EQ(run.ids, run.ids0);  // every particle once, none lost or duplicated
+        EXPECT_EQ(run.ids.size(), 216u);
         EXPECT_GT(par.rebuild_count(), 20u);
         if (ranks() > 1) {
             EXPECT_GT(d.migrated, 100u);  // the gas did cross the cuts
@@ -436,34 +455,17 @@ TEST(Distributed, GridOfRanksMatchesSerialThenConserves) {
 TEST(Distributed, DISABLED_PeriodicGasConservesOver1e5Steps) {
     const scene::Scene sc = periodic_gas(6);
     sim::DistributedSimulation par(sc, comm());
-    const sim::DistributedDiagnostics d0 = par.diagnostics();
-    double scale = 0;
-    {
-        const auto g = par.gather();
-        for (std::size_t i = 0; i < g.size(); ++i) scale += g.mass[i] * norm(g.velocity[i]);
-    }
-    std::uint64_t min_count = d0.particles, max_count = d0.particles;
-    double worst = 0;
-    for (int block = 0; block < 100; ++block) {
-        par.advance(1000);
-        const sim::DistributedDiagnostics d = par.diagnostics();
-        min_count = std::min(min_count, d.particles);
-        max_count = std::max(max_count, d.particles);
-        worst = std::max(worst, norm(d.momentum - d0.momentum));
-    }
-    const sim::DistributedDiagnostics d = par.diagnostics();
-    const auto g = par.gather();
+    const GasRun run = run_gas(par, 100, 1000);
     if (root()) {
-        const std::set<std::uint64_t> ids(g.id.begin(), g.id.end());
-        std::printf("[periodic gas, %d ranks, 1e5 steps] particles %llu..%llu, %llu ids, %llu migrations, %zu rebuilds, "
+        std::printf("[periodic gas, %d ranks, 1e5 steps] particles %llu..%llu, %zu ids, %llu migrations, %zu rebuilds, "
                     "|dP| %.3e of sum m|v| %.3e\n",
-                    ranks(), static_cast<unsigned long long>(min_count), static_cast<unsigned long long>(max_count),
-                    static_cast<unsigned long long>(ids.size()), static_cast<unsigned long long>(d.migrated),
-                    par.rebuild_count(), worst, scale);
-        EXPECT_EQ(min_count, 216u);
-        EXPECT_EQ(max_count, 216u);
-        EXPECT_EQ(ids.size(), 216u);
-        EXPECT_LE(worst, 1e-12 * scale);
+                    ranks(), static_cast<unsigned long long>(run.min_count), static_cast<unsigned long long>(run.max_count),
+                    run.ids.size(), static_cast<unsigned long long>(run.d.migrated), par.rebuild_count(),
+                    run.worst_momentum, run.scale);
+        EXPECT_EQ(run.min_count, 216u);
+        EXPECT_EQ(run.max_count, 216u);
+        EXPECT_EQ(run.ids, run.ids0);
+        EXPECT_LE(run.worst_momentum, 1e-12 * run.scale);
     }
 }
 
