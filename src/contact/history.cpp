@@ -1,3 +1,4 @@
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/contact/history.hpp"
 
 #include <unordered_map>
@@ -23,7 +24,7 @@ namespace {
 bool ascending_rows(const neighbour::NeighbourList& list) {
     const std::int64_t n = list.offset.empty() ? 0 : static_cast<std::int64_t>(list.offset.size() - 1);
     int descending = 0;  // a pass over the list at every rebuild: in parallel
-#pragma omp parallel for schedule(static) reduction(| : descending) if (n >= 4096)
+#pragma omp parallel for schedule(static) reduction(| : descending) if (n >= static_cast<std::int64_t>(core::parallel_min_list_particles))
     for (std::int64_t i = 0; i < n; ++i)
         for (std::uint32_t k = list.offset[i] + 1; k < list.offset[i + 1]; ++k)
             descending |= list.partner[k] <= list.partner[k - 1];
@@ -43,7 +44,7 @@ void transfer_by_rows(const neighbour::NeighbourList& new_list, PairHistory& his
         if (has_r) r[k] = history.rolling[ko] * sign;
     };
     const std::int64_t n = static_cast<std::int64_t>(new_list.offset.size() - 1);
-#pragma omp parallel for schedule(static) if (n >= 4096)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::int64_t>(core::parallel_min_list_particles))
     for (std::int64_t i = 0; i < n; ++i) row(static_cast<std::uint32_t>(i), carry);
     history.tangential.swap(t);
     history.rolling.swap(r);

@@ -1,3 +1,4 @@
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/integrate/velocity_verlet.hpp"
 
 #include <cmath>
@@ -14,7 +15,7 @@ void kick_translation(particles::ParticleStore& p, double half_dt, const Vec3& g
     const Vec3* f = p.force.data();
     const double* im = p.inverse_mass.data();
     const Vec3 dv_g = gravity * half_dt;
-#pragma omp parallel for schedule(static) if (n >= 8192)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
     for (std::ptrdiff_t i = 0; i < n; ++i) v[i] += f[i] * (im[i] * half_dt) + dv_g;
 }
 
@@ -23,7 +24,7 @@ void kick_translation(particles::ParticleStore& p, double half_dt) {
     Vec3* v = p.velocity.data();
     const Vec3* f = p.force.data();
     const double* im = p.inverse_mass.data();
-#pragma omp parallel for schedule(static) if (n >= 8192)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
     for (std::ptrdiff_t i = 0; i < n; ++i) v[i] += f[i] * (im[i] * half_dt);
 }
 
@@ -32,7 +33,7 @@ void kick_rotation(particles::ParticleStore& p, double half_dt) {
     Vec3* w = p.angular_velocity.data();
     const Vec3* t = p.torque.data();
     const double* ii = p.inverse_inertia.data();
-#pragma omp parallel for schedule(static) if (n >= 8192)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
     for (std::ptrdiff_t i = 0; i < n; ++i) w[i] += t[i] * (ii[i] * half_dt);
 }
 
@@ -40,7 +41,7 @@ void drift(particles::ParticleStore& p, double dt) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* x = p.position.data();
     const Vec3* v = p.velocity.data();
-#pragma omp parallel for schedule(static) if (n >= 8192)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
     for (std::ptrdiff_t i = 0; i < n; ++i) x[i] += v[i] * dt;
 }
 
@@ -59,7 +60,7 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
     const Vec3 dv_g = gravity * half_dt;
     double max_v2 = 0.0;  // max is independent of the order: same for every thread count
     int not_finite = 0;
-#pragma omp parallel for schedule(static) if (n >= 8192) reduction(max : max_v2) reduction(| : not_finite)
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles)) reduction(max : max_v2) reduction(| : not_finite)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         if constexpr (Gravity) v[i] += f[i] * (im[i] * half_dt) + dv_g;
         else v[i] += f[i] * (im[i] * half_dt);

@@ -1,3 +1,4 @@
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/neighbour/verlet_neighbours.hpp"
 
 #include <algorithm>
@@ -23,7 +24,7 @@ namespace {
 constexpr int stencil_reach = 2;
 
 // Below this many particles a second thread costs more than it saves.
-constexpr std::size_t parallel_threshold = 4096;
+constexpr std::size_t parallel_threshold = core::parallel_min_list_particles;
 
 /// Merges extra (row, partner) pairs, none already in `list`, into its ascending rows.
 void merge_pairs(NeighbourList& list, std::vector<std::pair<std::uint32_t, std::uint32_t>>& extra) {
@@ -514,7 +515,7 @@ DisplacementBound VerletNeighbours::displacements(const particles::ParticleStore
     };
     std::array<double, 2> m{0.0, 0.0};
 #ifdef SCREWDEM_HAVE_OPENMP
-    const int threads = n >= 8192 ? omp_get_max_threads() : 1;
+    const int threads = n >= core::parallel_min_integration_particles ? omp_get_max_threads() : 1;
     if (threads > 1) {
         std::vector<std::array<double, 2>> part(threads, {0.0, 0.0});
 #pragma omp parallel num_threads(threads)

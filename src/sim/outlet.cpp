@@ -1,3 +1,4 @@
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/sim/outlet.hpp"
 
 namespace screwdem::sim {
@@ -30,7 +31,7 @@ std::size_t Remover::apply(particles::ParticleStore& store, const domain::Box& b
     };
 #ifdef SCREWDEM_HAVE_OPENMP
     // Below ~1000 particles the test takes a few microseconds: less than a fork/join.
-#pragma omp parallel for schedule(static) if (n >= 1024)
+#pragma omp parallel for schedule(static) if (n >= core::parallel_min_outlet_particles)
 #endif
     for (std::size_t s = 0; s < n; ++s) where_[s] = test(s);
     std::size_t n_removed = 0;

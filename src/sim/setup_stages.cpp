@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "dynamics.hpp"
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/io/particle_import.hpp"
 #include "screwdem/sim/dense_fill.hpp"
@@ -229,7 +230,7 @@ void threads_stage(SimState& s, int threads, std::size_t present) {
     // A given count was made current before the first stage (the fills run with it).
     if (threads <= 0) {
         const std::size_t expected = present + (s.rate_inserters.empty() ? 0 : present);
-        omp_set_num_threads(expected < 5000 ? 1 : omp_get_num_procs());
+        omp_set_num_threads(expected < core::parallel_min_scene_particles ? 1 : omp_get_num_procs());
     }
     s.threads = omp_get_max_threads();
 #else

@@ -1,3 +1,4 @@
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/walls/wall_candidates.hpp"
 
 #include <algorithm>
@@ -19,7 +20,7 @@ namespace {
 constexpr std::uint32_t row_slack = 4;
 
 // Rows are refreshed in parallel from this many particles on (below, a fork/join costs more).
-constexpr std::size_t parallel_min_rows = 512;
+constexpr std::size_t parallel_min_rows = core::parallel_min_mesh_rows;
 
 /// Per-thread scratch: the last row that saw each triangle (tags increase monotonically, so one
 /// array serves every mesh without clearing).

@@ -23,6 +23,7 @@
 #include <omp.h>
 #endif
 
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/contact/pair_request.hpp"
 #include "screwdem/domain/box.hpp"
 #include "screwdem/neighbour/neighbour_list.hpp"
@@ -32,7 +33,7 @@ namespace screwdem::contact {
 
 /// Below this many particles the loops run on one thread: a parallel region's fork and barrier
 /// cost more than the work (and on a loaded machine much more).
-inline constexpr std::size_t parallel_min_particles = 256;
+inline constexpr std::size_t parallel_min_particles = core::parallel_min_pair_particles;
 
 /// Halo buffers of the thread ranges, kept between steps (zero between uses): force[c] and
 /// torque[c] receive what range c adds to partners above its end, indexed by slot (only the
