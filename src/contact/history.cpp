@@ -1,7 +1,8 @@
-#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/contact/history.hpp"
 
 #include <unordered_map>
+
+#include "screwdem/core/parallel_thresholds.hpp"
 
 namespace screwdem::contact {
 

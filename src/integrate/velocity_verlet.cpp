@@ -1,8 +1,9 @@
-#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/integrate/velocity_verlet.hpp"
 
 #include <cmath>
 #include <limits>
+
+#include "screwdem/core/parallel_thresholds.hpp"
 
 namespace screwdem::integrate {
 

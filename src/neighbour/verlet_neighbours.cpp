@@ -1,4 +1,3 @@
-#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/neighbour/verlet_neighbours.hpp"
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 #include <utility>
 
 #include "screwdem/core/error.hpp"
+#include "screwdem/core/parallel_thresholds.hpp"
 
 #ifdef SCREWDEM_HAVE_OPENMP
 #include <omp.h>

@@ -71,7 +71,7 @@ DistributedDiagnostics DistributedSimulation::diagnostics() const {
     std::vector<std::uint64_t> traffic{d.traffic.halo_bytes, d.traffic.halo_messages, d.traffic.rebuild_bytes,
                                        d.traffic.rebuild_messages};
     d.comm->sum(std::span<std::uint64_t>(traffic));
-    out.traffic = d.traffic;  // steps, rebuilds, collectives: the same on every rank
+    out.traffic = d.traffic;  // steps and rebuilds: the same on every rank
     out.traffic.halo_bytes = traffic[0];
     out.traffic.halo_messages = traffic[1];
     out.traffic.rebuild_bytes = traffic[2];

@@ -146,7 +146,6 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
                 tr.set("halo_messages_per_step", static_cast<double>(t.halo_messages) / n);
                 tr.set("rebuild_bytes_per_step", static_cast<double>(t.rebuild_bytes) / n);
                 tr.set("rebuild_messages_per_step", static_cast<double>(t.rebuild_messages) / n);
-                tr.set("collectives_per_step", static_cast<double>(t.collectives) / n);
                 tr.set("ghosts_per_rank", static_cast<double>(last.ghosts) / comm.size());
                 tr.set("note", "bytes and messages sent to other ranks, summed over the ranks; the per-step rebuild vote is "
                                "one collective (MPI reductions and count exchanges are not in the bytes)");

@@ -14,7 +14,9 @@
 #include "dynamics.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/integrate/velocity_verlet.hpp"
+#include "checkpoint_state.hpp"
 #include "distributed_state.hpp"
+#include "setup_stages.hpp"
 #include "sim_state.hpp"
 
 namespace screwdem::sim {
@@ -72,19 +74,16 @@ DistributedSimulation::DistributedSimulation(const scene::Scene& scene, parallel
     Vec3 extent;
     for (int a = 0; a < 3; ++a)
         extent[a] = s.box.periodic(a) || s.store.size() == 0 ? s.box.length(a) : std::max(hi[a] - lo[a], 0.0) + 2 * r_max;
-    const int only_axis = options.axis >= 0 ? options.axis
-                                            : (options.fixed_cuts.empty() ? -1 : parallel::longest_axis(s.box));
+    d.fixed_axis = options.axis >= 0 ? options.axis : parallel::longest_axis(s.box);
+    const int only_axis = options.axis >= 0 || !options.fixed_cuts.empty() ? d.fixed_axis : -1;
     d.grid = parallel::equal_grid(s.box, parallel::grid_dims(comm.size(), extent, only_axis));
     repartition(true);
     // Step 0's statistics for this rank's pairs and owned particles' mesh contacts; the forces
     // stay those of the serial set-up, the mesh-contact history too (the at-rest evaluation
     // would claim its entries).
     const std::vector<Vec3> force = s.store.force, torque = s.store.torque;
-    std::vector<walls::WallContactHistory<walls::MeshContactHistory>> mesh_history;
-    for (std::size_t m = 0; m < s.meshes.size(); ++m) mesh_history.push_back(s.meshes[m].history);
     s.meshes.refresh(s.store, s.skin, s.threads, d.owned);
-    s.last_stats = s.dynamics->forces_at_rest(s, s.last_wall_stats);
-    for (std::size_t m = 0; m < s.meshes.size(); ++m) s.meshes[m].history = std::move(mesh_history[m]);
+    s.last_stats = evaluate_at_rest(s);
     s.store.force = force;
     s.store.torque = torque;
 }
@@ -132,8 +131,7 @@ void DistributedSimulation::repartition(bool initial) {
     if (!d.options.fixed_cuts.empty()) {
         if (static_cast<int>(d.options.fixed_cuts.size()) != P + 1)
             throw std::invalid_argument("DistributedOptions::fixed_cuts needs ranks + 1 values");
-        const int a = d.options.axis >= 0 ? d.options.axis : parallel::longest_axis(s.box);
-        d.grid.axis[static_cast<std::size_t>(a)].cut = d.options.fixed_cuts;
+        d.grid.axis[static_cast<std::size_t>(d.fixed_axis)].cut = d.options.fixed_cuts;
     } else {
         std::array<std::span<const std::uint64_t>, 3> hist;
         for (std::size_t a = 0; a < 3; ++a) hist[a] = std::span<const std::uint64_t>(work.data() + first[a], first[a + 1] - first[a]);
@@ -214,22 +212,22 @@ void DistributedSimulation::repartition(bool initial) {
             ++wall_count[static_cast<std::size_t>(r)];
         }
     }
-    // Mesh-contact history (kept in the meshes, by id): the entries of particles that leave go
-    // with them; at set-up every rank drops the entries of particles it does not own.
+    // Mesh-contact history (kept in the meshes, by id; the checkpoint's export): the entries of
+    // particles that leave go with them; at set-up every rank keeps those of its own particles.
+    const io::MeshHistory mh = s.meshes.size() > 0 ? export_mesh_history(s.meshes) : io::MeshHistory{};
+    io::MeshHistory kept_mesh;
+    kept_mesh.values_per_record = mh.values_per_record;
     std::vector<std::vector<double>> mesh_entries(P);
     std::vector<std::uint64_t> mesh_entry_count(P, 0);
-    for (std::size_t m = 0; m < s.meshes.size(); ++m) {
-        auto& store = s.meshes[m].history;
-        for (const std::uint64_t id : store.particle_ids()) {
-            const auto it = dest_of_id.find(id);
-            const int r = it == dest_of_id.end() ? -1 : it->second;
-            if (r == me) continue;
-            if (!initial && r >= 0)
-                for (const MeshHistoryEntry& e : store.entries(id)) {
-                    pack_mesh_entry(id, m, e, mesh_entries[static_cast<std::size_t>(r)]);
-                    ++mesh_entry_count[static_cast<std::size_t>(r)];
-                }
-            store.restore(id, {});
+    for (std::size_t e = 0; e < mh.particle_id.size(); ++e) {
+        const auto it = dest_of_id.find(mh.particle_id[e]);
+        if (it == dest_of_id.end()) continue;
+        const int r = it->second;
+        if (r == me) {
+            copy_mesh_record(mh, e, kept_mesh);
+        } else if (!initial) {
+            pack_mesh_record(mh, e, mesh_entries[static_cast<std::size_t>(r)]);
+            ++mesh_entry_count[static_cast<std::size_t>(r)];
         }
     }
     if (!initial && P > 1) {
@@ -264,16 +262,9 @@ void DistributedSimulation::repartition(bool initial) {
                 kept.wall_history.wall_index.push_back(static_cast<std::uint32_t>(m[1]));
                 kept.wall_history.values.insert(kept.wall_history.values.end(), m + 2, m + 2 + wper);
             }
-            // Mesh entries arrive grouped by (mesh, particle), in the sender's list order.
             const auto ne = static_cast<std::size_t>(*m++);
-            for (std::size_t k = 0; k < ne;) {
-                const std::uint64_t id = as_id(m[0]);
-                const auto mesh = static_cast<std::size_t>(m[1]);
-                std::vector<MeshHistoryEntry> list;
-                for (; k < ne && as_id(m[0]) == id && static_cast<std::size_t>(m[1]) == mesh; ++k, m += mesh_entry_record)
-                    list.push_back(unpack_mesh_entry(m));
-                s.meshes[mesh].history.restore(id, std::move(list));
-            }
+            for (std::size_t k = 0; k < ne; ++k, m += mesh_record_head + kept_mesh.values_per_record)
+                unpack_mesh_record(m, kept_mesh);
         }
     }
     // Cell order for the pair loop's memory access (the serial engine's sort; no history in slots).
@@ -308,7 +299,10 @@ void DistributedSimulation::repartition(bool initial) {
     s.ghost_begin = d.owned;
     // Mesh candidate rows: the slots were renumbered, so every owned particle's rows are built
     // afresh at the next refresh (ghosts get none: their wall forces are their owner's).
-    if (s.meshes.size() > 0) s.meshes.follow_slots(std::vector<std::uint32_t>(d.owned, walls::no_old_slot), s.step);
+    if (s.meshes.size() > 0) {
+        s.meshes.follow_slots(std::vector<std::uint32_t>(d.owned, walls::no_old_slot), s.step);
+        import_mesh_history(s.meshes, kept_mesh, s.scene.source_file);  // grouped by (mesh, particle) per sender
+    }
     // 6. The list of this rank's pairs, and their history by id.
     neighbour::NeighbourList full;
     s.neighbours->build(s.store, full);
@@ -413,7 +407,6 @@ void DistributedSimulation::step() {
     double rebuild = s.neighbours->needs_rebuild(s.store) ? 1.0 : 0.0;
     d.comm->max(std::span<double>(&rebuild, 1));
     ++d.traffic.steps;
-    ++d.traffic.collectives;
     bool cleared = true;
     if (rebuild > 0.0) {
         ++d.traffic.rebuilds;

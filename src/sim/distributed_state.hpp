@@ -10,8 +10,7 @@
 #include "screwdem/neighbour/neighbour_list.hpp"
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/sim/distributed_simulation.hpp"
-#include "screwdem/walls/mesh_contact_law.hpp"
-#include "screwdem/walls/wall_history.hpp"
+#include "screwdem/io/checkpoint.hpp"
 #include "sim_state.hpp"
 
 namespace screwdem::sim {
@@ -104,28 +103,40 @@ inline neighbour::NeighbourList owned_pairs(const neighbour::NeighbourList& list
     return out;
 }
 
-using MeshHistoryEntry = walls::WallContactHistory<walls::MeshContactHistory>::Entry;
+/// Doubles per mesh-contact record in a migration message before its law values: particle id,
+/// mesh, triangle, patch, stamp, normal (3); then io::MeshHistory::values_per_record values.
+inline constexpr std::size_t mesh_record_head = 8;
 
-/// Doubles per mesh-contact history entry in a migration message: particle id, mesh, triangle,
-/// patch, stamp, normal (3), tangential spring (3), rolling moment (3).
-inline constexpr std::size_t mesh_entry_record = 14;
-
-inline void pack_mesh_entry(std::uint64_t id, std::size_t mesh, const MeshHistoryEntry& e, std::vector<double>& out) {
-    const Vec3 &t = e.value.tangential, &r = e.value.rolling;
-    out.insert(out.end(), {as_double(id), static_cast<double>(mesh), static_cast<double>(e.triangle),
-                           static_cast<double>(e.patch), as_double(e.stamp), e.normal.x, e.normal.y, e.normal.z, t.x,
-                           t.y, t.z, r.x, r.y, r.z});
+/// Appends record k of `h` to a message.
+inline void pack_mesh_record(const io::MeshHistory& h, std::size_t k, std::vector<double>& out) {
+    out.insert(out.end(), {as_double(h.particle_id[k]), static_cast<double>(h.mesh[k]), static_cast<double>(h.triangle[k]),
+                           static_cast<double>(h.patch[k]), as_double(h.stamp[k]), h.normal[3 * k], h.normal[3 * k + 1],
+                           h.normal[3 * k + 2]});
+    const double* v = h.values.data() + h.values_per_record * k;
+    out.insert(out.end(), v, v + h.values_per_record);
 }
 
-inline MeshHistoryEntry unpack_mesh_entry(const double* m) {
-    MeshHistoryEntry e;
-    e.triangle = static_cast<std::uint32_t>(m[2]);
-    e.patch = static_cast<std::uint32_t>(m[3]);
-    e.stamp = as_id(m[4]);
-    e.normal = {m[5], m[6], m[7]};
-    e.value.tangential = {m[8], m[9], m[10]};
-    e.value.rolling = {m[11], m[12], m[13]};
-    return e;
+/// Appends record k of `from` to `to` (same values_per_record).
+inline void copy_mesh_record(const io::MeshHistory& from, std::size_t k, io::MeshHistory& to) {
+    to.particle_id.push_back(from.particle_id[k]);
+    to.mesh.push_back(from.mesh[k]);
+    to.triangle.push_back(from.triangle[k]);
+    to.patch.push_back(from.patch[k]);
+    to.stamp.push_back(from.stamp[k]);
+    to.normal.insert(to.normal.end(), from.normal.begin() + 3 * k, from.normal.begin() + 3 * k + 3);
+    const auto v = from.values.begin() + static_cast<std::ptrdiff_t>(from.values_per_record * k);
+    to.values.insert(to.values.end(), v, v + from.values_per_record);
+}
+
+/// Appends the message record at m (mesh_record_head + h.values_per_record doubles) to `h`.
+inline void unpack_mesh_record(const double* m, io::MeshHistory& h) {
+    h.particle_id.push_back(as_id(m[0]));
+    h.mesh.push_back(static_cast<std::uint32_t>(m[1]));
+    h.triangle.push_back(static_cast<std::uint32_t>(m[2]));
+    h.patch.push_back(static_cast<std::uint32_t>(m[3]));
+    h.stamp.push_back(as_id(m[4]));
+    h.normal.insert(h.normal.end(), m + 5, m + 8);
+    h.values.insert(h.values.end(), m + mesh_record_head, m + mesh_record_head + h.values_per_record);
 }
 
 /// Adds the point-to-point part of one exchange (what this rank sends to the others) to a tally.
@@ -146,6 +157,7 @@ struct DistributedSimulation::State {
     SimState* s = nullptr;
     DistributedOptions options;
     parallel::Grid grid;              ///< rank boxes
+    int fixed_axis = 0;               ///< the axis of DistributedOptions::fixed_cuts (or of `axis`)
     double ghost_width = 0.0;         ///< 2 R_max + skin [m]
     std::size_t owned = 0;            ///< slots [0, owned) are owned, [owned, size) ghosts
     std::vector<std::vector<std::uint32_t>> ghost_send;  ///< owned slots copied to rank r each step

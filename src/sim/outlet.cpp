@@ -1,5 +1,6 @@
-#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/sim/outlet.hpp"
+
+#include "screwdem/core/parallel_thresholds.hpp"
 
 namespace screwdem::sim {
 

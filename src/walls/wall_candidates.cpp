@@ -1,10 +1,10 @@
-#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/walls/wall_candidates.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/walls/mesh_wall.hpp"
 #include "screwdem/walls/triangle_grid.hpp"
 

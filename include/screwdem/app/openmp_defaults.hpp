@@ -24,8 +24,8 @@ inline constexpr double passive_below_cores = 0.5;
 
 /// When neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT is set, SCREWDEM_OPENMP_DEFAULTS is unset
 /// (set it to 0 to keep libgomp's defaults) and the 1-minute load average (/proc/loadavg) is at
-/// least the number of online cores minus passive_below_cores: sets OMP_WAIT_POLICY=passive and re-executes the program (same pid,
-/// arguments and, otherwise, environment). Returns when there is nothing to do, or when the
+/// least the number of online cores minus passive_below_cores: sets OMP_WAIT_POLICY=passive and
+/// re-executes the program (same pid, arguments and, otherwise, environment). Returns when there is nothing to do, or when the
 /// re-execution failed (the run then continues with libgomp's defaults).
 void apply_openmp_wait_default(char** argv);
 

@@ -51,11 +51,10 @@ struct DistributedOptions {
 /// Point-to-point traffic of a decomposed run (messages to other ranks and their payload), for
 /// the scaling model of docs/parallel.md. Per rank in DistributedSimulation, summed over the ranks
 /// in DistributedDiagnostics; the all-to-all of message sizes before a migration and the
-/// reductions are not in the bytes (`collectives` counts the per-step rebuild vote).
+/// reductions (one per step: the rebuild vote) are not in the bytes.
 struct Traffic {
     std::uint64_t steps = 0;             ///< steps counted
     std::uint64_t rebuilds = 0;          ///< repartitions (migration + new ghosts) among them
-    std::uint64_t collectives = 0;       ///< reductions on the step path (the rebuild vote)
     std::uint64_t halo_bytes = 0;        ///< ghost updates + ghost forces returned, every step [B]
     std::uint64_t halo_messages = 0;     ///< their non-empty messages
     std::uint64_t rebuild_bytes = 0;     ///< migrations + new ghost sets, at repartitions [B]
