@@ -4,6 +4,7 @@
 #include <Eigen/SparseLU>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace screwdem::theory {
 
@@ -51,6 +52,12 @@ NewtonReport solve_newton(const ResidualAndJacobian& f, Eigen::VectorXd& x, cons
     }
     rep.converged = rep.residual_norm < opt.tolerance || rep.at_rounding_floor;
     return rep;
+}
+
+void require_converged(const NewtonReport& report, const std::string& what, bool with_iterations) {
+    if (report.converged) return;
+    throw std::runtime_error(what + " did not converge (residual " + std::to_string(report.residual_norm) +
+                             (with_iterations ? " after " + std::to_string(report.iterations) + " iterations)" : ")"));
 }
 
 }  // namespace screwdem::theory

@@ -7,53 +7,38 @@
 
 namespace screwdem::theory {
 
-PlaneShearSolution solve_plane_shear(const PlaneShearParams& P, const NewtonOptions& options) {
-    if (!(P.height > 0.0 && P.d_p > 0.0 && P.ell_over_dp >= 0.0))
-        throw std::invalid_argument("plane shear: need H > 0, d_p > 0, l >= 0");
-    if (!(P.u_w != 0.0)) throw std::invalid_argument("plane shear: u_w must be non-zero");
-    const int N = P.intervals;
-    const double ell = P.ell_over_dp * P.d_p;
+namespace {
 
+/// phi(y) and p_c from (3.1c) with the wall values and the closure of the parameters.
+PackingFractionProfile plane_shear_profile(const PlaneShearParams& P, const NewtonOptions& options) {
     PackingFractionProblem pb;
     pb.law = P.law;
     pb.geometry = Geometry::planar;
     pb.x_begin = 0.0;
     pb.x_end = P.height;
-    pb.ell = ell;
+    pb.ell = P.ell_over_dp * P.d_p;
     pb.phi_begin = P.phi_bottom;
     pb.phi_end = P.phi_top;
     pb.closure = P.closure;
     pb.phi_mean = P.phi_mean;
     pb.critical_pressure = P.critical_pressure;
-    pb.intervals = N;
-    auto prof = solve_packing_fraction(pb, options);
+    pb.intervals = P.intervals;
+    return solve_packing_fraction(pb, options);
+}
 
-    PlaneShearSolution S;
-    S.y = std::move(prof.x);
-    S.phi = std::move(prof.phi);
-    S.p_c = prof.p_c;
-    S.mean_phi = prof.mean_phi;
-    S.newton_phi = prof.newton;
-    if (!(S.p_c > 0.0))  // tensile normal stress: outside the model (see nonlocal_couette.cpp)
-        throw std::invalid_argument("plane shear: the phi conditions give p_c = " + std::to_string(S.p_c) +
-                                    " Pa <= 0 (tension); raise phi_mean above the wall values or "
-                                    "reduce ell_over_dp");
-    // Wall friction at the top wall (which drags the material in +x): sigma_xy = mu_w p_c.
-    S.sigma_xy_over_mu = (P.u_w > 0.0 ? 1.0 : -1.0) * P.mu_w_over_mu * S.p_c;
-    const double tau = P.mu_w_over_mu;  // sigma_xy / (mu p_c)
+/// Velocity rows for U = u/u_w, W = u' H/u_w interleaved; rows nondimensional, as in the
+/// Couette solver. tau = sigma_xy / (mu p_c), lpi_j = l^2 Pi_j / (H^2 p_c).
+struct PlaneShearAssembler {
+    int N;
+    double kslip, tau;
+    std::vector<double> lpi, wq;
 
-    // Unknowns U = u/u_w, W = u' H/u_w interleaved; rows nondimensional, as in the Couette solver.
-    const double hh = 1.0 / N;
-    const double kslip = P.slip_coefficient * P.d_p / P.height;
-    std::vector<double> lpi(N + 1);
-    for (int j = 0; j <= N; ++j)
-        lpi[j] = ell * ell * critical_pressure(P.law, S.phi[j]) / (P.height * P.height * S.p_c);
-    const int n = 2 * (N + 1);
-    auto U = [](int j) { return 2 * j; };
-    auto W = [](int j) { return 2 * j + 1; };
-    std::vector<double> wq(N + 1, hh);
-    wq.front() = wq.back() = 0.5 * hh;
-    auto assemble = [&](const Eigen::VectorXd& X, Eigen::VectorXd& F, Eigen::SparseMatrix<double>& J) {
+    static int U(int j) { return 2 * j; }
+    static int W(int j) { return 2 * j + 1; }
+
+    void operator()(const Eigen::VectorXd& X, Eigen::VectorXd& F, Eigen::SparseMatrix<double>& J) const {
+        const int n = 2 * (N + 1);
+        const double hh = 1.0 / N;
         std::vector<Eigen::Triplet<double>> t;
         t.reserve(8 * n);
         F.resize(n);
@@ -92,21 +77,50 @@ PlaneShearSolution solve_plane_shear(const PlaneShearParams& P, const NewtonOpti
         F[row] = m;
         J.resize(n, n);
         J.setFromTriplets(t.begin(), t.end());
-    };
-    Eigen::VectorXd X(n);
-    for (int j = 0; j <= N; ++j) {
-        X[U(j)] = -1.0 + 2.0 * j * hh;
-        X[W(j)] = 2.0;
     }
-    S.newton_u = solve_newton(assemble, X, options);
-    if (!S.newton_u.converged)
-        throw std::runtime_error("plane shear: velocity Newton did not converge (residual " +
-                                 std::to_string(S.newton_u.residual_norm) + ")");
+};
+
+}  // namespace
+
+PlaneShearSolution solve_plane_shear(const PlaneShearParams& P, const NewtonOptions& options) {
+    if (!(P.height > 0.0 && P.d_p > 0.0 && P.ell_over_dp >= 0.0))
+        throw std::invalid_argument("plane shear: need H > 0, d_p > 0, l >= 0");
+    if (!(P.u_w != 0.0)) throw std::invalid_argument("plane shear: u_w must be non-zero");
+    const int N = P.intervals;
+    const double ell = P.ell_over_dp * P.d_p;
+    auto prof = plane_shear_profile(P, options);
+
+    PlaneShearSolution S;
+    S.y = std::move(prof.x);
+    S.phi = std::move(prof.phi);
+    S.p_c = prof.p_c;
+    S.mean_phi = prof.mean_phi;
+    S.newton_phi = prof.newton;
+    if (!(S.p_c > 0.0))  // tensile normal stress: outside the model (see nonlocal_couette.cpp)
+        throw std::invalid_argument("plane shear: the phi conditions give p_c = " + std::to_string(S.p_c) +
+                                    " Pa <= 0 (tension); raise phi_mean above the wall values or "
+                                    "reduce ell_over_dp");
+    // Wall friction at the top wall (which drags the material in +x): sigma_xy = mu_w p_c.
+    S.sigma_xy_over_mu = (P.u_w > 0.0 ? 1.0 : -1.0) * P.mu_w_over_mu * S.p_c;
+
+    const double hh = 1.0 / N;
+    PlaneShearAssembler as{N, P.slip_coefficient * P.d_p / P.height, P.mu_w_over_mu, std::vector<double>(N + 1),
+                           std::vector<double>(N + 1, hh)};
+    for (int j = 0; j <= N; ++j)
+        as.lpi[j] = ell * ell * critical_pressure(P.law, S.phi[j]) / (P.height * P.height * S.p_c);
+    as.wq.front() = as.wq.back() = 0.5 * hh;
+    Eigen::VectorXd X(2 * (N + 1));
+    for (int j = 0; j <= N; ++j) {
+        X[as.U(j)] = -1.0 + 2.0 * j * hh;
+        X[as.W(j)] = 2.0;
+    }
+    S.newton_u = solve_newton(as, X, options);
+    require_converged(S.newton_u, "plane shear: velocity Newton");
     S.u.resize(N + 1);
     S.shear_rate.resize(N + 1);
     for (int j = 0; j <= N; ++j) {
-        S.u[j] = X[U(j)] * P.u_w;
-        S.shear_rate[j] = std::abs(X[W(j)] * P.u_w / P.height);
+        S.u[j] = X[as.U(j)] * P.u_w;
+        S.shear_rate[j] = std::abs(X[as.W(j)] * P.u_w / P.height);
     }
     S.slip_velocity_bottom = S.u.front() + P.u_w;
     S.slip_velocity_top = P.u_w - S.u.back();

@@ -21,11 +21,11 @@ double weighted_mean(const std::vector<double>& x, const std::vector<double>& v,
     return num / den;
 }
 
-PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
-                                              const NewtonOptions& options) {
+namespace {
+
+void check_problem(const PackingFractionProblem& pb) {
     const auto& law = pb.law;
-    const int N = pb.intervals;
-    if (N < 4) throw std::invalid_argument("packing fraction: need at least 4 grid intervals");
+    if (pb.intervals < 4) throw std::invalid_argument("packing fraction: need at least 4 grid intervals");
     if (!(pb.x_end > pb.x_begin)) throw std::invalid_argument("packing fraction: x_end must exceed x_begin");
     if (pb.geometry == Geometry::cylindrical && pb.x_begin <= 0.0)
         throw std::invalid_argument("packing fraction: inner radius must be positive");
@@ -37,30 +37,39 @@ PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
         throw std::invalid_argument("packing fraction: phi_mean must lie in (phi_min, phi_max)");
     if (pb.closure == PhiClosure::critical_pressure && !(pb.critical_pressure > 0.0))
         throw std::invalid_argument("packing fraction: imposed p_c must be positive");
+}
 
-    PackingFractionProfile out;
-    const double h = (pb.x_end - pb.x_begin) / N;
-    out.x.resize(N + 1);
-    for (int j = 0; j <= N; ++j) out.x[j] = pb.x_begin + h * j;
-    const bool cyl = pb.geometry == Geometry::cylindrical;
-
-    // Trapezoidal weights of the mean, normalised to sum 1 (exact for the weight r as well).
+/// Trapezoidal weights of the mean, normalised to sum 1 (exact for the weight r as well).
+std::vector<double> mean_weights(const std::vector<double>& x, double h, bool cyl) {
+    const int N = static_cast<int>(x.size()) - 1;
     std::vector<double> wq(N + 1);
     double wsum = 0.0;
     for (int j = 0; j <= N; ++j) {
-        wq[j] = (j == 0 || j == N ? 0.5 : 1.0) * h * (cyl ? out.x[j] : 1.0);
+        wq[j] = (j == 0 || j == N ? 0.5 : 1.0) * h * (cyl ? x[j] : 1.0);
         wsum += wq[j];
     }
     for (auto& w : wq) w /= wsum;
+    return wq;
+}
 
-    // Unknowns: phi_0..phi_N and c = p_c / alpha (index N+1); rows are scaled by 1/alpha.
-    const int n = N + 2;
-    const double l2 = pb.ell * pb.ell;
-    const double a = law.alpha;
-    // Interior rows carry l^2/h^2 times the stencil; scaling them by h^2/(h^2 + l^2) keeps every
-    // row O(1) so the residual norm measures relative, not grid-amplified, error.
-    const double rs = h * h / (h * h + l2);
-    auto assemble = [&](const Eigen::VectorXd& X, Eigen::VectorXd& F, Eigen::SparseMatrix<double>& J) {
+/// Residual and Jacobian of (3.1c) for phi_0..phi_N and c = p_c / alpha (index N+1); rows are
+/// scaled by 1/alpha.
+struct PhiAssembler {
+    const PackingFractionProblem& pb;
+    const std::vector<double>& x;
+    const std::vector<double>& wq;
+    double h;
+
+    void operator()(const Eigen::VectorXd& X, Eigen::VectorXd& F, Eigen::SparseMatrix<double>& J) const {
+        const auto& law = pb.law;
+        const int N = pb.intervals;
+        const int n = N + 2;
+        const double l2 = pb.ell * pb.ell;
+        const double a = law.alpha;
+        const bool cyl = pb.geometry == Geometry::cylindrical;
+        // Interior rows carry l^2/h^2 times the stencil; scaling them by h^2/(h^2 + l^2) keeps every
+        // row O(1) so the residual norm measures relative, not grid-amplified, error.
+        const double rs = h * h / (h * h + l2);
         std::vector<Eigen::Triplet<double>> t;
         t.reserve(4 * n + N);
         F.resize(n);
@@ -71,7 +80,7 @@ PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
         for (int j = 1; j < N; ++j) {
             const double p = X[j];
             const double curv = 1.0 / (h * h);
-            const double grad = cyl ? 1.0 / (2.0 * h * out.x[j]) : 0.0;
+            const double grad = cyl ? 1.0 / (2.0 * h * x[j]) : 0.0;
             // Seed eq. (3.1c): lap(phi) by central differences, second order.
             const double lap = curv * (X[j + 1] - 2.0 * p + X[j - 1]) + grad * (X[j + 1] - X[j - 1]);
             const double d1 = critical_pressure_d1(law, p) / a;
@@ -95,10 +104,14 @@ PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
         }
         J.resize(n, n);
         J.setFromTriplets(t.begin(), t.end());
-    };
+    }
+};
 
-    // Initial guess: linear between the walls plus a parabolic bump that meets the closure.
-    Eigen::VectorXd X(n);
+/// Initial guess: linear between the walls plus a parabolic bump that meets the closure.
+Eigen::VectorXd initial_guess(const PackingFractionProblem& pb, const std::vector<double>& wq) {
+    const auto& law = pb.law;
+    const int N = pb.intervals;
+    Eigen::VectorXd X(N + 2);
     std::vector<double> lin(N + 1), bump(N + 1);
     for (int j = 0; j <= N; ++j) {
         const double s = static_cast<double>(j) / N;
@@ -119,20 +132,32 @@ PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
         X[j] = std::min(std::max(X[j], law.phi_min + 1e-3 * (law.phi_max - law.phi_min)),
                         law.phi_max - 1e-3 * (law.phi_max - law.phi_min));
     }
-    X[N + 1] = critical_pressure(law, X[N / 2]) / a;
+    X[N + 1] = critical_pressure(law, X[N / 2]) / law.alpha;
+    return X;
+}
 
+}  // namespace
+
+PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
+                                              const NewtonOptions& options) {
+    check_problem(pb);
+    const auto& law = pb.law;
+    const int N = pb.intervals;
+    PackingFractionProfile out;
+    const double h = (pb.x_end - pb.x_begin) / N;
+    out.x.resize(N + 1);
+    for (int j = 0; j <= N; ++j) out.x[j] = pb.x_begin + h * j;
+    const auto wq = mean_weights(out.x, h, pb.geometry == Geometry::cylindrical);
+    Eigen::VectorXd X = initial_guess(pb, wq);
     auto admissible = [&](const Eigen::VectorXd& Y) {
         for (int j = 0; j <= N; ++j)
             if (!(Y[j] > law.phi_min && Y[j] < law.phi_max)) return false;
         return true;
     };
-    out.newton = solve_newton(assemble, X, options, admissible);
-    if (!out.newton.converged)
-        throw std::runtime_error("packing fraction: Newton did not converge (residual " +
-                                 std::to_string(out.newton.residual_norm) + " after " +
-                                 std::to_string(out.newton.iterations) + " iterations)");
+    out.newton = solve_newton(PhiAssembler{pb, out.x, wq, h}, X, options, admissible);
+    require_converged(out.newton, "packing fraction: Newton", true);
     out.phi.assign(X.data(), X.data() + N + 1);
-    out.p_c = X[N + 1] * a;
+    out.p_c = X[N + 1] * law.alpha;
     out.mean_phi = weighted_mean(out.x, out.phi, pb.geometry);
     return out;
 }

@@ -9,6 +9,7 @@
 #include <Eigen/Sparse>
 
 #include <functional>
+#include <string>
 
 namespace screwdem::theory {
 
@@ -36,5 +37,9 @@ struct NewtonReport {
 /// Solves F(x) = 0 starting from x (overwritten with the solution).
 NewtonReport solve_newton(const ResidualAndJacobian& f, Eigen::VectorXd& x,
                           const NewtonOptions& options = {}, const Admissible& admissible = {});
+
+/// Throws std::runtime_error "<what> did not converge (residual R[ after N iterations])" unless
+/// `report` converged; the one wording of every solver's failure.
+void require_converged(const NewtonReport& report, const std::string& what, bool with_iterations = false);
 
 }  // namespace screwdem::theory
