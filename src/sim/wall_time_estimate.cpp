@@ -246,59 +246,54 @@ WallTimeEstimate estimate_wall_time(const scene::Scene& sc, const EstimateOption
     return estimate_wall_time(sim, sc, opt);
 }
 
-WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt) {
-    const auto t_start = Clock::now();
-    WallTimeEstimate e;
-    e.threads = threads_in_use();
-    const double dt = sim.dt();
-    const double N0 = static_cast<double>(sim.particle_count());
-    const ParticleCountModel model = particle_count_model(sc, N0);
-    e.steps = std::round(sc.time.end_time / dt);
+namespace {
 
-    // Time for the case to develop: the fall of its particles (gravity) and half a turn of a
-    // rotating mesh. The trial runs the case itself up to there (within its CPU budget).
-    const double g = std::sqrt(sc.gravity.x * sc.gravity.x + sc.gravity.y * sc.gravity.y + sc.gravity.z * sc.gravity.z);
-    double t_settle = 0.0;
-    if (g > 0) {
-        const Vec3 gd = sc.gravity * (1.0 / g);
+/// When a case has developed enough for the trial's late window to stand for the rest of it.
+struct Development {
+    double g = 0.0;        ///< |gravity| [m/s^2]
+    double settle = 0.0;   ///< fall time of the particles' extent (or the box's) under gravity [s]
+    double develop = 0.0;  ///< simulated time the trial runs to (within its CPU budget) [s]
+    double period = 0.0;   ///< longest revolution of a rotating mesh (0: none) [s]
+};
+
+/// Time for the case to develop: the fall of its particles (gravity) and half a turn of a
+/// rotating mesh. The trial runs the case itself up to there (within its CPU budget).
+Development development_of(const Simulation& sim, const scene::Scene& sc) {
+    Development d;
+    d.g = std::sqrt(sc.gravity.x * sc.gravity.x + sc.gravity.y * sc.gravity.y + sc.gravity.z * sc.gravity.z);
+    if (d.g > 0) {
+        const Vec3 gd = sc.gravity * (1.0 / d.g);
         double h = extent_along(sim.particles(), gd);
         if (h <= 0) h = std::fabs(sc.box.hi.x - sc.box.lo.x) * std::fabs(gd.x) + std::fabs(sc.box.hi.y - sc.box.lo.y) * std::fabs(gd.y) +
                         std::fabs(sc.box.hi.z - sc.box.lo.z) * std::fabs(gd.z);
-        t_settle = std::sqrt(2.0 * h / g);
+        d.settle = std::sqrt(2.0 * h / d.g);
     }
     // 1.5 × the fall time: the late window of the trial then sees the landed bed, not the landing
     // (whose fast particles rebuild the neighbour list every few steps).
-    double t_develop = 1.5 * t_settle;
+    d.develop = 1.5 * d.settle;
     for (const auto& m : sc.meshes)
         if (m.motion == scene::MeshWallSpec::Motion::rotate && m.angular_velocity != 0)
-            t_develop = std::max(t_develop, m.start_time + pi / std::fabs(m.angular_velocity));
+            d.develop = std::max(d.develop, m.start_time + pi / std::fabs(m.angular_velocity));
     // A rate insertion changes the state once it starts: its particles fall onto the bed.
     for (const auto& ins : sc.insertions)
         if (ins.kind == scene::InsertionSpec::Kind::rate && ins.start_time < sc.time.end_time)
-            t_develop = std::max(t_develop, ins.start_time + t_settle);
+            d.develop = std::max(d.develop, ins.start_time + d.settle);
     // The case's own statement of when its flow is steady (output.startup_time, from which the
     // feed-rate statistics start): the trial's late window then sees the steady discharge.
-    t_develop = std::max(t_develop, sc.output.startup_time);
-    t_develop = std::min(t_develop, 0.5 * sc.time.end_time);
+    d.develop = std::max(d.develop, sc.output.startup_time);
+    d.develop = std::min(d.develop, 0.5 * sc.time.end_time);
     // Discharge of a screw is periodic in its revolution: its rate is averaged over one at least.
-    double period = 0.0;
     for (const auto& m : sc.meshes)
         if (m.motion == scene::MeshWallSpec::Motion::rotate && m.angular_velocity != 0)
-            period = std::max(period, 2.0 * pi / std::fabs(m.angular_velocity));
+            d.period = std::max(d.period, 2.0 * pi / std::fabs(m.angular_velocity));
+    return d;
+}
 
-    const auto max_trial = static_cast<std::uint64_t>(std::max(20.0, 0.5 * e.steps));
-    const TrialResult trial =
-        timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, t_develop, 20, max_trial, period);
-    e.trial_steps = trial.steps;
-    e.trial_seconds = trial.seconds;
-    e.trial_particles = trial.late_particles;
-    e.trial_contacts = trial.late_contacts;
-    e.trial_end_time = trial.end_time;
-    e.develop_time = t_develop;
-    e.removal_rate = trial.removal_rate;
-    e.removal_window = trial.removal_window;
-
-    // Lattice micro-run: the extra cost of a contact on this binary, with the case's law.
+/// Lattice micro-run: the extra cost of a contact on this binary, with the case's law. Sets the
+/// lattice's cost per particle-step and the cost per contact-step of `e` (0 when the case has no
+/// particle to copy, or the micro-run failed: then a note says so).
+void measure_contact_cost(const Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt,
+                          WallTimeEstimate& e) {
     const auto [material, radius] = lattice_particle(sc, sim);
     double per_contact = 0.0, lattice_particle_cost = 0.0;
     if (!material.empty() && radius > 0) {
@@ -320,28 +315,22 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     }
     e.lattice_particle_step = lattice_particle_cost;
     e.cost.per_contact_step = per_contact;
+}
 
-    // Cost per particle-step of the most developed state the trial saw (its last third).
-    const double t_late = trial.late_seconds / static_cast<double>(std::max<std::uint64_t>(1, trial.late_steps));
-    double per_step = 0.0;
-    if (trial.late_particles >= 1.0) {
-        e.cost.per_particle_step = std::max(0.0, (t_late - per_contact * trial.late_contacts) / trial.late_particles);
-    } else {
-        // Still empty: the trial measured the fixed cost of a step (meshes, insertion).
-        per_step = t_late;
-        e.cost.per_particle_step = lattice_particle_cost;
-    }
-
-    // The rest of the run, from the end of the trial: N(t) from the insertions, shifted by what
-    // the trial saw leave (outlets, lost particles); contacts per particle as at the end of the
-    // trial, rising to a settled bed's by the end of the fall when the trial stopped earlier.
+/// The rest of the run, from the end of the trial: N(t) from the insertions, shifted by what
+/// the trial saw leave (outlets, lost particles); contacts per particle as at the end of the
+/// trial, rising to a settled bed's by the end of the fall when the trial stopped earlier. Sets
+/// the particle-steps, contact-steps and remaining steps of `e`.
+void extrapolate_rest(const TrialResult& trial, const Development& dev, const ParticleCountModel& model,
+                      bool friction, double dt, WallTimeEstimate& e) {
+    const double t_settle = dev.settle;
     const double c_late = trial.late_particles >= 1.0 ? trial.late_contacts / trial.late_particles : 0.0;
     double c_end = c_late;
-    if (g > 0 && trial.end_time < t_settle) {
+    if (dev.g > 0 && trial.end_time < t_settle) {
         // A settled bed: coordination number Z ≈ 4.5–5 with friction, ≈ 6 without (random packings),
         // i.e. Z/2 pair contacts per particle, plus the wall contacts (2.47 in the settled
         // demo_settle bed, μ = 0.5).
-        c_end = std::max(c_late, sim.effects().friction ? 2.5 : 3.0);
+        c_end = std::max(c_late, friction ? 2.5 : 3.0);
     }
     e.settled_contacts_per_particle = c_end;
     e.settle_time = t_settle;
@@ -362,17 +351,57 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     e.particle_steps = ns / parts * remaining_steps;
     e.contact_steps = cs / parts * remaining_steps;
     e.remaining_steps = remaining_steps;
+}
+
+}  // namespace
+
+WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt) {
+    const auto t_start = Clock::now();
+    WallTimeEstimate e;
+    e.threads = threads_in_use();
+    const double dt = sim.dt();
+    const double N0 = static_cast<double>(sim.particle_count());
+    const ParticleCountModel model = particle_count_model(sc, N0);
+    e.steps = std::round(sc.time.end_time / dt);
+
+    const Development dev = development_of(sim, sc);
+    const auto max_trial = static_cast<std::uint64_t>(std::max(20.0, 0.5 * e.steps));
+    const TrialResult trial =
+        timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, dev.develop, 20, max_trial, dev.period);
+    e.trial_steps = trial.steps;
+    e.trial_seconds = trial.seconds;
+    e.trial_particles = trial.late_particles;
+    e.trial_contacts = trial.late_contacts;
+    e.trial_end_time = trial.end_time;
+    e.develop_time = dev.develop;
+    e.removal_rate = trial.removal_rate;
+    e.removal_window = trial.removal_window;
+
+    measure_contact_cost(sim, sc, opt, e);
+
+    // Cost per particle-step of the most developed state the trial saw (its last third).
+    const double t_late = trial.late_seconds / static_cast<double>(std::max<std::uint64_t>(1, trial.late_steps));
+    double per_step = 0.0;
+    if (trial.late_particles >= 1.0) {
+        e.cost.per_particle_step =
+            std::max(0.0, (t_late - e.cost.per_contact_step * trial.late_contacts) / trial.late_particles);
+    } else {
+        // Still empty: the trial measured the fixed cost of a step (meshes, insertion).
+        per_step = t_late;
+        e.cost.per_particle_step = e.lattice_particle_step;
+    }
+    extrapolate_rest(trial, dev, model, sim.effects().friction, dt, e);
 
     // The model is in CPU seconds (robust against other jobs on the machine); wall time follows
     // with the wall/CPU ratio the trial saw (1/share of a core for one thread on a busy machine,
     // below 1 for several threads).
-    const double rest_cpu = per_step * remaining_steps + e.cost.per_particle_step * e.particle_steps +
+    const double rest_cpu = per_step * e.remaining_steps + e.cost.per_particle_step * e.particle_steps +
                             e.cost.per_contact_step * e.contact_steps;
     e.cpu_seconds = trial.seconds + rest_cpu;
     e.wall_per_cpu = trial.seconds > 0 ? trial.wall_seconds / trial.seconds : 1.0;
     e.trial_wall_seconds = trial.wall_seconds;
     e.seconds = trial.wall_seconds + rest_cpu * e.wall_per_cpu;
-    if (trial.end_time < t_develop) e.note += "the trial ended before the case developed (CPU budget): extrapolated from an earlier state; ";
+    if (trial.end_time < dev.develop) e.note += "the trial ended before the case developed (CPU budget): extrapolated from an earlier state; ";
     if (!sc.coarse_graining.empty()) e.note += "[[cg]] sampling not included; ";
     e.calibration_seconds = seconds_since(t_start);
     return e;

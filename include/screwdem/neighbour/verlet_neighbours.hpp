@@ -146,6 +146,8 @@ private:
     void choose_allowances(const particles::ParticleStore& store);
     double allowance_of_speed(double speed) const;
     void add_mover_pairs(const particles::ParticleStore& store, NeighbourList& list) const;
+    /// movers_ from allowance_: the slots whose allowance exceeds skin/2.
+    void collect_movers();
     struct Top {
         double e1, e2, d1;
     };
@@ -172,7 +174,6 @@ private:
     double reference_speed_ = 0.0;
     std::vector<double> allowance_;           // half-skin a_i of each slot [m]
     std::vector<std::uint32_t> movers_;       // slots with a_i > skin/2 (own wider search)
-    double max_allowance_ = 0.0;
 
     std::vector<Vec3> reference_position_;
     std::vector<std::uint64_t> reference_id_;

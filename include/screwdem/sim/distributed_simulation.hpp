@@ -110,6 +110,10 @@ public:
     int threads() const;                   ///< OpenMP threads of this rank
     parallel::Communicator& communicator() const;
 
+    /// The per-rank state; defined in the sources (opaque here), named so that the stages of a
+    /// repartition can be functions of their own.
+    struct State;
+
     /// Energies, counts and balance over all ranks. Collective.
     DistributedDiagnostics diagnostics() const;
     /// All particles at the full step on rank 0, sorted by id (empty on other ranks), with the
@@ -119,7 +123,6 @@ public:
     void check_health() const;
 
 private:
-    struct State;
     void repartition(bool initial);
     void update_ghosts();
     void return_ghost_forces();
