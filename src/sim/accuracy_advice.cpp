@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "screwdem_accuracy_table.h"
@@ -56,6 +57,45 @@ const measure::AccuracyTable& measured_accuracy_table() {
     return table;
 }
 
+std::map<std::string, std::string> measured_cases(std::string_view text) {
+    std::map<std::string, std::string> cases;
+    constexpr std::string_view tag = "# measured on:";
+    const auto trim = [](std::string_view v) {
+        while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+        while (!v.empty() && (v.back() == ' ' || v.back() == '\t' || v.back() == '\r')) v.remove_suffix(1);
+        return std::string(v);
+    };
+    for (std::size_t at = 0; at < text.size();) {
+        const std::size_t end = std::min(text.find('\n', at), text.size());
+        const std::string_view line = text.substr(at, end - at);
+        at = end + 1;
+        if (line.substr(0, tag.size()) != tag) continue;
+        const std::string_view rest = line.substr(tag.size());
+        const std::size_t eq = rest.find('=');
+        if (eq == std::string_view::npos) continue;
+        cases[trim(rest.substr(0, eq))] = trim(rest.substr(eq + 1));
+    }
+    return cases;
+}
+
+const std::map<std::string, std::string>& measured_cases_of_compiled_table() {
+    static const auto cases = measured_cases(screwdem_accuracy_table_csv);
+    return cases;
+}
+
+bool is_measured_case(const std::string& case_path, const std::string& measured_path) {
+    const auto parts = [](const std::string& p) {
+        std::vector<std::string> v;
+        for (const auto& part : std::filesystem::path(p).lexically_normal())
+            if (!part.empty() && part != "." && part != "/") v.push_back(part.string());
+        return v;
+    };
+    const auto a = parts(case_path), b = parts(measured_path);
+    if (a.empty() || b.empty()) return false;
+    // The same file and parent folders, from the file upwards, as far as the shorter path goes.
+    return std::equal(a.rbegin(), a.rbegin() + static_cast<std::ptrdiff_t>(std::min(a.size(), b.size())), b.rbegin());
+}
+
 std::vector<std::pair<std::string, double>> case_knob_values(const Simulation& sim, const scene::Scene& sc) {
     std::vector<std::pair<std::string, double>> k;
     const double d = 2.0 * sim.mean_radius();
@@ -71,14 +111,25 @@ std::vector<std::pair<std::string, double>> case_knob_values(const Simulation& s
 }
 
 void print_accuracy_advice(const measure::AccuracyTable& table, const std::vector<std::pair<std::string, double>>& knobs,
-                           std::optional<double> target_error, std::ostream& out) {
+                           std::optional<double> target_error, std::ostream& out, const std::string& case_path,
+                           const std::map<std::string, std::string>& measured_on) {
     std::vector<std::string> problems;
     for (const auto& r : table.rows)
         if (std::find(problems.begin(), problems.end(), r.problem) == problems.end()) problems.push_back(r.problem);
-    std::string names;
-    for (const auto& p : problems) names += (names.empty() ? "" : ", ") + p;
-    out << "accuracy        measured errors of the reference problems " << names
-        << " (docs/accuracy-cost.md), relative to each knob's most accurate setting; not measured on this case\n";
+    std::string names, own;
+    for (const auto& p : problems) {
+        const auto m = measured_on.find(p);
+        if (m != measured_on.end() && is_measured_case(case_path, m->second))
+            own += (own.empty() ? "" : ", ") + p + " (" + m->second + ")";
+        else
+            names += (names.empty() ? "" : ", ") + p;
+    }
+    out << "accuracy        measured errors (docs/accuracy-cost.md), relative to each knob's most accurate setting: ";
+    if (own.empty())
+        out << "of the reference problems " << names << "; not measured on this case\n";
+    else
+        out << "problem " << own << " measured on this case" << (names.empty() ? "" : "; reference problems " + names)
+            << "\n";
     for (const auto& [knob, value] : knobs) {
         const auto obs = table.observables(knob);
         if (obs.empty()) continue;

@@ -3,6 +3,7 @@
 // reads from a case, and that the table compiled into the program covers every knob it looks up.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <sstream>
 
 #include "../app/cli_support.hpp"
@@ -78,4 +79,27 @@ TEST(AccuracyAdvice, CheckRefusesABadTargetError) {
     const auto ok = cli_test::run({"screwdem", "check", "bed.toml", "--no-estimate", "--target-error", "5%"}, dir);
     EXPECT_EQ(ok.exit_code, 0) << ok.err;
     EXPECT_NE(ok.out.find("within 5.00 %"), std::string::npos) << ok.out;
+}
+
+TEST(AccuracyAdvice, NamesTheProblemMeasuredOnTheCaseItself) {
+    const auto measured = sim::measured_cases("# comment\n# measured on: a = cases/x.toml\nknob,setting\n");
+    ASSERT_EQ(measured.size(), 1u);
+    EXPECT_EQ(measured.at("a"), "cases/x.toml");
+    EXPECT_TRUE(sim::is_measured_case("/home/u/screwdem/cases/x.toml", "cases/x.toml"));
+    EXPECT_TRUE(sim::is_measured_case("./x.toml", "cases/x.toml"));  // run from inside cases/
+    EXPECT_FALSE(sim::is_measured_case("other/x.toml", "cases/x.toml"));
+    EXPECT_FALSE(sim::is_measured_case("cases/y.toml", "cases/x.toml"));
+    std::ostringstream own, other;
+    sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}}, std::nullopt, own, "/repo/cases/x.toml", measured);
+    sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}}, std::nullopt, other, "/repo/cases/y.toml", measured);
+    EXPECT_NE(own.str().find("problem a (cases/x.toml) measured on this case"), std::string::npos) << own.str();
+    EXPECT_EQ(own.str().find("not measured on this case"), std::string::npos) << own.str();
+    EXPECT_NE(other.str().find("of the reference problems a; not measured on this case"), std::string::npos) << other.str();
+}
+
+TEST(AccuracyAdvice, TheCompiledTableNamesTheCaseOfItsFeederRows) {
+    // The feeder rows were measured on this case (docs/accuracy-cost.md §8.1); the file must exist.
+    const auto& m = sim::measured_cases_of_compiled_table();
+    ASSERT_EQ(m.count("feeder"), 1u);
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(SCREWDEM_SOURCE_DIR) / m.at("feeder"))) << m.at("feeder");
 }
