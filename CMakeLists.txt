@@ -118,7 +118,7 @@ screwdem_module(particles  DEPS core)
 screwdem_module(domain     DEPS core)
 screwdem_module(neighbour  DEPS particles domain)
 screwdem_module(scene      DEPS domain LIBS tomlplusplus::tomlplusplus)
-screwdem_module(contact    DEPS particles neighbour scene domain)
+screwdem_module(contact    DEPS particles neighbour domain)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/contact/hertz_mindlin_batch.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
 screwdem_module(geometry   DEPS core PRIVATE_LIBS CGAL::CGAL)

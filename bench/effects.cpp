@@ -57,8 +57,8 @@ Bed make_bed() {
 }
 
 InteractionTable table(double mu, double mu_r, double k_c) {
-    scene::MaterialSpec m{"glass", 5e6, 0.3, 2500, {}};
-    scene::InteractionSpec i;
+    contact::Material m{"glass", 5e6, 0.3, 2500, {}};
+    contact::Interaction i;
     i.a = i.b = "glass";
     i.restitution = 0.5;
     i.friction = mu;

@@ -40,7 +40,7 @@ void bind_theory(py::module_& m) {
 
     m.def("rayleigh_time",
           py::vectorize([](double radius, double youngs_modulus, double poisson_ratio, double density) {
-              scene::MaterialSpec mat;
+              contact::Material mat;
               mat.youngs_modulus = youngs_modulus;
               mat.poisson_ratio = poisson_ratio;
               mat.density = density;

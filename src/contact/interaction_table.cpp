@@ -24,7 +24,7 @@ void PairCoefficients::derive() {
 
 namespace {
 
-std::string join_names(const std::vector<scene::MaterialSpec>& m) {
+std::string join_names(const std::vector<Material>& m) {
     std::string s;
     for (const auto& x : m) s += (s.empty() ? "'" : ", '") + x.name + "'";
     return s;
@@ -32,8 +32,7 @@ std::string join_names(const std::vector<scene::MaterialSpec>& m) {
 
 }  // namespace
 
-InteractionTable::InteractionTable(const std::vector<scene::MaterialSpec>& materials,
-                                   const std::vector<scene::InteractionSpec>& interactions,
+InteractionTable::InteractionTable(const std::vector<Material>& materials, const std::vector<Interaction>& interactions,
                                    const std::vector<std::string>& particle_materials,
                                    const std::vector<std::string>& wall_materials, const std::string& source_file)
     : n_(static_cast<std::uint32_t>(materials.size())), table_(materials.size() * materials.size()),
@@ -87,31 +86,6 @@ InteractionTable::InteractionTable(const std::vector<scene::MaterialSpec>& mater
         }
 }
 
-namespace {
-
-std::vector<std::string> particle_materials(const scene::Scene& s) {
-    std::vector<std::string> u;
-    for (const auto& i : s.insertions) u.push_back(i.material);
-    for (const auto& i : s.imports) u.push_back(i.material);
-    u.erase(std::remove(u.begin(), u.end(), std::string{}), u.end());
-    return u;
-}
-
-std::vector<std::string> wall_materials(const scene::Scene& s) {
-    std::vector<std::string> u;
-    for (const auto& m : s.meshes) u.push_back(m.material);
-    bool walls = false;
-    for (auto b : s.box.boundary) walls = walls || b == domain::Boundary::walls;
-    if (walls && !s.wall_material.empty()) u.push_back(s.wall_material);
-    u.erase(std::remove(u.begin(), u.end(), std::string{}), u.end());
-    return u;
-}
-
-}  // namespace
-
-InteractionTable::InteractionTable(const scene::Scene& s)
-    : InteractionTable(s.materials, s.interactions, particle_materials(s), wall_materials(s), s.source_file) {}
-
 std::uint32_t InteractionTable::index_of(const std::string& name, const SourceLocation& where) const {
     for (std::uint32_t k = 0; k < n_; ++k)
         if (materials_[k].name == name) return k;
@@ -142,7 +116,7 @@ double InteractionTable::max_surface_energy() const {
     return max_over(table_, [](const PairCoefficients& c) { return c.surface_energy; });
 }
 
-double rayleigh_time(const scene::MaterialSpec& m, double radius) {
+double rayleigh_time(const Material& m, double radius) {
     const double G = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
     return pi * radius * std::sqrt(m.density / G) / (0.1631 * m.poisson_ratio + 0.8766);
 }

@@ -35,7 +35,7 @@ void zero_far_wall_history(WallHistory& history, const std::vector<std::uint32_t
                     ++c;
                     continue;
                 }
-                for (std::size_t q = 0; q < WallHistory::faces; ++q) h[WallHistory::faces * i + q] = Vec3{};
+                for (std::size_t q = 0; q < box_faces; ++q) h[box_faces * i + q] = Vec3{};
             }
         }
     };

@@ -1,7 +1,6 @@
 #include "dynamics.hpp"
 
 #include <algorithm>
-#include <unordered_map>
 
 #ifdef SCREWDEM_HAVE_OPENMP
 #include <omp.h>
@@ -10,38 +9,13 @@
 #include "screwdem/contact/effects.hpp"
 #include "screwdem/contact/history.hpp"
 #include "screwdem/contact/wall_forces.hpp"
+#include "contact_inputs.hpp"
 #include "screwdem/neighbour/pair_history.hpp"
 #include "sim_state.hpp"
 
 namespace screwdem::sim {
 
 namespace {
-
-/// Per-particle history (box faces) follows the particle ids when slots change.
-void remap_per_particle(std::vector<Vec3>& h, std::size_t per, const std::vector<std::uint64_t>& old_ids,
-                        const std::vector<std::uint64_t>& new_ids, const std::vector<std::uint32_t>* old_slot_of_new) {
-    if (h.empty() && new_ids.empty()) return;
-    // The usual rebuild: same particles in the same slots, nothing to move (no copy of the array).
-    if (old_ids == new_ids && h.size() == per * new_ids.size()) return;
-    std::vector<Vec3> out(per * new_ids.size());
-    if (old_slot_of_new && h.size() == per * old_ids.size()) {
-        // A sort: slot s holds the particle of old slot (*old_slot_of_new)[s] (checked by the caller).
-        for (std::size_t s = 0; s < new_ids.size(); ++s)
-            for (std::size_t q = 0; q < per; ++q) out[per * s + q] = h[per * (*old_slot_of_new)[s] + q];
-    } else if (!h.empty() && old_ids != new_ids) {
-        std::unordered_map<std::uint64_t, std::size_t> old_slot;
-        old_slot.reserve(old_ids.size());
-        for (std::size_t s = 0; s < old_ids.size(); ++s) old_slot.emplace(old_ids[s], s);
-        for (std::size_t s = 0; s < new_ids.size(); ++s) {
-            auto it = old_slot.find(new_ids[s]);
-            if (it == old_slot.end() || per * (it->second + 1) > h.size()) continue;
-            for (std::size_t q = 0; q < per; ++q) out[per * s + q] = h[per * it->second + q];
-        }
-    } else if (!h.empty()) {
-        for (std::size_t k = 0; k < std::min(h.size(), out.size()); ++k) out[k] = h[k];
-    }
-    h.swap(out);
-}
 
 template <class Law>
 class LawDynamics final : public Dynamics {
@@ -135,111 +109,71 @@ public:
                        const std::vector<std::uint32_t>* old_slot_of_new) override {
         if constexpr (Law::needs_tangential_history || Law::needs_rolling_history) {
             // The sort's permutation is checked against the ids once, here, for all histories.
-            const auto* order =
-                old_slot_of_new && contact::slots_permuted(*old_slot_of_new, old_ids, s.store.id) ? old_slot_of_new : nullptr;
-            contact::transfer_pair_history(old_list, old_ids, s.list, s.store.id, pair_history_, order);
-            if (s.has_box_walls) {
-                if constexpr (Law::needs_tangential_history)
-                    remap_per_particle(wall_history_.tangential, contact::WallHistory::faces, old_ids, s.store.id, order);
-                if constexpr (Law::needs_rolling_history)
-                    remap_per_particle(wall_history_.rolling, contact::WallHistory::faces, old_ids, s.store.id, order);
-            }
+            const auto* order = old_slot_of_new && neighbour::slots_permuted(*old_slot_of_new, old_ids, s.store.id)
+                                    ? old_slot_of_new
+                                    : nullptr;
+            pair_history_.transfer(neighbour::HistoryRemap::pairs(old_list, old_ids, s.list, s.store.id, order));
+            if (s.has_box_walls)
+                wall_history_.transfer(
+                    neighbour::HistoryRemap::particles(contact::box_faces, old_ids, s.store.id, order));
         }
-        pair_history_.template prepare<Law>(s.list.pair_count());
-        wall_history_.template prepare<Law>(s.has_box_walls ? s.store.size() : 0);
-        refresh_wall_candidates(s);
+        prepare_histories(s);
     }
 
     void export_history(const SimState& s, io::Checkpoint& c) const override {
-        const std::uint32_t per = 3 * (Law::needs_tangential_history + Law::needs_rolling_history);
+        constexpr std::uint32_t per = contact::ContactHistory::values_per_record<Law>();
         c.pair_history = {};
         c.wall_history = {};
         c.pair_history.values_per_record = per;
         c.wall_history.values_per_record = per;
         if (per == 0) return;
-        auto push = [&](std::vector<double>& v, std::size_t k, const std::vector<Vec3>& t, const std::vector<Vec3>& r) {
-            if constexpr (Law::needs_tangential_history) v.insert(v.end(), {t[k].x, t[k].y, t[k].z});
-            if constexpr (Law::needs_rolling_history) v.insert(v.end(), {r[k].x, r[k].y, r[k].z});
-        };
         const auto& ids = s.store.id;
         const std::size_t pairs = s.list.pair_count();  // exact sizes: no growth slack at 10^6 particles
         c.pair_history.id_a.reserve(pairs);
         c.pair_history.id_b.reserve(pairs);
         c.pair_history.values.reserve(per * pairs);
-        if (s.has_box_walls) {
-            const std::size_t records = contact::WallHistory::faces * s.store.size();
-            c.wall_history.particle_id.reserve(records);
-            c.wall_history.wall_index.reserve(records);
-            c.wall_history.values.reserve(per * records);
-        }
         for (std::size_t i = 0; i + 1 < s.list.offset.size(); ++i)
             for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
                 c.pair_history.id_a.push_back(ids[i]);
                 c.pair_history.id_b.push_back(ids[s.list.partner[k]]);
-                push(c.pair_history.values, k, pair_history_.tangential, pair_history_.rolling);
+                pair_history_.append_record(k, c.pair_history.values);
             }
-        if (s.has_box_walls)
-            for (std::size_t i = 0; i < s.store.size(); ++i)
-                for (std::uint32_t q = 0; q < contact::WallHistory::faces; ++q) {
-                    c.wall_history.particle_id.push_back(ids[i]);
-                    c.wall_history.wall_index.push_back(q);
-                    push(c.wall_history.values, contact::WallHistory::faces * i + q, wall_history_.tangential,
-                         wall_history_.rolling);
-                }
+        if (!s.has_box_walls) return;
+        const std::size_t records = contact::box_faces * s.store.size();
+        c.wall_history.particle_id.reserve(records);
+        c.wall_history.wall_index.reserve(records);
+        c.wall_history.values.reserve(per * records);
+        for (std::size_t i = 0; i < s.store.size(); ++i)
+            for (std::uint32_t q = 0; q < contact::box_faces; ++q) {
+                c.wall_history.particle_id.push_back(ids[i]);
+                c.wall_history.wall_index.push_back(q);
+                wall_history_.append_record(contact::box_faces * i + q, c.wall_history.values);
+            }
     }
 
     void import_history(SimState& s, const io::Checkpoint& c) override {
-        pair_history_.template prepare<Law>(s.list.pair_count());
-        wall_history_.template prepare<Law>(s.has_box_walls ? s.store.size() : 0);
-        refresh_wall_candidates(s);
+        prepare_histories(s);
         const std::uint32_t per = c.pair_history.values_per_record;
         if (per == 0) return;
+        constexpr bool t = Law::needs_tangential_history, r = Law::needs_rolling_history;
         std::vector<neighbour::PairKey> keys(c.pair_history.id_a.size());
-        for (std::size_t r = 0; r < keys.size(); ++r) keys[r] = {c.pair_history.id_a[r], c.pair_history.id_b[r]};
-        const neighbour::PairHistoryRemap remap(keys, s.list, s.store.id);
-        auto column = [&](const std::vector<double>& v, std::size_t count, std::uint32_t offset) {
-            std::vector<Vec3> out(count);
-            for (std::size_t r = 0; r < count; ++r)
-                out[r] = {v[per * r + offset], v[per * r + offset + 1], v[per * r + offset + 2]};
-            return out;
-        };
-        std::uint32_t off = 0;
-        if constexpr (Law::needs_tangential_history) {
-            auto t = column(c.pair_history.values, keys.size(), off);
-            remap.apply(t, neighbour::PairSymmetry::antisymmetric);
-            pair_history_.tangential = std::move(t);
-            off += 3;
-        }
-        if constexpr (Law::needs_rolling_history) {
-            auto r = column(c.pair_history.values, keys.size(), off);
-            remap.apply(r, neighbour::PairSymmetry::antisymmetric);
-            pair_history_.rolling = std::move(r);
-        }
+        for (std::size_t k = 0; k < keys.size(); ++k) keys[k] = {c.pair_history.id_a[k], c.pair_history.id_b[k]};
+        pair_history_ = contact::ContactHistory::of_records(c.pair_history.values, per, keys.size(), t, r);
+        pair_history_.transfer(neighbour::HistoryRemap::pairs(keys, s.list, s.store.id));
         if (s.has_box_walls) {
-            std::unordered_map<std::uint64_t, std::size_t> slot;
-            for (std::size_t i = 0; i < s.store.size(); ++i) slot.emplace(s.store.id[i], i);
             const auto& w = c.wall_history;
-            for (std::size_t r = 0; r < w.particle_id.size(); ++r) {
-                auto it = slot.find(w.particle_id[r]);
-                if (it == slot.end()) continue;
-                const std::size_t k = contact::WallHistory::faces * it->second + w.wall_index[r];
-                std::uint32_t o = 0;
-                if constexpr (Law::needs_tangential_history) {
-                    wall_history_.tangential[k] = {w.values[per * r], w.values[per * r + 1], w.values[per * r + 2]};
-                    o = 3;
-                }
-                if constexpr (Law::needs_rolling_history)
-                    wall_history_.rolling[k] = {w.values[per * r + o], w.values[per * r + o + 1], w.values[per * r + o + 2]};
-            }
+            wall_history_ = contact::ContactHistory::of_records(w.values, per, w.particle_id.size(), t, r);
+            wall_history_.transfer(
+                neighbour::HistoryRemap::particles(contact::box_faces, w.particle_id, w.wall_index, s.store.id));
             contact::zero_far_wall_history(wall_history_, wall_candidates_, s.store.size());
         }
+        size_histories(s);  // no records: zero history of the right size
     }
 
     bool exerts_torque() const override { return Law::exerts_torque; }
     std::string describe() const override { return Law::describe(); }
     std::size_t memory_bytes() const override {
-        std::size_t b = sizeof(Vec3) * (pair_history_.tangential.capacity() + pair_history_.rolling.capacity() +
-                                        wall_history_.tangential.capacity() + wall_history_.rolling.capacity());
+        std::size_t b = pair_history_.memory_bytes() + wall_history_.memory_bytes();
         for (const auto& f : scratch_.force) b += sizeof(Vec3) * f.capacity();
         for (const auto& t : scratch_.torque) b += sizeof(Vec3) * t.capacity();
         return b;
@@ -276,6 +210,16 @@ private:
 #endif
     }
 
+    /// Sizes the histories for the current list and particles and refreshes the wall candidates.
+    void prepare_histories(SimState& s) {
+        size_histories(s);
+        refresh_wall_candidates(s);
+    }
+    void size_histories(const SimState& s) {
+        pair_history_.template prepare<Law>(s.list.pair_count());
+        wall_history_.template prepare<Law>(s.has_box_walls ? contact::box_faces * s.store.size() : 0);
+    }
+
     /// Box walls: only particles within a skin of a wall face are visited between rebuilds.
     void refresh_wall_candidates(const SimState& s) {
         wall_candidates_.clear();
@@ -299,7 +243,7 @@ private:
 
 std::unique_ptr<Dynamics> make_dynamics(const SimState& s) {
     std::unique_ptr<Dynamics> d;
-    contact::dispatch_contact_law(s.scene.contact, s.effects, [&](auto law) {
+    contact::dispatch_contact_law(law_choice_of(s.scene.contact), s.effects, [&](auto law) {
         d = std::make_unique<LawDynamics<decltype(law)>>();
     });
     return d;

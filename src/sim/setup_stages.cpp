@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "contact_inputs.hpp"
 #include "dynamics.hpp"
 #include "screwdem/core/parallel_thresholds.hpp"
 #include "screwdem/core/error.hpp"
@@ -134,8 +135,8 @@ void check_rate_insertion(const SimState& s, const scene::InsertionSpec& ins, do
 void scene_stage(SimState& s, const scene::Scene& scene) {
     s.scene = scene;
     s.box = scene.box;
-    s.table = contact::InteractionTable(scene);
-    s.effects = contact::effects_of(scene, s.table);
+    s.table = interaction_table_of(scene);
+    s.effects = effects_of(scene, s.table);
     s.rng.seed(0x5eed5c3e3dULL);
     for (int a = 0; a < 3; ++a) s.has_box_walls |= s.box.boundary[a] == domain::Boundary::walls;
     if (s.has_box_walls) s.wall_material = s.table.index_of(scene.wall_material, scene.box_where);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "contact_inputs.hpp"
 #include "dynamics.hpp"
 #include "neighbour_upkeep.hpp"
 #include "screwdem/core/error.hpp"
@@ -41,7 +42,7 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     s.scales = time_step_stage(scene, s.table, s.setup_min_radius,
                                s.has_box_walls ? static_cast<std::int64_t>(s.wall_material) : -1);
     s.dt = s.scales.dt;
-    s.params = contact::law_params(scene.contact, s.dt);
+    s.params = law_params_of(scene.contact, s.dt);
     walls_stage(s, restart != nullptr);
     insertion_stage(s, restart != nullptr);
     threads_stage(s, threads, restart ? restart->particles.size() : s.store.size());
@@ -282,11 +283,22 @@ const std::vector<contact::RecordedContact>& Simulation::recorded_contacts() con
 double Simulation::mesh_angle(std::size_t k) const { return impl_->meshes[k].wall.angle(); }
 Vec3 Simulation::mesh_axis(std::size_t k) const { return impl_->meshes[k].wall.axis_direction(); }
 
+namespace {
+
+/// Heap bytes of the particle arrays as allocated (each array's capacity).
+std::size_t store_bytes(const particles::ParticleStore& p) {
+    const auto bytes = [](const auto& v) { return sizeof(v[0]) * v.capacity(); };
+    return bytes(p.position) + bytes(p.velocity) + bytes(p.angular_velocity) + bytes(p.force) + bytes(p.torque) +
+           bytes(p.radius) + bytes(p.mass) + bytes(p.inverse_mass) + bytes(p.inertia) + bytes(p.inverse_inertia) +
+           bytes(p.material) + bytes(p.id);
+}
+
+}  // namespace
+
 std::size_t Simulation::memory_bytes() const {
     const Impl& s = *impl_;
-    const std::size_t per_particle = 5 * sizeof(Vec3) + 5 * sizeof(double) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-    return per_particle * s.store.position.capacity() +
-           sizeof(std::uint32_t) * (s.list.offset.capacity() + s.list.partner.capacity()) + s.dynamics->memory_bytes();
+    return store_bytes(s.store) + sizeof(std::uint32_t) * (s.list.offset.capacity() + s.list.partner.capacity()) +
+           s.dynamics->memory_bytes();
 }
 
 const StageTimes& Simulation::stage_times() const { return impl_->timing; }

@@ -40,8 +40,8 @@ System make_system(unsigned seed, bool one_material = false) {
         const Vec3 w{400 * (U(g) - 0.5), 400 * (U(g) - 0.5), 400 * (U(g) - 0.5)};
         s.store.add(k, x, v, w, 1e-3 * (1 + U(g)), 2500, !one_material && k % 3 == 2 ? 1 : 0);
     }
-    scene::MaterialSpec a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
-    scene::InteractionSpec aa, ab, bb;
+    contact::Material a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
+    contact::Interaction aa, ab, bb;
     aa.a = aa.b = "a";
     ab.a = "a";
     ab.b = "b";

@@ -16,8 +16,8 @@ using namespace screwdem::contact;
 
 namespace {
 
-scene::MaterialSpec material(const std::string& name, double E, double nu, double rho) {
-    scene::MaterialSpec m;
+contact::Material material(const std::string& name, double E, double nu, double rho) {
+    contact::Material m;
     m.name = name;
     m.youngs_modulus = E;
     m.poisson_ratio = nu;
@@ -26,8 +26,8 @@ scene::MaterialSpec material(const std::string& name, double E, double nu, doubl
     return m;
 }
 
-scene::InteractionSpec interaction(const std::string& a, const std::string& b, double e, double mu) {
-    scene::InteractionSpec i;
+contact::Interaction interaction(const std::string& a, const std::string& b, double e, double mu) {
+    contact::Interaction i;
     i.a = a;
     i.b = b;
     i.restitution = e;
@@ -103,9 +103,9 @@ TEST(InteractionTable, TimeScalesOfTheLinearLaw) {
 }
 
 TEST(Effects, SceneDecidesTheEffects) {
-    scene::ContactSpec spec;
-    spec.rolling = scene::RollingModel::elastic_plastic_spring_dashpot;
-    spec.cohesion = scene::CohesionModel::simplified_jkr;
+    contact::LawChoice spec;
+    spec.rolling = contact::RollingModel::elastic_plastic_spring_dashpot;
+    spec.cohesion = contact::CohesionModel::simplified_jkr;
     auto frictionless = interaction("a", "a", 0.5, 0.0);
     frictionless.rolling_friction = 0.1;  // rolling chosen and present
     InteractionTable t({material("a", 1e7, 0.3, 2500)}, {frictionless});
@@ -128,7 +128,7 @@ TEST(Effects, SceneDecidesTheEffects) {
     EXPECT_TRUE(called);
 
     // All off: the frictionless Hertz law has no history and no torque.
-    spec.rolling = scene::RollingModel::none;
+    spec.rolling = contact::RollingModel::none;
     InteractionTable plain({material("a", 1e7, 0.3, 2500)}, {interaction("a", "a", 0.5, 0.0)});
     Effects none = effects_of(spec, plain, Vec3{0, 0, -9.81});
     EXPECT_FALSE(none.rotation);
@@ -141,8 +141,8 @@ TEST(Effects, SceneDecidesTheEffects) {
     });
 
     // Linear + JKR is refused with the [contact] location.
-    spec.normal = scene::NormalModel::linear;
-    spec.cohesion = scene::CohesionModel::jkr;
+    spec.normal = contact::NormalModel::linear;
+    spec.cohesion = contact::CohesionModel::jkr;
     spec.where = SourceLocation{"case.toml", 20, 1};
     auto sticky = interaction("a", "a", 0.5, 0.3);
     sticky.surface_energy = 0.1;

@@ -40,8 +40,8 @@ System make_system(int n, unsigned seed) {
         const Vec3 w{100 * (U(g) - 0.5), 100 * (U(g) - 0.5), 100 * (U(g) - 0.5)};
         s.store.add(k, x, v, w, 1e-3 * (1 + U(g)), 2500, k % 2);
     }
-    scene::MaterialSpec a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
-    scene::InteractionSpec aa, ab, bb;
+    contact::Material a{"a", 5e6, 0.3, 2500, {}}, b{"b", 2e7, 0.25, 2500, {}};
+    contact::Interaction aa, ab, bb;
     aa.a = aa.b = "a";
     ab.a = "a";
     ab.b = "b";
@@ -169,7 +169,7 @@ TEST(BoxWalls, FloorContactFollowsTheWallLawAndPeriodicAxesHaveNone) {
     s.store.add(1, {-2e-4, 0.01, 0.01}, {}, {}, 1e-3, 2500, 0);
     s.store.add(2, {0.01, 0.01, 0.02 - 1e-3 + 1e-5}, {}, {}, 1e-3, 2500, 1);
     WallHistory h;
-    h.prepare<FrictionLaw>(s.store.size());
+    h.prepare<FrictionLaw>(box_faces * s.store.size());
     const ContactStats st = compute_box_wall_forces<FrictionLaw>(s.store, s.box, 0, h, s.table, params());
     EXPECT_EQ(st.contacts, 2u);
     EXPECT_NEAR(st.max_overlap, 3e-5, 1e-15);
@@ -192,7 +192,7 @@ TEST(BoxWalls, FloorContactFollowsTheWallLawAndPeriodicAxesHaveNone) {
     // Separating the particle zeroes its floor history.
     s.store.position[0].z = 0.5;
     compute_box_wall_forces<FrictionLaw>(s.store, s.box, 0, h, s.table, params());
-    EXPECT_EQ(h.tangential[0 * WallHistory::faces + 2 * 2 + 0], Vec3{});
+    EXPECT_EQ(h.tangential[0 * box_faces + 2 * 2 + 0], Vec3{});
 }
 
 TEST(PairHistoryTransfer, FollowsIdsAndFlipsSignWithSlotOrder) {
@@ -211,11 +211,11 @@ TEST(PairHistoryTransfer, FollowsIdsAndFlipsSignWithSlotOrder) {
     // By ids (hash) and by the sort's permutation (new slot s holds old slot order[s]): the same
     // history. slots_permuted() tells the permutation from a wrong one.
     const std::vector<std::uint32_t> order{2, 1, 0}, wrong{0, 1, 2};
-    EXPECT_TRUE(slots_permuted(order, old_ids, new_ids));
-    EXPECT_FALSE(slots_permuted(wrong, old_ids, new_ids));
+    EXPECT_TRUE(neighbour::slots_permuted(order, old_ids, new_ids));
+    EXPECT_FALSE(neighbour::slots_permuted(wrong, old_ids, new_ids));
     for (const std::vector<std::uint32_t>* o : {static_cast<const std::vector<std::uint32_t>*>(nullptr), &order}) {
         PairHistory hh = h;
-        transfer_pair_history(a, old_ids, b, new_ids, hh, o);
+        hh.transfer(neighbour::HistoryRemap::pairs(a, old_ids, b, new_ids, o));
         ASSERT_EQ(hh.tangential.size(), 2u);
         EXPECT_EQ(hh.tangential[0], (Vec3{0, -2, 0}));
         EXPECT_EQ(hh.tangential[1], (Vec3{-1, 0, 0}));
@@ -240,12 +240,12 @@ TEST(PairHistoryTransfer, SortedSlotsGiveTheSameHistoryAsMatchingByIds) {
     for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
     std::shuffle(order.begin(), order.end(), g);
     s.store.permute(order);
-    ASSERT_TRUE(slots_permuted(order, old_ids, s.store.id));
+    ASSERT_TRUE(neighbour::slots_permuted(order, old_ids, s.store.id));
     for (auto& x : s.store.position) x += Vec3{U(g), U(g), U(g)} * 6e-4;
     const neighbour::NeighbourList new_list = test::brute_force_half_list(s.store, s.box, 2e-4);
     PairHistory by_ids = h, by_order = h;
-    transfer_pair_history(old_list, old_ids, new_list, s.store.id, by_ids);
-    transfer_pair_history(old_list, old_ids, new_list, s.store.id, by_order, &order);
+    by_ids.transfer(neighbour::HistoryRemap::pairs(old_list, old_ids, new_list, s.store.id));
+    by_order.transfer(neighbour::HistoryRemap::pairs(old_list, old_ids, new_list, s.store.id, &order));
     ASSERT_EQ(by_order.tangential.size(), new_list.pair_count());
     std::size_t kept = 0;
     for (std::size_t k = 0; k < new_list.pair_count(); ++k) {
@@ -275,7 +275,7 @@ TEST(PairHistoryTransfer, SameSlotsMergeRowsAndMatchADirectSearch) {
     const PairHistory before = h;
     for (auto& x : s.store.position) x += Vec3{U(g), U(g), U(g)} * 6e-4;
     const neighbour::NeighbourList new_list = test::brute_force_half_list(s.store, s.box, 2e-4);
-    transfer_pair_history(old_list, s.store.id, new_list, s.store.id, h);
+    h.transfer(neighbour::HistoryRemap::pairs(old_list, s.store.id, new_list, s.store.id));
     ASSERT_EQ(h.tangential.size(), new_list.pair_count());
     ASSERT_EQ(h.rolling.size(), new_list.pair_count());
     std::size_t kept = 0, fresh = 0;

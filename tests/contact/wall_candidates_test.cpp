@@ -15,8 +15,8 @@ namespace {
 using FrictionLaw = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, ConstantTorque, NoCohesion>;
 
 InteractionTable table() {
-    scene::MaterialSpec a{"a", 5e6, 0.3, 2500, {}};
-    scene::InteractionSpec aa;
+    contact::Material a{"a", 5e6, 0.3, 2500, {}};
+    contact::Interaction aa;
     aa.a = aa.b = "a";
     aa.friction = 0.5;
     aa.rolling_friction = 0.05;
@@ -63,8 +63,8 @@ TEST(WallCandidates, GiveTheSameForcesAndHistoryAsTheFullLoop) {
     }
     particles::ParticleStore reduced = full;
     WallHistory h_full, h_reduced;
-    h_full.prepare<FrictionLaw>(full.size());
-    h_reduced.prepare<FrictionLaw>(reduced.size());
+    h_full.prepare<FrictionLaw>(box_faces * full.size());
+    h_reduced.prepare<FrictionLaw>(box_faces * reduced.size());
     const double skin = 2e-4, dt = params().dt;
     std::vector<std::uint32_t> candidates;
     Vec3 reference_shift;  // displacement since the last "rebuild" (all particles move alike in z)

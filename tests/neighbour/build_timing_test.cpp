@@ -79,7 +79,7 @@ TEST(Measurement, BoxBenchmarkNeighbourStages) {
     EXPECT_FALSE(rebuild);
     std::vector<Vec3> history(old_list.pair_count(), Vec3{1, 2, 3});
     const double t_remap = mean_ms(1, [&] {
-        PairHistoryRemap(old_list, old_ids, list, s.id).apply(history, PairSymmetry::antisymmetric);
+        HistoryRemap::pairs(old_list, old_ids, list, s.id).apply(history, PairSymmetry::antisymmetric);
     });
     EXPECT_EQ(history.size(), list.pair_count());
 

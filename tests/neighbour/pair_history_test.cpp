@@ -112,7 +112,7 @@ TEST_F(PairHistory, RandomPermutationRemovalAndInsertion) {
     for (int k = 0; k < 30; ++k) s.add(100000 + k, s.position[k] + Vec3{1e-4, 0, 0}, {}, {}, 1e-3, 2500.0, 0);
     nb.build(s, list);
 
-    const PairHistoryRemap remap(old_list, old_ids, list, s.id);
+    const HistoryRemap remap = HistoryRemap::pairs(old_list, old_ids, list, s.id);
     std::size_t expected_dropped = 0;
     for (std::size_t i = 0; i + 1 < old_list.offset.size(); ++i)
         for (std::uint32_t p = old_list.offset[i]; p < old_list.offset[i + 1]; ++p)
@@ -134,15 +134,24 @@ TEST_F(PairHistory, RandomPermutationRemovalAndInsertion) {
 }
 
 TEST_F(PairHistory, CheckpointRecordsRoundTrip) {
-    const PairRecords<Vec3> records = export_pair_records(list, s.id, spring);
-    EXPECT_EQ(records.keys.size(), expected.size());  // only the non-zero entries are written
+    // Records of the non-zero entries, keyed by id pairs, as a checkpoint holds them.
+    std::vector<PairKey> keys;
+    std::vector<Vec3> values;
+    const std::vector<PairKey> all = pair_keys(list, s.id);
+    for (std::size_t p = 0; p < all.size(); ++p)
+        if (!(spring[p] == Vec3{})) {
+            keys.push_back(all[p]);
+            values.push_back(spring[p]);
+        }
+    EXPECT_EQ(keys.size(), expected.size());
     // "Restart": the same particles in another slot order, list built afresh.
     std::vector<std::uint32_t> order(s.size());
     std::iota(order.begin(), order.end(), 0u);
     std::reverse(order.begin(), order.end());
     s.permute(order);
     nb.build(s, list);
-    const std::vector<Vec3> restored = import_pair_records(records, list, s.id, PairSymmetry::antisymmetric);
+    std::vector<Vec3> restored = values;
+    HistoryRemap::pairs(keys, list, s.id).apply(restored, PairSymmetry::antisymmetric);
     std::size_t flipped = 0;
     expect_follows_ids(list, s, {}, restored, &flipped);
     EXPECT_EQ(flipped, expected.size());  // reversing all slots reverses every pair
@@ -159,7 +168,7 @@ TEST_F(PairHistory, PairsThatSeparatedAreDropped) {
     ASSERT_GT(its_pairs, 0u);
     s.position[0] = {0.015, -0.5, 0.015};
     nb.build(s, list);
-    const PairHistoryRemap remap(old_list, old_ids, list, s.id);
+    const HistoryRemap remap = HistoryRemap::pairs(old_list, old_ids, list, s.id);
     EXPECT_EQ(remap.dropped(), its_pairs);
     EXPECT_EQ(remap.target_size(), list.pair_count());
 }
@@ -174,8 +183,8 @@ TEST_F(PairHistory, SameSlotsMergePathEqualsIdLookupPath) {
     std::normal_distribution<double> g(0.0, 0.3 * skin);
     for (auto& x : s.position) x = box.wrap(x + Vec3{g(rng), g(rng), g(rng)});
     nb.build(s, list);
-    const PairHistoryRemap merged(old_list, old_ids, list, s.id);
-    const PairHistoryRemap looked_up(keys, list, s.id);
+    const HistoryRemap merged = HistoryRemap::pairs(old_list, old_ids, list, s.id);
+    const HistoryRemap looked_up = HistoryRemap::pairs(keys, list, s.id);
     EXPECT_EQ(merged.dropped(), looked_up.dropped());
     EXPECT_GT(merged.dropped(), 0u);  // some pairs moved out of range
     std::vector<Vec3> a = spring, b = spring;
@@ -185,6 +194,47 @@ TEST_F(PairHistory, SameSlotsMergePathEqualsIdLookupPath) {
     std::size_t kept = 0;
     for (const Vec3& v : a) kept += !(v == Vec3{});
     EXPECT_GT(kept, expected.size() / 2);  // most contacts persist and carry their history
+}
+
+// Per-particle history (the box faces: `per` entries per slot) follows the ids through a sort, a
+// removal and an insertion, and the same values come back from id-keyed records (a checkpoint).
+TEST_F(PairHistory, PerParticleEntriesFollowTheirIds) {
+    constexpr std::size_t per = 6;
+    const std::vector<std::uint64_t> old_ids = s.id;
+    auto value = [](std::uint64_t id, std::size_t q) { return Vec3{static_cast<double>(id), static_cast<double>(q), 1.0}; };
+    std::vector<Vec3> h(per * old_ids.size());
+    std::vector<std::uint64_t> record_id;
+    std::vector<std::uint32_t> record_entry;
+    for (std::size_t k = 0; k < old_ids.size(); ++k)
+        for (std::size_t q = 0; q < per; ++q) {
+            h[per * k + q] = value(old_ids[k], q);
+            record_id.push_back(old_ids[k]);
+            record_entry.push_back(static_cast<std::uint32_t>(q));
+        }
+    std::vector<std::uint32_t> order(s.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::shuffle(order.begin(), order.end(), std::mt19937_64(8));
+    s.permute(order);
+    ASSERT_TRUE(slots_permuted(order, old_ids, s.id));
+    std::vector<Vec3> sorted = h;
+    HistoryRemap::particles(per, old_ids, s.id, &order).apply(sorted, PairSymmetry::antisymmetric);
+    const std::uint64_t removed = s.id[3];
+    s.swap_remove(3);
+    s.add(900000, {}, {}, {}, 1e-3, 2500.0, 0);
+    std::vector<Vec3> by_ids = h, by_records = h;
+    const HistoryRemap moved = HistoryRemap::particles(per, old_ids, s.id);
+    moved.apply(by_ids, PairSymmetry::antisymmetric);
+    EXPECT_EQ(moved.dropped(), per);  // the removed particle's entries
+    HistoryRemap::particles(per, record_id, record_entry, s.id).apply(by_records, PairSymmetry::antisymmetric);
+    ASSERT_EQ(by_ids.size(), per * s.size());
+    for (std::size_t k = 0; k < s.size(); ++k)
+        for (std::size_t q = 0; q < per; ++q) {
+            const Vec3 want = s.id[k] == 900000 ? Vec3{} : value(s.id[k], q);
+            EXPECT_EQ(by_ids[per * k + q], want) << k;
+            EXPECT_EQ(by_records[per * k + q], want) << k;
+            if (k != 3 && k + 1 < s.size()) EXPECT_EQ(sorted[per * k + q], value(s.id[k], q)) << k;
+        }
+    for (const Vec3& v : by_ids) EXPECT_NE(v.x, static_cast<double>(removed));
 }
 
 }  // namespace

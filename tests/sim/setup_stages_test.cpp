@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "../../src/sim/contact_inputs.hpp"
 #include "../../src/sim/dynamics.hpp"
 #include "../../src/sim/setup_stages.hpp"
 #include "../../src/sim/sim_state.hpp"
@@ -69,7 +70,7 @@ std::unique_ptr<sim::SimState> state_before_build(const std::string& text) {
     sim::radii_stage(*s, nullptr);
     s->scales = sim::time_step_stage(s->scene, s->table, s->setup_min_radius, -1);
     s->dt = s->scales.dt;
-    s->params = contact::law_params(s->scene.contact, s->dt);
+    s->params = sim::law_params_of(s->scene.contact, s->dt);
     sim::walls_stage(*s, false);
     sim::insertion_stage(*s, false);
     sim::threads_stage(*s, 1, s->store.size());

@@ -103,7 +103,7 @@ TEST(ChungOoi, Test2_SphereOnRigidPlane) {
                                     std::pair{"magnesium", Mat{4.0e10, 0.35, 1800}}}) {
         Rig r = make_rig(true, mat, Mat{inf, mat.nu, 1.0}, 1.0, 0.0);
         r.store.add(0, {0, 0, R + 1e-7}, {0, 0, -v}, {}, R, mat.rho, 0);
-        r.wall_history.prepare<FrictionlessHertz>(1);
+        r.wall_history.prepare<FrictionlessHertz>(box_faces);
         const Theory t = hertz(r.store.mass[0], R, mat.E / (1 - mat.nu * mat.nu), v);
         expect_hertz(run_normal<FrictionlessHertz>(r, v, t.duration), t, name);
     }
@@ -118,7 +118,7 @@ TEST(ChungOoi, Test3_RestitutionOverTheRange) {
             EXPECT_NEAR(hertz_tsuji_impulse(e).restitution / e, 1.0, 1e-4);
             Rig r = make_rig(true, mat, mat, e, 0.0);
             r.store.add(0, {0, 0, R + 1e-7}, {0, 0, -v}, {}, R, mat.rho, 0);
-            r.wall_history.prepare<FrictionlessHertz>(1);
+            r.wall_history.prepare<FrictionlessHertz>(box_faces);
             const double y = mat.E / (2 * (1 - mat.nu * mat.nu));
             const double t_c = 2.868 * std::pow(r.store.mass[0] * r.store.mass[0] / (R * y * y * v), 0.2);
             const NormalImpact m = run_normal<FrictionlessHertz>(r, v, t_c);
@@ -137,7 +137,7 @@ TEST(ChungOoi, Test3_LinearSpringDashpotRestitution) {
         Rig r = make_rig(true, mat, mat, e, 0.0);
         // Names moved in, not assigned from literals (GCC 12's false -Wrestrict, as in impact_rig.hpp).
         auto linear_pair = [e](std::string a, std::string b) {
-            scene::InteractionSpec s;
+            contact::Interaction s;
             s.a = std::move(a);
             s.b = std::move(b);
             s.restitution = e;
@@ -148,7 +148,7 @@ TEST(ChungOoi, Test3_LinearSpringDashpotRestitution) {
         r.table = InteractionTable({spec("a", mat), spec("b", mat)},
                                    {linear_pair("a", "a"), linear_pair("a", "b"), linear_pair("b", "b")});
         r.store.add(0, {0, 0, 2.5e-3 + 1e-7}, {0, 0, -1.0}, {}, 2.5e-3, mat.rho, 0);
-        r.wall_history.prepare<Linear>(1);
+        r.wall_history.prepare<Linear>(box_faces);
         const double t_c = linear_contact_time(r.store.mass[0], 1e6, e);
         const NormalImpact m = run_normal<Linear>(r, 1.0, t_c);
         EXPECT_NEAR(m.rebound_speed / e, 1.0, 0.01) << e;

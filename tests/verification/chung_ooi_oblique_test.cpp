@@ -41,7 +41,7 @@ Rebound run_oblique(const Mat& mat, double R, double e, double mu, double v_n, d
     r.params.half_overlap_lever = lever;
     r.params.tangential_damping = tangential_damping;
     r.store.add(0, {0, 0, R + 1e-9}, {v_t, 0, -v_n}, {0, omega, 0}, R, mat.rho, 0);
-    r.wall_history.prepare<Friction>(1);
+    r.wall_history.prepare<Friction>(box_faces);
     const double y = mat.E / (2 * (1 - mat.nu * mat.nu));
     const double m = r.store.mass[0];
     r.params.dt = 2.868 * std::pow(m * m / (R * y * y * v_n), 0.2) / 2000;

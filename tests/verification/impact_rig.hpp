@@ -24,8 +24,8 @@ struct Mat {
     double E, nu, rho;
 };
 
-inline scene::MaterialSpec spec(const char* name, const Mat& m) {
-    scene::MaterialSpec s;
+inline contact::Material spec(const char* name, const Mat& m) {
+    contact::Material s;
     s.name = name;
     s.youngs_modulus = m.E;
     s.poisson_ratio = m.nu;
@@ -93,12 +93,12 @@ inline Rig make_rig(bool wall, const Mat& a, const Mat& b, double restitution, d
     // Names moved in, not assigned from literals: GCC 12 warns falsely (-Wrestrict, GCC bug 105329)
     // on an inlined assignment of a one-character literal.
     auto names = [](std::string a, std::string b) {
-        scene::InteractionSpec s;
+        contact::Interaction s;
         s.a = std::move(a);
         s.b = std::move(b);
         return s;
     };
-    scene::InteractionSpec aa = names("a", "a"), ab = names("a", "b"), bb = names("b", "b");
+    contact::Interaction aa = names("a", "a"), ab = names("a", "b"), bb = names("b", "b");
     for (auto* i : {&aa, &ab, &bb}) {
         i->restitution = restitution;
         i->friction = friction;

@@ -20,9 +20,9 @@ using namespace testing;
 using Law = contact::GeneralHertzLaw;
 
 contact::InteractionTable steel_glass(double friction) {
-    scene::MaterialSpec glass{"glass", 6e10, 0.25, 2500.0, {}};
-    scene::MaterialSpec steel{"steel", 2e11, 0.3, 7800.0, {}};
-    scene::InteractionSpec gg, gs, ss;
+    contact::Material glass{"glass", 6e10, 0.25, 2500.0, {}};
+    contact::Material steel{"steel", 2e11, 0.3, 7800.0, {}};
+    contact::Interaction gg, gs, ss;
     gg.a = gg.b = "glass";
     ss.a = ss.b = "steel";
     gs.a = "glass";

@@ -9,8 +9,8 @@
 
 #include "screwdem/contact/contact_law.hpp"
 #include "screwdem/contact/interaction_table.hpp"
+#include "screwdem/contact/materials.hpp"
 #include "screwdem/core/error.hpp"
-#include "screwdem/scene/scene.hpp"
 
 namespace screwdem::contact {
 
@@ -26,21 +26,16 @@ struct Effects {
     std::string describe() const;
 };
 
-/// Effects of a contact specification with these coefficients and gravity [m/s^2].
-Effects effects_of(const scene::ContactSpec& contact, const InteractionTable& table, const Vec3& gravity);
-/// Effects of a whole scene.
-Effects effects_of(const scene::Scene& s, const InteractionTable& table);
-
-/// Run-time law options from the [contact] block and the time step dt [s].
-LawParams law_params(const scene::ContactSpec& contact, double dt);
+/// Effects of a law choice with these coefficients and gravity [m/s^2].
+Effects effects_of(const LawChoice& contact, const InteractionTable& table, const Vec3& gravity);
 
 namespace detail {
 
 template <class N, class T, class R, class F>
-void dispatch_cohesion(const scene::ContactSpec& spec, const Effects& e, F&& f) {
-    if (!e.cohesion || spec.cohesion == scene::CohesionModel::none)
+void dispatch_cohesion(const LawChoice& spec, const Effects& e, F&& f) {
+    if (!e.cohesion || spec.cohesion == CohesionModel::none)
         return f(ContactLaw<N, T, R, NoCohesion>{});
-    if (spec.cohesion == scene::CohesionModel::simplified_jkr) return f(ContactLaw<N, T, R, SimplifiedJKR>{});
+    if (spec.cohesion == CohesionModel::simplified_jkr) return f(ContactLaw<N, T, R, SimplifiedJKR>{});
     if constexpr (std::is_same_v<N, HertzTsuji>) {
         return f(ContactLaw<N, T, R, JKR>{});
     } else {
@@ -50,18 +45,18 @@ void dispatch_cohesion(const scene::ContactSpec& spec, const Effects& e, F&& f) 
 }
 
 template <class N, class T, class F>
-void dispatch_rolling(const scene::ContactSpec& spec, const Effects& e, F&& f) {
-    if (!e.rolling || spec.rolling == scene::RollingModel::none)
+void dispatch_rolling(const LawChoice& spec, const Effects& e, F&& f) {
+    if (!e.rolling || spec.rolling == RollingModel::none)
         return dispatch_cohesion<N, T, NoRolling>(spec, e, f);
-    if (spec.rolling == scene::RollingModel::constant_torque)
+    if (spec.rolling == RollingModel::constant_torque)
         return dispatch_cohesion<N, T, ConstantTorque>(spec, e, f);
     return dispatch_cohesion<N, T, ElasticPlasticSpringDashpot>(spec, e, f);
 }
 
 template <class N, class F>
-void dispatch_tangential(const scene::ContactSpec& spec, const Effects& e, F&& f) {
+void dispatch_tangential(const LawChoice& spec, const Effects& e, F&& f) {
     if (!e.friction) return dispatch_rolling<N, Frictionless>(spec, e, f);
-    if (spec.tangential_spring == scene::TangentialSpring::rescaled)
+    if (spec.tangential_spring == TangentialSpring::rescaled)
         return dispatch_rolling<N, MindlinHistory<RescaledRotation>>(spec, e, f);
     return dispatch_rolling<N, MindlinHistory<IncrementalProjection>>(spec, e, f);
 }
@@ -69,11 +64,11 @@ void dispatch_tangential(const scene::ContactSpec& spec, const Effects& e, F&& f
 }  // namespace detail
 
 /// THE dispatch point: calls f(Law{}) with the ContactLaw type for this specification and these
-/// effects (an absent effect selects the empty slot whatever the spec says). Lever arm, normal-force
-/// clamp and tangential damping are run-time LawParams. Throws InputError for JKR with a linear law.
+/// effects (an absent effect selects the empty slot whatever the choice says). Lever arm,
+/// normal-force clamp and tangential damping are run-time LawParams. Throws InputError for JKR with a linear law.
 template <class F>
-void dispatch_contact_law(const scene::ContactSpec& spec, const Effects& e, F&& f) {
-    if (spec.normal == scene::NormalModel::linear) return detail::dispatch_tangential<LinearSpringDashpot>(spec, e, f);
+void dispatch_contact_law(const LawChoice& spec, const Effects& e, F&& f) {
+    if (spec.normal == NormalModel::linear) return detail::dispatch_tangential<LinearSpringDashpot>(spec, e, f);
     return detail::dispatch_tangential<HertzTsuji>(spec, e, f);
 }
 

@@ -1,68 +1,64 @@
 #pragma once
 /// \file
-/// Per-contact history (tangential spring ξ, rolling spring torque M_k) in arrays parallel to the
-/// neighbour list's partner array: history[k] belongs to the pair (i, partner[k]). Only the arrays
-/// the composed law asks for are allocated (DEM-Engine "ingredients"). A pair that is in the list
-/// but not touching has zero history. Wall history is per particle slot and box face.
+/// The contact history component: per-contact law state (tangential spring ξ, rolling spring
+/// torque M_k) in one array per ingredient, one entry per contact key. Particle pairs key it by
+/// position in NeighbourList::partner (history[k] belongs to the pair (i, partner[k])), the box's
+/// plane walls by box_faces · slot + 2 · axis + (0 lower, 1 upper). Only the arrays the composed
+/// law asks for are allocated (DEM-Engine "ingredients"). A key that is not touching has zero
+/// history. Keys change at rebuilds, sorts, insertion, removal and restarts; one transfer,
+/// ContactHistory::transfer with a neighbour::HistoryRemap, carries the values by stable ids.
 
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "screwdem/contact/pair_request.hpp"
 #include "screwdem/core/vec3.hpp"
-#include "screwdem/neighbour/neighbour_list.hpp"
+#include "screwdem/neighbour/pair_history.hpp"
 
 namespace screwdem::contact {
 
-/// History of particle-particle contacts, keyed by position in NeighbourList::partner.
-struct PairHistory {
+/// Entries of the box-wall history per particle: one per face of the box.
+inline constexpr std::size_t box_faces = static_cast<std::size_t>(box_face_count);
+
+/// History of one kind of contact (see the file comment); both ξ and M_k are antisymmetric.
+struct ContactHistory {
     std::vector<Vec3> tangential;  ///< ξ [m], accumulated tangential displacement of i relative to j
     std::vector<Vec3> rolling;     ///< M_k [N m], EPSD spring torque on i
 
-    /// Sizes the arrays the law needs to `pairs` entries (zeroing new ones) and frees the others.
+    /// Sizes the arrays the law needs to `entries` (zeroing new ones) and frees the others.
     template <class Law>
-    void prepare(std::size_t pairs) {
-        prepare(pairs, Law::needs_tangential_history, Law::needs_rolling_history);
+    void prepare(std::size_t entries) {
+        prepare(entries, Law::needs_tangential_history, Law::needs_rolling_history);
     }
     /// Same with explicit needs.
-    void prepare(std::size_t pairs, bool need_tangential, bool need_rolling) {
-        if (need_tangential) tangential.resize(pairs); else std::vector<Vec3>().swap(tangential);
-        if (need_rolling) rolling.resize(pairs); else std::vector<Vec3>().swap(rolling);
-    }
-};
+    void prepare(std::size_t entries, bool need_tangential, bool need_rolling);
 
-/// Moves history across a neighbour-list rebuild. Pairs are matched by the stable ids of their
-/// particles (old_ids[slot] at the old build, new_ids[slot] now); a pair whose slot order flipped
-/// gets its history negated (ξ and M_k are quantities of "i relative to j"). Pairs new to the
-/// list start at zero. When the slots hold the same ids as at the old build (the usual rebuild:
-/// no sort, insertion or removal in between) rows are merged slot by slot, in parallel. When the
-/// slots were only permuted since the old build (a cell-order sort: `old_slot_of_new[s]` is the old
-/// slot of the particle now in slot s; the caller checks it with slots_permuted()) each new pair
-/// is found in its old row, in parallel, without hashing. Otherwise O(P) with a hash map. All
-/// three give the same result.
-/// True when slot s holds the particle of old slot old_slot_of_new[s] for every s (same count).
-bool slots_permuted(const std::vector<std::uint32_t>& old_slot_of_new, const std::vector<std::uint64_t>& old_ids,
-                    const std::vector<std::uint64_t>& new_ids);
+    /// Moves every allocated array from the source keys of `remap` to its target keys: a value
+    /// follows its key (negated when the pair's orientation flipped), new keys start at zero. On
+    /// the remap's id-lookup path a key whose values are all zero is not carried (stays +0).
+    void transfer(const neighbour::HistoryRemap& remap);
 
-void transfer_pair_history(const neighbour::NeighbourList& old_list, const std::vector<std::uint64_t>& old_ids,
-                           const neighbour::NeighbourList& new_list, const std::vector<std::uint64_t>& new_ids,
-                           PairHistory& history, const std::vector<std::uint32_t>* old_slot_of_new = nullptr);
-
-/// History of contacts with the box's six plane faces: entry 6·slot + 2·axis + (0 lower, 1 upper).
-/// The simulation must apply the same permutation / swap-removal to it as to the particle store.
-struct WallHistory {
-    std::vector<Vec3> tangential;  ///< ξ per particle and face [m]
-    std::vector<Vec3> rolling;     ///< M_k per particle and face [N m]
-
-    /// Entries per particle.
-    static constexpr std::size_t faces = 6;
-
-    /// Sizes the arrays the law needs for n particles (new entries zero).
+    /// Doubles per record in a checkpoint: 3 per allocated ingredient of `Law` (ξ, then M_k).
     template <class Law>
-    void prepare(std::size_t n) {
-        if (Law::needs_tangential_history) tangential.resize(faces * n); else std::vector<Vec3>().swap(tangential);
-        if (Law::needs_rolling_history) rolling.resize(faces * n); else std::vector<Vec3>().swap(rolling);
+    static constexpr std::uint32_t values_per_record() {
+        return 3 * (Law::needs_tangential_history + Law::needs_rolling_history);
     }
+    /// Appends the values of entry k (ξ, then M_k, those allocated) to `out`.
+    void append_record(std::size_t k, std::vector<double>& out) const;
+    /// `records` entries read from `values` (`per` doubles each, ξ then M_k, per at least 3 per
+    /// need) into the arrays the needs name.
+    static ContactHistory of_records(const std::vector<double>& values, std::size_t per, std::size_t records,
+                                     bool need_tangential, bool need_rolling);
+
+    /// Heap bytes of the arrays.
+    std::size_t memory_bytes() const { return sizeof(Vec3) * (tangential.capacity() + rolling.capacity()); }
 };
+
+/// History of particle-particle contacts, keyed by position in NeighbourList::partner.
+using PairHistory = ContactHistory;
+/// History of contacts with the box's plane faces, keyed by box_faces · slot + face. The
+/// simulation transfers it with HistoryRemap::particles when the slots change.
+using WallHistory = ContactHistory;
 
 }  // namespace screwdem::contact

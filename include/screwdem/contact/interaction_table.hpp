@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// Per material pair contact coefficients, derived once from the scene's [[materials]] and
-/// [[interactions]] and looked up by (material_i, material_j) in the hot loop. Walls are just
+/// Per material pair contact coefficients, derived once from the materials and interactions (the
+/// case's [[materials]] and [[interactions]]) and looked up by (material_i, material_j) in the hot loop. Walls are just
 /// another material index. Also the derived time scales `screwdem check` prints: the Rayleigh time
 /// (Thornton & Randall 1988 / Li et al. 2005), the Hertz contact time (Johnson 1985, eq. 11.24) and
 /// the linear spring-dashpot contact time.
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "screwdem/scene/scene.hpp"
+#include "screwdem/contact/materials.hpp"
 
 namespace screwdem::contact {
 
@@ -42,7 +42,7 @@ struct PairCoefficients {
 /// β(e) = ln e / sqrt(ln²e + π²), the damping ratio of a linear oscillator with restitution e.
 double damping_ratio_from_restitution(double e);
 
-/// Symmetric n × n table of PairCoefficients over the scene's materials (walls included).
+/// Symmetric n × n table of PairCoefficients over the materials (walls included).
 class InteractionTable {
 public:
     InteractionTable() = default;
@@ -51,14 +51,9 @@ public:
     /// `particle_materials` and `wall_materials` (wall-wall pairs never meet); when both lists are
     /// empty, every pair of materials. A missing or duplicated pair or an unknown material name
     /// throws InputError naming the file and line and the fix.
-    InteractionTable(const std::vector<scene::MaterialSpec>& materials,
-                     const std::vector<scene::InteractionSpec>& interactions,
+    InteractionTable(const std::vector<Material>& materials, const std::vector<Interaction>& interactions,
                      const std::vector<std::string>& particle_materials = {},
                      const std::vector<std::string>& wall_materials = {}, const std::string& source_file = {});
-    /// Builds from a whole scene: particle materials from insertions and imports, wall materials
-    /// from meshes and (when some axis has walls) the box walls.
-    explicit InteractionTable(const scene::Scene& s);
-
     /// Coefficients of the pair (a, b); symmetric.
     const PairCoefficients& pair(std::uint32_t a, std::uint32_t b) const { return table_[a * n_ + b]; }
     /// Number of materials.
@@ -66,7 +61,7 @@ public:
     /// Index of the material with this name; throws InputError if unknown.
     std::uint32_t index_of(const std::string& name, const SourceLocation& where = {}) const;
     /// Material names in index order.
-    const std::vector<scene::MaterialSpec>& materials() const { return materials_; }
+    const std::vector<Material>& materials() const { return materials_; }
 
     /// Largest μ over defined pairs.
     double max_friction() const;
@@ -79,12 +74,12 @@ public:
 private:
     std::uint32_t n_ = 0;
     std::vector<PairCoefficients> table_;
-    std::vector<scene::MaterialSpec> materials_;
+    std::vector<Material> materials_;
 };
 
 /// Rayleigh time t_R = π R sqrt(ρ/G) / (0.1631 ν + 0.8766) [s] of a sphere of radius R [m] of a
 /// material with G = E / (2(1+ν)) (Li, Xu & Thornton 2005, eq. 3).
-double rayleigh_time(const scene::MaterialSpec& m, double radius);
+double rayleigh_time(const Material& m, double radius);
 
 /// Hertz contact duration t_H = 2.868266 (m*² / (R* Y*² v))^(1/5) [s] of an elastic impact at
 /// relative normal speed v [m/s] (Johnson 1985, §11.4; 2.868266 = 2 × 1.471638 × (15/16)^(2/5)).

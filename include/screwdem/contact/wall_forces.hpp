@@ -77,7 +77,7 @@ void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces
             const BoxFace& face = faces[q];
             const double gap = face.side == 0 ? s.position[i][face.axis] - face.position
                                               : face.position - s.position[i][face.axis];
-            const std::size_t slot = WallHistory::faces * static_cast<std::size_t>(i) + 2 * face.axis + face.side;
+            const std::size_t slot = box_faces * static_cast<std::size_t>(i) + 2 * face.axis + face.side;
             const double overlap = r - gap;
             if (overlap <= 0.0) {
                 if constexpr (Law::needs_tangential_history) h.tangential[slot] = Vec3{};
@@ -141,7 +141,7 @@ public:
                 faces_[face_count_++] = {a, 1, box.hi[a]};
             }
         if (empty()) return;
-        const std::size_t need = WallHistory::faces * store.size();
+        const std::size_t need = box_faces * store.size();
         if ((Law::needs_tangential_history && history.tangential.size() != need) ||
             (Law::needs_rolling_history && history.rolling.size() != need))
             throw std::logic_error("BoxWallPass: WallHistory not prepared for this store and law");
