@@ -88,76 +88,82 @@ DistributedSimulation::DistributedSimulation(const scene::Scene& scene, parallel
 
 DistributedSimulation::~DistributedSimulation() = default;
 
-void DistributedSimulation::update_ghosts() {
-    State& d = *st_;
-    SimState& s = *d.s;
-    const int P = d.comm->size();
-    if (P == 1) return;
-    const std::size_t rec = d.rotation ? 9 : 6;
+namespace {
+
+/// Appends the three components of v to a message.
+void append(std::vector<double>& m, const Vec3& v) { m.insert(m.end(), {v.x, v.y, v.z}); }
+
+/// One halo exchange whose sizes both sides know (the ghost lists of the last repartition):
+/// `pack(r, message)` appends what goes to rank r, `expected(r)` is the number of doubles rank r
+/// sends here, `unpack(r, data)` takes them, in rank order (the same sums on every rerun).
+/// Collective.
+template <class Pack, class Expected, class Unpack>
+void halo_exchange(DistributedSimulation::State& d, Pack&& pack, Expected&& expected, Unpack&& unpack) {
+    const int P = d.comm->size(), me = d.comm->rank();
     d.send.resize(P);
     for (int r = 0; r < P; ++r) {
         auto& m = d.send[static_cast<std::size_t>(r)];
         m.clear();
-        for (const std::uint32_t i : d.ghost_send[static_cast<std::size_t>(r)]) {
-            const Vec3 &x = s.store.position[i], &v = s.store.velocity[i];
-            m.insert(m.end(), {x.x, x.y, x.z, v.x, v.y, v.z});
-            if (d.rotation) {
-                const Vec3& w = s.store.angular_velocity[i];
-                m.insert(m.end(), {w.x, w.y, w.z});
-            }
-        }
+        if (r != me) pack(static_cast<std::size_t>(r), m);
     }
     d.received.resize(P);
-    for (int r = 0; r < P; ++r) d.received[static_cast<std::size_t>(r)].resize(rec * d.ghost_count[static_cast<std::size_t>(r)]);
-    count_traffic(d.send, d.comm->rank(), d.traffic.halo_bytes, d.traffic.halo_messages);
+    for (int r = 0; r < P; ++r)
+        d.received[static_cast<std::size_t>(r)].resize(r == me ? 0 : expected(static_cast<std::size_t>(r)));
+    count_traffic(d.send, me, d.traffic.halo_bytes, d.traffic.halo_messages);
     d.comm->exchange(d.send, d.received, /*known_counts=*/true);
-    for (int r = 0; r < P; ++r) {
-        if (r == d.comm->rank()) continue;
-        const double* m = d.received[static_cast<std::size_t>(r)].data();
-        const std::size_t b = d.ghost_begin[static_cast<std::size_t>(r)];
-        for (std::size_t k = 0; k < d.ghost_count[static_cast<std::size_t>(r)]; ++k, m += rec) {
+    for (int r = 0; r < P; ++r)
+        if (r != me) unpack(static_cast<std::size_t>(r), d.received[static_cast<std::size_t>(r)].data());
+}
+
+}  // namespace
+
+void DistributedSimulation::update_ghosts() {
+    State& d = *st_;
+    SimState& s = *d.s;
+    if (d.comm->size() == 1) return;
+    const std::size_t rec = d.rotation ? 9 : 6;
+    // Positions and velocities (and ω) of the owned slots other ranks hold as ghosts.
+    auto pack = [&](std::size_t r, std::vector<double>& m) {
+        for (const std::uint32_t i : d.ghost_send[r]) {
+            append(m, s.store.position[i]);
+            append(m, s.store.velocity[i]);
+            if (d.rotation) append(m, s.store.angular_velocity[i]);
+        }
+    };
+    auto expected = [&](std::size_t r) { return rec * d.ghost_count[r]; };
+    auto unpack = [&](std::size_t r, const double* m) {
+        const std::size_t b = d.ghost_begin[r];
+        for (std::size_t k = 0; k < d.ghost_count[r]; ++k, m += rec) {
             s.store.position[b + k] = {m[0], m[1], m[2]};
             s.store.velocity[b + k] = {m[3], m[4], m[5]};
             if (d.rotation) s.store.angular_velocity[b + k] = {m[6], m[7], m[8]};
         }
-    }
+    };
+    halo_exchange(d, pack, expected, unpack);
 }
 
 void DistributedSimulation::return_ghost_forces() {
     State& d = *st_;
     SimState& s = *d.s;
-    const int P = d.comm->size(), me = d.comm->rank();
-    if (P == 1) return;
+    if (d.comm->size() == 1) return;
     const std::size_t rec = d.rotation ? 6 : 3;
-    d.send.resize(P);
-    for (int r = 0; r < P; ++r) {
-        auto& m = d.send[static_cast<std::size_t>(r)];
-        m.clear();
-        if (r == me) continue;
-        const std::size_t b = d.ghost_begin[static_cast<std::size_t>(r)];
-        for (std::size_t k = 0; k < d.ghost_count[static_cast<std::size_t>(r)]; ++k) {
-            const Vec3& f = s.store.force[b + k];
-            m.insert(m.end(), {f.x, f.y, f.z});
-            if (d.rotation) {
-                const Vec3& t = s.store.torque[b + k];
-                m.insert(m.end(), {t.x, t.y, t.z});
-            }
+    // Forces (and torques) on the ghosts of rank r's particles, added to them there.
+    auto pack = [&](std::size_t r, std::vector<double>& m) {
+        const std::size_t b = d.ghost_begin[r];
+        for (std::size_t k = b; k < b + d.ghost_count[r]; ++k) {
+            append(m, s.store.force[k]);
+            if (d.rotation) append(m, s.store.torque[k]);
         }
-    }
-    d.received.resize(P);
-    for (int r = 0; r < P; ++r)
-        d.received[static_cast<std::size_t>(r)].resize(r == me ? 0 : rec * d.ghost_send[static_cast<std::size_t>(r)].size());
-    count_traffic(d.send, d.comm->rank(), d.traffic.halo_bytes, d.traffic.halo_messages);
-    d.comm->exchange(d.send, d.received, /*known_counts=*/true);
-    for (int r = 0; r < P; ++r) {  // rank order: the same sum on every rerun
-        if (r == me) continue;
-        const double* m = d.received[static_cast<std::size_t>(r)].data();
-        for (const std::uint32_t i : d.ghost_send[static_cast<std::size_t>(r)]) {
+    };
+    auto expected = [&](std::size_t r) { return rec * d.ghost_send[r].size(); };
+    auto unpack = [&](std::size_t r, const double* m) {
+        for (const std::uint32_t i : d.ghost_send[r]) {
             s.store.force[i] += Vec3{m[0], m[1], m[2]};
             if (d.rotation) s.store.torque[i] += Vec3{m[3], m[4], m[5]};
             m += rec;
         }
-    }
+    };
+    halo_exchange(d, pack, expected, unpack);
 }
 
 void DistributedSimulation::step() {
