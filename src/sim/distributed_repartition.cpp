@@ -94,7 +94,7 @@ using Owners = std::unordered_map<std::uint64_t, int>;
 
 /// The particles: kept (with their force: at set-up, the serial set-up's) or packed for their
 /// new owner; at set-up nothing travels, every rank keeps its own slab of the full set.
-void sort_particles(const particles::ParticleStore& store, const std::vector<int>& dest, int me, bool initial,
+void route_particles(const particles::ParticleStore& store, const std::vector<int>& dest, int me, bool initial,
                     Kept& kept, std::vector<Outgoing>& out, std::uint64_t& migrated) {
     kept.store.reserve(dest.size());
     for (std::size_t i = 0; i < dest.size(); ++i) {
@@ -111,7 +111,7 @@ void sort_particles(const particles::ParticleStore& store, const std::vector<int
 
 /// Pair history goes with the particle of lower id (where the pair is evaluated); entries at
 /// the default (apart) are dropped. At set-up every rank keeps every entry it can place.
-void sort_pair_history(const io::PairHistory& h, const Owners& owner, int me, bool initial, io::PairHistory& kept,
+void route_pair_history(const io::PairHistory& h, const Owners& owner, int me, bool initial, io::PairHistory& kept,
                        std::vector<Outgoing>& out) {
     const std::uint32_t per = h.values_per_record;
     for (std::size_t e = 0; e < h.id_a.size(); ++e) {
@@ -136,7 +136,7 @@ void sort_pair_history(const io::PairHistory& h, const Owners& owner, int me, bo
 }
 
 /// Box-wall history goes with its particle; a ghost's entry is dropped (its owner has it).
-void sort_wall_history(const io::WallHistory& h, const Owners& owner, int me, bool initial, io::WallHistory& kept,
+void route_wall_history(const io::WallHistory& h, const Owners& owner, int me, bool initial, io::WallHistory& kept,
                        std::vector<Outgoing>& out) {
     const std::uint32_t per = h.values_per_record;
     for (std::size_t e = 0; e < h.particle_id.size(); ++e) {
@@ -161,7 +161,7 @@ void sort_wall_history(const io::WallHistory& h, const Owners& owner, int me, bo
 
 /// Mesh-contact history (kept in the meshes, by id; the checkpoint's export): the entries of
 /// particles that leave go with them; at set-up every rank keeps those of its own particles.
-void sort_mesh_history(const io::MeshHistory& h, const Owners& owner, int me, bool initial, io::MeshHistory& kept,
+void route_mesh_history(const io::MeshHistory& h, const Owners& owner, int me, bool initial, io::MeshHistory& kept,
                        std::vector<Outgoing>& out) {
     kept.values_per_record = h.values_per_record;
     for (std::size_t e = 0; e < h.particle_id.size(); ++e) {
@@ -285,11 +285,11 @@ void DistributedSimulation::repartition(bool initial) {
     kept.history.pair_history.values_per_record = h.pair_history.values_per_record;
     kept.history.wall_history.values_per_record = h.wall_history.values_per_record;
     std::vector<Outgoing> out(static_cast<std::size_t>(P));
-    sort_particles(s.store, dest, me, initial, kept, out, d.migrated);
-    sort_pair_history(h.pair_history, owner, me, initial, kept.history.pair_history, out);
-    sort_wall_history(h.wall_history, owner, me, initial, kept.history.wall_history, out);
+    route_particles(s.store, dest, me, initial, kept, out, d.migrated);
+    route_pair_history(h.pair_history, owner, me, initial, kept.history.pair_history, out);
+    route_wall_history(h.wall_history, owner, me, initial, kept.history.wall_history, out);
     const io::MeshHistory mh = s.meshes.size() > 0 ? export_mesh_history(s.meshes) : io::MeshHistory{};
-    sort_mesh_history(mh, owner, me, initial, kept.mesh, out);
+    route_mesh_history(mh, owner, me, initial, kept.mesh, out);
     if (!initial && P > 1) exchange_migration(d, out, kept);
     // Cell order for the pair loop's memory access (the serial engine's sort; no history in slots).
     if (s.scene.neighbour.sort_every > 0 && kept.store.size() > 1)
