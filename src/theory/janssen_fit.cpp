@@ -7,12 +7,22 @@
 
 namespace screwdem::theory {
 
-JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& s,
-                       const std::vector<double>& w, WeightMeaning meaning) {
+namespace {
+
+/// Number of points; std::invalid_argument unless the sizes agree and there are at least 3.
+std::size_t checked_size(const std::vector<double>& z, const std::vector<double>& s, const std::vector<double>& w) {
     const std::size_t n = z.size();
     if (s.size() != n || (!w.empty() && w.size() != n))
         throw std::invalid_argument("janssen fit: zeta, sigma and weights must have equal sizes");
     if (n < 3) throw std::invalid_argument("janssen fit: need at least 3 points");
+    return n;
+}
+
+}  // namespace
+
+JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& s,
+                       const std::vector<double>& w, WeightMeaning meaning) {
+    const std::size_t n = checked_size(z, s, w);
     // Centre zeta at its weighted mean so the 2x2 normal equations are well conditioned.
     double sw = 0.0, swz = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -62,10 +72,7 @@ JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& 
 
 JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector<double>& s,
                                  const std::vector<double>& w, WeightMeaning meaning) {
-    const std::size_t n = z.size();
-    if (s.size() != n || (!w.empty() && w.size() != n))
-        throw std::invalid_argument("janssen fit: zeta, sigma and weights must have equal sizes");
-    if (n < 3) throw std::invalid_argument("janssen fit: need at least 3 points");
+    const std::size_t n = checked_size(z, s, w);
     auto wt = [&](std::size_t i) { return w.empty() ? 1.0 : w[i]; };
     for (std::size_t i = 0; i < n; ++i)
         if (!(wt(i) > 0.0)) throw std::invalid_argument("janssen fit: weights must be positive");

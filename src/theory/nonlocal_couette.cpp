@@ -14,17 +14,10 @@ namespace {
 void couette_profile(const CouetteParams& P, const NewtonOptions& options, CouetteSolution& S) {
     const int N = P.intervals;
     if (P.phi_model == PhiProfileModel::nonlocal) {
-        PackingFractionProblem pb;
-        pb.law = P.law;
-        pb.geometry = Geometry::cylindrical;
-        pb.x_begin = P.r_i;
-        pb.x_end = P.r_o;
-        pb.ell = P.ell_over_dp * P.d_p;
-        pb.phi_begin = P.phi_inner;
-        pb.phi_end = P.phi_outer;
-        pb.closure = PhiClosure::mean_packing_fraction;
-        pb.phi_mean = P.phi_mean;
-        pb.intervals = N;
+        const PackingFractionProblem pb{.law = P.law, .geometry = Geometry::cylindrical, .x_begin = P.r_i,
+                                        .x_end = P.r_o, .ell = P.ell_over_dp * P.d_p, .phi_begin = P.phi_inner,
+                                        .phi_end = P.phi_outer, .closure = PhiClosure::mean_packing_fraction,
+                                        .phi_mean = P.phi_mean, .intervals = N};
         auto prof = solve_packing_fraction(pb, options);
         S.r = std::move(prof.x);
         S.phi = std::move(prof.phi);

@@ -1,6 +1,8 @@
 // `screwdem theory ...` commands without a CLI library; see theory_cli.hpp.
 #include "screwdem/theory/theory_cli.hpp"
 
+#include "command_output.hpp"
+
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/core/suggest.hpp"
@@ -68,20 +70,10 @@ void bind(ParameterTable& t, PlugFlowCommand& c) {
     t.add_integer("points", c.points, "points in the CSV sweep", 2);
 }
 
-void bind_law(ParameterTable& t, CriticalStateLaw& law) {
-    t.add_real("alpha", law.alpha, "Pa", "prefactor of Pi(phi), seed eq. 4.1", 0.0);
-    t.add_real("phi_min", law.phi_min, "-", "loose packing fraction of Pi(phi)", 0.0, 1.0);
-    t.add_real("phi_max", law.phi_max, "-", "dense packing fraction of Pi(phi)", 0.0, 1.0);
-    t.add_real("n1", law.n1, "-", "exponent of (phi - phi_min)", 0.0);
-    t.add_real("n2", law.n2, "-", "exponent of (phi_max - phi)", 0.0);
-}
-
 void bind(ParameterTable& t, CouetteParams& p) {
     t.add_real("r_i", p.r_i, "m", "inner (rotating) cylinder radius", 0.0);
     t.add_real("r_o", p.r_o, "m", "outer (fixed) cylinder radius", 0.0);
-    t.add_real("d_p", p.d_p, "m", "mean particle diameter", 0.0);
-    t.add_real("ell_over_dp", p.ell_over_dp, "-", "mesoscopic length l in units of d_p", 0.0);
-    bind_law(t, p.law);
+    bind_material(t, p.d_p, p.ell_over_dp, p.law, "mean particle diameter");
     t.add_real("phi_mean", p.phi_mean, "-", "area-weighted mean packing fraction, eq. 3.6a", 0.0, 1.0);
     t.add_real("phi_inner", p.phi_inner, "-", "phi at r_i, eq. 3.6b", 0.0, 1.0);
     t.add_real("phi_outer", p.phi_outer, "-", "phi at r_o, eq. 3.6c", 0.0, 1.0);
@@ -102,9 +94,7 @@ void bind(ParameterTable& t, CouetteParams& p) {
 
 void bind(ParameterTable& t, PlaneShearParams& p) {
     t.add_real("height", p.height, "m", "wall separation H", 0.0);
-    t.add_real("d_p", p.d_p, "m", "particle diameter", 0.0);
-    t.add_real("ell_over_dp", p.ell_over_dp, "-", "mesoscopic length l in units of d_p", 0.0);
-    bind_law(t, p.law);
+    bind_material(t, p.d_p, p.ell_over_dp, p.law, "particle diameter");
     t.add_real("phi_bottom", p.phi_bottom, "-", "phi at y = 0", 0.0, 1.0);
     t.add_real("phi_top", p.phi_top, "-", "phi at y = H", 0.0, 1.0);
     t.add_choice("closure", p.closure,
@@ -144,21 +134,6 @@ void bind(ParameterTable& t, JanssenCommand& c) {
                  "least squares on ln sigma (multiplicative scatter) or on sigma (additive scatter)");
 }
 
-std::ofstream open_csv(const std::string& path) {
-    std::ofstream f(path);
-    if (!f) throw InputError(SourceLocation{"--out", 0, 0}, "out", "cannot open '" + path + "' for writing",
-                             "check that the directory exists and is writable");
-    f.precision(12);
-    return f;
-}
-
-void kv(std::ostream& out, const std::string& key, double value) {
-    std::ostringstream s;
-    s.precision(10);
-    s << value;
-    out << key << '=' << s.str() << '\n';
-}
-
 int run_plug_flow(PlugFlowCommand& c, const std::string& csv, std::ostream& out) {
     const auto r = plug_flow(c.flow);
     kv(out, "x", r.x);
@@ -174,7 +149,7 @@ int run_plug_flow(PlugFlowCommand& c, const std::string& csv, std::ostream& out)
     if (csv.empty()) return 0;
     if (!(c.x_max > c.x_min))
         throw InputError(SourceLocation{"--set", 0, 0}, "x_max", "x_max must exceed x_min");
-    auto f = open_csv(csv);
+    auto f = open_csv(csv, "out");
     f << "x[-],pitch[m],v_z[m/s],v_z/(omega*R_b)[-],omega_plug/omega[-],open_area[m^2],Q[m^3/s],mdot[kg/s]\n";
     for (int i = 0; i < c.points; ++i) {
         const double x = c.x_min + (c.x_max - c.x_min) * i / (c.points - 1);
@@ -204,27 +179,33 @@ std::pair<double, double> grid_change(const Sol& a, const Sol& b, double uw) {
     return {dphi, du};
 }
 
+// grid_change against a second solve of `params` on 4N intervals.
+template <class Params, class Sol, class Solve>
+std::pair<double, double> refined_change(const Params& params, const Sol& s, Solve&& solve) {
+    Params fine = params;
+    fine.intervals = 4 * params.intervals;
+    return grid_change(s, solve(fine, NewtonOptions{}), params.u_w);
+}
+
+// Newton figures of the phi and velocity solves, and the change from N to 4N intervals.
+template <class Sol>
+void print_newton_and_grid(const Sol& s, std::pair<double, double> change, std::ostream& out) {
+    const auto [dphi, du] = change;
+    kv(out, {{"newton_residual_phi", s.newton_phi.residual_norm}, {"newton_iterations_phi", s.newton_phi.iterations},
+             {"newton_residual_u", s.newton_u.residual_norm}, {"newton_iterations_u", s.newton_u.iterations},
+             {"max_change_phi_N_vs_4N", dphi}, {"max_change_u_over_u_w_N_vs_4N", du}});
+}
+
 int run_couette(CouetteParams& p, const std::string& csv, std::ostream& out) {
     const auto s = solve_couette(p);
-    CouetteParams fine = p;
-    fine.intervals = 4 * p.intervals;
-    const auto [dphi, du] = grid_change(s, solve_couette(fine), p.u_w);
-    kv(out, "p_c", s.p_c);
-    kv(out, "slip_velocity", s.slip_velocity);
-    kv(out, "u_inner_over_u_w", s.u.front() / p.u_w);
-    kv(out, "sigma_rtheta_over_mu_inner", s.sigma_rtheta_over_mu.front());
-    kv(out, "shear_band_width", s.shear_band_width);
-    kv(out, "mean_phi", s.mean_phi);
-    kv(out, "phi_max_profile", *std::max_element(s.phi.begin(), s.phi.end()));
-    kv(out, "min_u_over_u_w", s.min_u / p.u_w);
-    kv(out, "newton_residual_phi", s.newton_phi.residual_norm);
-    kv(out, "newton_iterations_phi", s.newton_phi.iterations);
-    kv(out, "newton_residual_u", s.newton_u.residual_norm);
-    kv(out, "newton_iterations_u", s.newton_u.iterations);
-    kv(out, "max_change_phi_N_vs_4N", dphi);
-    kv(out, "max_change_u_over_u_w_N_vs_4N", du);
+    const auto change = refined_change(p, s, solve_couette);
+    kv(out, {{"p_c", s.p_c}, {"slip_velocity", s.slip_velocity}, {"u_inner_over_u_w", s.u.front() / p.u_w},
+             {"sigma_rtheta_over_mu_inner", s.sigma_rtheta_over_mu.front()}, {"shear_band_width", s.shear_band_width},
+             {"mean_phi", s.mean_phi}, {"phi_max_profile", *std::max_element(s.phi.begin(), s.phi.end())},
+             {"min_u_over_u_w", s.min_u / p.u_w}});
+    print_newton_and_grid(s, change, out);
     if (csv.empty()) return 0;
-    auto f = open_csv(csv);
+    auto f = open_csv(csv, "out");
     f << "r[m],y=(r-r_i)/(r_o-r_i)[-],phi[-],u_theta[m/s],u_theta/u_w[-],shear_rate[1/s],sigma_rtheta/mu[Pa]\n";
     for (std::size_t j = 0; j < s.r.size(); ++j)
         f << s.r[j] << ',' << (s.r[j] - p.r_i) / (p.r_o - p.r_i) << ',' << s.phi[j] << ',' << s.u[j] << ','
@@ -234,26 +215,15 @@ int run_couette(CouetteParams& p, const std::string& csv, std::ostream& out) {
 
 int run_plane_shear(PlaneShearParams& p, const std::string& csv, std::ostream& out) {
     const auto s = solve_plane_shear(p);
-    PlaneShearParams fine = p;
-    fine.intervals = 4 * p.intervals;
-    const auto [dphi, du] = grid_change(s, solve_plane_shear(fine), p.u_w);
-    kv(out, "p_c", s.p_c);
-    kv(out, "sigma_xy_over_mu", s.sigma_xy_over_mu);
-    kv(out, "slip_velocity_bottom", s.slip_velocity_bottom);
-    kv(out, "slip_velocity_top", s.slip_velocity_top);
-    kv(out, "mean_phi", s.mean_phi);
-    kv(out, "phi_wall_min", std::min(s.phi.front(), s.phi.back()));
-    kv(out, "phi_profile_max", *std::max_element(s.phi.begin(), s.phi.end()));
-    kv(out, "shear_rate_wall", s.shear_rate.front());
-    kv(out, "shear_rate_mid", s.shear_rate[s.shear_rate.size() / 2]);
-    kv(out, "newton_residual_phi", s.newton_phi.residual_norm);
-    kv(out, "newton_iterations_phi", s.newton_phi.iterations);
-    kv(out, "newton_residual_u", s.newton_u.residual_norm);
-    kv(out, "newton_iterations_u", s.newton_u.iterations);
-    kv(out, "max_change_phi_N_vs_4N", dphi);
-    kv(out, "max_change_u_over_u_w_N_vs_4N", du);
+    const auto change = refined_change(p, s, solve_plane_shear);
+    kv(out, {{"p_c", s.p_c}, {"sigma_xy_over_mu", s.sigma_xy_over_mu}, {"slip_velocity_bottom", s.slip_velocity_bottom},
+             {"slip_velocity_top", s.slip_velocity_top}, {"mean_phi", s.mean_phi},
+             {"phi_wall_min", std::min(s.phi.front(), s.phi.back())},
+             {"phi_profile_max", *std::max_element(s.phi.begin(), s.phi.end())},
+             {"shear_rate_wall", s.shear_rate.front()}, {"shear_rate_mid", s.shear_rate[s.shear_rate.size() / 2]}});
+    print_newton_and_grid(s, change, out);
     if (csv.empty()) return 0;
-    auto f = open_csv(csv);
+    auto f = open_csv(csv, "out");
     f << "y[m],y/H[-],phi[-],u[m/s],u/u_w[-],shear_rate[1/s]\n";
     for (std::size_t j = 0; j < s.y.size(); ++j)
         f << s.y[j] << ',' << s.y[j] / p.height << ',' << s.phi[j] << ',' << s.u[j] << ',' << s.u[j] / p.u_w
@@ -263,19 +233,8 @@ int run_plane_shear(PlaneShearParams& p, const std::string& csv, std::ostream& o
 
 int run_couette_unsteady(UnsteadyCommand& c, const std::string& csv, std::ostream& out) {
     auto& p = c.p;
-    p.output_times.clear();
-    std::string list = c.output_times;
-    std::replace(list.begin(), list.end(), ',', ' ');
-    std::istringstream ls(list);
-    std::string word;
-    while (ls >> word) {
-        char* end = nullptr;
-        const double v = std::strtod(word.c_str(), &end);
-        if (end == word.c_str() || *end != '\0' || !(v >= 0.0))
-            throw InputError(SourceLocation{"--set", 0, 0}, "output_times", "'" + word + "' is not a time >= 0",
-                             "give comma-separated t_hat values, e.g. 0,1,10");
-        p.output_times.push_back(v);
-    }
+    p.output_times = parse_number_list(c.output_times, "output_times", true, "a time >= 0",
+                                       "give comma-separated t_hat values, e.g. 0,1,10");
     p.phi_initial.clear();
     if (c.initial_amplitude != 0.0) p.phi_initial = perturbed_profile(p.steady, c.initial_amplitude, c.initial_modes);
     const auto s = solve_couette_unsteady(p);
@@ -304,7 +263,7 @@ int run_couette_unsteady(UnsteadyCommand& c, const std::string& csv, std::ostrea
         kv(out, "last_snapshot_max_change_u_over_u_w_vs_steady", du);
     }
     if (csv.empty()) return 0;
-    auto f = open_csv(csv);
+    auto f = open_csv(csv, "out");
     f << "t_hat[-],t[s],r[m],y=(r-r_i)/(r_o-r_i)[-],phi[-],u_theta[m/s],u_r[m/s],shear_rate[1/s],p_c[Pa],"
          "normal_stress=-sigma_rr[Pa],sigma_rtheta/mu[Pa],mass=int_phi_r_dr[m^2],phi_steady[-],u_theta_steady[m/s]\n";
     for (const auto& sn : s.snapshots)
@@ -348,16 +307,11 @@ int run_janssen(JanssenCommand& c, const std::string& csv, std::ostream& out) {
     } catch (const std::invalid_argument& e) {
         throw InputError(where, "input", e.what());
     }
-    kv(out, "sigma0", f.sigma0);
-    kv(out, "sigma0_error", f.sigma0_error);
-    kv(out, "decay_rate", f.decay_rate);
-    kv(out, "decay_rate_error", f.decay_rate_error);
-    kv(out, "decay_length", f.decay_length);
-    kv(out, "correlation", f.correlation);
-    kv(out, "chi2", f.chi2);
-    kv(out, "dof", f.dof);
+    kv(out, {{"sigma0", f.sigma0}, {"sigma0_error", f.sigma0_error}, {"decay_rate", f.decay_rate},
+             {"decay_rate_error", f.decay_rate_error}, {"decay_length", f.decay_length}, {"correlation", f.correlation},
+             {"chi2", f.chi2}, {"dof", static_cast<double>(f.dof)}});
     if (csv.empty()) return 0;
-    auto o = open_csv(csv);
+    auto o = open_csv(csv, "out");
     o << "zeta[m],sigma[Pa],sigma_fit[Pa]\n";
     for (std::size_t i = 0; i < z.size(); ++i)
         o << z[i] << ',' << s[i] << ',' << f.sigma0 * std::exp(-f.decay_rate * z[i]) << '\n';

@@ -209,6 +209,57 @@ TEST(ScrewChannel, FrictionalScrewIsGridIndependent) {
     EXPECT_LT(f[2], pi * 1.0 / (pi * pi + 1.0));
 }
 
+// The radial closure (docs/theory.md 5.2) adds nothing where the stresses vanish: plug flow and
+// its Janssen decay stay exact.
+TEST(ScrewChannel, RadialClosureKeepsPlugFlowExact) {
+    for (const double x : {0.5, 1.0, pi, 6.0}) {
+        auto p = frictionless_screw(x);
+        p.pressure_closure = ScrewPressureClosure::radial;
+        const auto s = solve_screw_channel(p);
+        EXPECT_NEAR(s.feed_ratio, pi * x / (pi * pi + x * x), 1e-10) << "x = " << x;
+        const double K = plug_decay_rate(p);
+        EXPECT_NEAR(s.decay_rate, K, 1e-9 * K) << "x = " << x;
+        for (std::size_t k = 0; k < s.pressure_field.size(); ++k)
+            EXPECT_NEAR(s.pressure_field[k], s.mean_pressure[k % s.zeta.size()], 1e-9 * p.flight_pressure);
+    }
+}
+
+// Frictional screw with the radial closure: between the rows next to shaft and barrel,
+// ln p(r) follows the r balance dp/dr = 2 c tau_eta / s^2 (Cauchy's r equation for this flow,
+// docs/theory.md 5.2) with tau_eta/p of the solution (tau_eta filtered (1/4, 1/2, 1/4) along zeta,
+// as the closure integrates it; trapezoidal rule); P(zeta) is the r-weighted mean of p and
+// P(0) the imposed flight pressure.
+TEST(ScrewChannel, RadialClosureHoldsTheRadialBalance) {
+    ScrewChannelParams p;  // frictional flights, shaft and barrel
+    p.pressure_closure = ScrewPressureClosure::radial;
+    p.intervals_r = p.intervals_zeta = 16;
+    const auto s = solve_screw_channel(p);
+    const int Nr = p.intervals_r, Nz = p.intervals_zeta;
+    const double hr = (p.barrel_radius - p.shaft_radius) / Nr, A = 0.5 * (std::pow(p.barrel_radius, 2) - std::pow(p.shaft_radius, 2));
+    auto at = [&](const std::vector<double>& f, int i, int j) { return f[i * (Nz + 1) + j]; };
+    double largest = 0.0;
+    for (int j = 1; j < Nz; ++j) {
+        auto f = [&](int i) {
+            const double te = p.mu * (0.25 * at(s.velocity.tau_eta, i, j - 1) + 0.5 * at(s.velocity.tau_eta, i, j) +
+                                      0.25 * at(s.velocity.tau_eta, i, j + 1));
+            return 2.0 * s.c * te / (at(s.pressure_field, i, j) * (s.r[i] * s.r[i] + s.c * s.c));
+        };
+        double integral = 0.0;
+        for (int i = 1; i < Nr - 1; ++i) integral += 0.5 * hr * (f(i) + f(i + 1));
+        const double rise = std::log(at(s.pressure_field, Nr - 1, j) / at(s.pressure_field, 1, j));
+        EXPECT_NEAR(rise, integral, 1e-6) << "zeta node " << j;
+        largest = std::max(largest, std::abs(rise));
+    }
+    EXPECT_GT(largest, 0.1);  // the balance is not trivially met: p varies by > 10 % over r
+    for (int j = 0; j <= Nz; ++j) {
+        double m = 0.0;
+        for (int i = 0; i <= Nr; ++i) m += (i == 0 || i == Nr ? 0.5 : 1.0) * hr * s.r[i] * at(s.pressure_field, i, j);
+        EXPECT_NEAR(m / A, s.mean_pressure[j], 1e-9 * p.flight_pressure) << "zeta node " << j;
+        EXPECT_NEAR(s.pressure[j], at(s.pressure_field, Nr, j), 1e-12 * p.flight_pressure);
+    }
+    EXPECT_NEAR(s.mean_pressure[0], p.flight_pressure, 1e-9 * p.flight_pressure);
+}
+
 // A thin annulus (H << R) with frictionless, free-slip flights: far from the flights (here
 // everywhere, the solution is independent of zeta) the flow is plane shear along the helix.
 // The plane-shear solver fixes the level by zero mean velocity relative to the walls; the screw

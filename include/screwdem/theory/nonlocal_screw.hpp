@@ -17,8 +17,10 @@
 /// Walls (each its own mu_w): Coulomb sliding friction on the helical traction, with the
 /// barrel's direction from the full relative velocity, plus a kinematic condition per wall
 /// (slip law u_slip = K d_p w_n of seed eq. 3.4a in planar form, or free slip w_n = 0).
-/// Pressure: p = P(zeta) from the axial momentum balance integrated over r (the seeds' Janssen
-/// analogy, sigma_rr = sigma_rr0 exp(-K zeta)); phi from p_c = Pi - l^2 Pi' lap(phi) (3.1c).
+/// Pressure: the r balance dp/dr = 2 c tau_eta / s^2 pointwise and the axial balance integrated
+/// over a helical slice, d/dzeta int (p r - c tau_eta) dr = -(barrel and shaft friction, z parts),
+/// for P(zeta) = int p r dr / A (the seeds' Janssen analogy, sigma_rr = sigma_rr0 exp(-K zeta));
+/// or p = P(zeta) uniform over r. phi from p_c = Pi - l^2 Pi' lap(phi) (3.1c).
 /// Choices and their reasons: docs/theory.md section 5.
 
 #include "screwdem/theory/critical_state.hpp"
@@ -39,6 +41,12 @@ enum class WallSlip {
 enum class ScrewPhiModel {
     nonlocal,  ///< Pi(phi) - l^2 Pi'(phi) lap(phi) = p, phi = Pi^-1(p) - wall_dilation on the walls
     local,     ///< Pi(phi) = p pointwise (l = 0 in eq. 3.1c)
+};
+
+/// How the pressure varies over the cross-section (docs/theory.md 5.2).
+enum class ScrewPressureClosure {
+    radial,   ///< p(r, zeta) = P(zeta) pi(r, zeta): the r balance dp/dr = 2 c tau_eta / s^2 kept pointwise
+    uniform,  ///< p = P(zeta) over r: the r balance dropped
 };
 
 /// One wall: friction coefficient and kinematic condition.
@@ -64,7 +72,8 @@ struct ScrewChannelParams {
     ScrewWall flight;                 ///< both flight faces
     ScrewWall shaft;                  ///< shaft (root) of the screw
     ScrewWall barrel{0.3, WallSlip::free, 0.63};  ///< barrel
-    double flight_pressure = 1000.0;  ///< P(0): normal stress on the pushing flight face [Pa]
+    double flight_pressure = 1000.0;  ///< P(0): r-weighted mean normal stress on the pushing flight face [Pa]
+    ScrewPressureClosure pressure_closure = ScrewPressureClosure::uniform;  ///< p over the cross-section
     ScrewPhiModel phi_model = ScrewPhiModel::nonlocal;  ///< phi from p
     double wall_dilation = 0.0;       ///< phi_wall = Pi^-1(p_wall) - wall_dilation (nonlocal model) [-]
     double rho_p = 2500.0;            ///< particle density, for the mass feed rate [kg/m^3]
@@ -114,7 +123,9 @@ struct ScrewChannelSolution {
     std::vector<double> zeta;            ///< axial distance from the pushing flight face [m]
     ScrewVelocityField velocity;         ///< helical velocity, shear rates, stresses
     std::vector<double> phi;             ///< solids fraction at the nodes [-]
-    std::vector<double> pressure;        ///< P(zeta) = -sigma_rr on the barrel [Pa], per zeta node
+    std::vector<double> pressure;        ///< -sigma_rr on the barrel [Pa], per zeta node
+    std::vector<double> mean_pressure;   ///< P(zeta) = int p r dr / A, A = (R_b^2 - R_s^2)/2 [Pa], per zeta node
+    std::vector<double> pressure_field;  ///< p at the nodes [Pa]
     double c = 0.0;                      ///< p / (2 pi) [m]
     double channel_width = 0.0;          ///< W = p / starts - flight_thickness [m]
     double feed_ratio = 0.0;             ///< mean axial velocity / (omega R_b) [-]
@@ -126,7 +137,7 @@ struct ScrewChannelSolution {
     double decay_rate = 0.0;             ///< K of a fit of P(zeta) = P0 exp(-K zeta) [1/m]
     double drive_torque_per_length = 0.0;  ///< torque on the screw in its turning sense, per axial length [N m/m]
     double drive_power_per_length = 0.0;   ///< omega * torque [W/m]
-    double radial_pressure_variation = 0.0;  ///< max_zeta |int 2 c tau_eta / s^2 dr| / P: size of the dropped r balance [-]
+    double radial_pressure_variation = 0.0;  ///< max_zeta |int 2 c tau_eta / s^2 dr| / P: the r balance's change of p, shaft to barrel [-]
     int outer_iterations = 0;            ///< sweeps done
     double outer_change = 0.0;           ///< relative change in the last sweep [-]
 };
