@@ -232,7 +232,9 @@ TEST_F(PairHistory, PerParticleEntriesFollowTheirIds) {
             const Vec3 want = s.id[k] == 900000 ? Vec3{} : value(s.id[k], q);
             EXPECT_EQ(by_ids[per * k + q], want) << k;
             EXPECT_EQ(by_records[per * k + q], want) << k;
-            if (k != 3 && k + 1 < s.size()) EXPECT_EQ(sorted[per * k + q], value(s.id[k], q)) << k;
+            if (k != 3 && k + 1 < s.size()) {
+                EXPECT_EQ(sorted[per * k + q], value(s.id[k], q)) << k;
+            }
         }
     for (const Vec3& v : by_ids) EXPECT_NE(v.x, static_cast<double>(removed));
 }

@@ -126,7 +126,7 @@ public:
     const CellGrid& sort_grid() const { return sort_grid_; }
     /// The cell grid of the last build (over the particles' bounding box on walls/open axes).
     const CellGrid& grid() const { return grid_; }
-    /// Stable ids by slot at the last build (the "old ids" for PairHistoryRemap).
+    /// Stable ids by slot at the last build (the "old ids" of a HistoryRemap by ids).
     const std::vector<std::uint64_t>& ids_at_build() const { return reference_id_; }
     /// Number of builds so far.
     std::size_t build_count() const { return build_count_; }
