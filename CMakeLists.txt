@@ -76,19 +76,25 @@ if(SCREWDEM_OPENMP)
 endif()
 
 # One library per module: sources in src/<module>/, public headers in include/screwdem/<module>/.
-# A module may only include the modules it names in DEPS, so a wrong include fails to link.
+# A module may only include the modules it names in DEPS (and theirs), so a wrong include fails to
+# compile: each module's include folder is its own tree <build>/module_include/<module>/screwdem/
+# holding one link, to include/screwdem/<module>, and the trees of its DEPS reach it through the
+# PUBLIC links below. The installed package keeps the one include/ folder (cmake/install.cmake).
 # PRIVATE_LIBS are used by the module's sources only: their compile options do not reach the
 # modules that depend on it (CGAL's -frounding-math would otherwise stop constant folding and
 # cost a division per contact in the pair loop of src/sim).
 function(screwdem_module name)
   cmake_parse_arguments(M "" "" "DEPS;LIBS;PRIVATE_LIBS" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  set(tree ${PROJECT_BINARY_DIR}/module_include/${name})
+  file(MAKE_DIRECTORY ${tree}/screwdem)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/screwdem/${name} ${tree}/screwdem/${name} SYMBOLIC)
   if(srcs)
     add_library(screwdem_${name} STATIC ${srcs})
     if(SCREWDEM_PYTHON)
       set_target_properties(screwdem_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     endif()
-    target_include_directories(screwdem_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    target_include_directories(screwdem_${name} PUBLIC $<BUILD_INTERFACE:${tree}>
                                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(screwdem_${name} PUBLIC screwdem_options ${M_LIBS})
     if(M_PRIVATE_LIBS)
@@ -99,7 +105,7 @@ function(screwdem_module name)
     endforeach()
   else()
     add_library(screwdem_${name} INTERFACE)
-    target_include_directories(screwdem_${name} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    target_include_directories(screwdem_${name} INTERFACE $<BUILD_INTERFACE:${tree}>
                                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(screwdem_${name} INTERFACE screwdem_options ${M_LIBS})
     foreach(d IN LISTS M_DEPS)
@@ -182,8 +188,9 @@ if(SCREWDEM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  # tests/<module>/*_test.cpp -> one executable per module; tests/verification and tests/stability
-  # hold the physics benchmarks and hard cases and are labelled as such.
+  # tests/<module>/*_test.cpp -> one executable per module, which sees that module's headers and
+  # those of its dependencies only (the folders that are not modules see all); tests/verification
+  # and tests/stability hold the physics benchmarks and hard cases and are labelled as such.
   file(GLOB test_dirs LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/tests/*)
   foreach(dir IN LISTS test_dirs)
     if(IS_DIRECTORY ${dir})
@@ -191,7 +198,12 @@ if(SCREWDEM_BUILD_TESTS)
       file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${dir}/*_test.cpp)
       if(test_srcs)
         add_executable(test_${group} ${test_srcs})
-        target_link_libraries(test_${group} PRIVATE screwdem_all GTest::gtest GTest::gtest_main)
+        if(TARGET screwdem_${group})
+          set(under_test screwdem_${group})
+        else()
+          set(under_test screwdem_all)
+        endif()
+        target_link_libraries(test_${group} PRIVATE ${under_test} GTest::gtest GTest::gtest_main)
         target_compile_definitions(test_${group} PRIVATE
           SCREWDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SCREWDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
         if(group STREQUAL "verification" OR group STREQUAL "stability")
@@ -203,6 +215,26 @@ if(SCREWDEM_BUILD_TESTS)
       endif()
     endif()
   endforeach()
+  # The include rules: a file compiled with a module's include folders may include the headers of
+  # the module and its dependencies only (tests/include_rules/). A forbidden include must fail with
+  # "No such file" for that header; the allowed ones must compile. Each probe is an object library
+  # outside `all`, built by its test.
+  function(screwdem_include_rule test module source)
+    cmake_parse_arguments(R "" "REFUSES" "" ${ARGN})
+    add_library(include_probe_${test} OBJECT EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/tests/include_rules/${source})
+    target_link_libraries(include_probe_${test} PRIVATE screwdem_${module})
+    add_test(NAME include_rule_${test}
+             COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target include_probe_${test})
+    set_tests_properties(include_rule_${test} PROPERTIES LABELS unit RUN_SERIAL ON)
+    if(R_REFUSES)
+      string(REPLACE "." "\\." header_regex "${R_REFUSES}")
+      set_tests_properties(include_rule_${test} PROPERTIES
+                           PASS_REGULAR_EXPRESSION "${header_regex}: No such file or directory")
+    endif()
+  endfunction()
+  screwdem_include_rule(theory_not_scene theory theory_includes_scene.cpp REFUSES screwdem/scene/scene.hpp)
+  screwdem_include_rule(walls_not_sim walls walls_includes_sim.cpp REFUSES screwdem/sim/simulation.hpp)
+  screwdem_include_rule(walls_dependencies walls walls_includes_dependencies.cpp)
   # Command-line checks: the Chung & Ooi cases through the real binary, and the plotting tools.
   add_test(NAME verify_chung_ooi_cli
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/verify_chung_ooi --binary $<TARGET_FILE:screwdem>)

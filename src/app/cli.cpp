@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -83,147 +84,152 @@ std::optional<double> parse_target_error(const std::string& text) {
     return v;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    CLI::App cli{"screwdem — discrete element simulation of hopper-coupled screw feeders.\n"
-                 "All quantities in SI units. Documentation: docs/ (case-format.md, output.md, physics.md)."};
-    cli.require_subcommand(1);
-    cli.footer("Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
-               "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
-               "143 has written a checkpoint (continue with --restart). See docs/output.md.");
-    const sim::BuildInfo& build = sim::build_info();
-    cli.set_version_flag("--version", "screwdem " + build.version + " (commit " + build.commit +
-                                          (build.dirty == "yes" ? ", modified" : "") + ", " + build.build_type + ")");
-
+/// Every option of every subcommand: CLI11 writes the parsed values here.
+struct Arguments {
     std::string case_path, out_dir, restart_dir;
     std::vector<std::string> sets;
     int threads = 0;
     bool quiet = false;
     double max_wall = 0.0;
+    std::uint64_t thermo_every = 0;
+    bool overwrite = false, force = false;
+    bool no_estimate = false;
+    double max_trial_seconds = sim::EstimateOptions{}.max_trial_seconds;
+    std::string target_error_text;
+    std::string part, out_file;
+    std::string run_dir, json_out;
+    std::string which;
+};
 
+/// The subcommands, in the order `screwdem --help` lists them.
+struct Subcommands {
+    CLI::App* run = nullptr;
+    CLI::App* check = nullptr;
+    CLI::App* mesh = nullptr;
+    CLI::App* summarize = nullptr;
+    CLI::App* theory = nullptr;
+};
+
+CLI::App* add_run(CLI::App& cli, Arguments& a) {
     auto* run = cli.add_subcommand("run", "Run a case file: screwdem run CASE.toml [--set k=v]... [--out DIR]");
-    run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
-    run->add_option("--set", sets, "override a case key: --set time.end_time=0.5 (repeatable)");
-    run->add_option("--out", out_dir, "output folder (default runs/<case name>)");
-    run->add_option("--threads", threads, "OpenMP threads (default: 1 below 5000 particles, else all cores)")->check(CLI::NonNegativeNumber);
-    run->add_option("--restart", restart_dir, "continue from the newest checkpoint in this output folder")
+    run->add_option("case", a.case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
+    run->add_option("--set", a.sets, "override a case key: --set time.end_time=0.5 (repeatable)");
+    run->add_option("--out", a.out_dir, "output folder (default runs/<case name>)");
+    run->add_option("--threads", a.threads, "OpenMP threads (default: 1 below 5000 particles, else all cores)")->check(CLI::NonNegativeNumber);
+    run->add_option("--restart", a.restart_dir, "continue from the newest checkpoint in this output folder")
         ->check(CLI::ExistingDirectory);
-    run->add_option("--max-wall-seconds", max_wall,
+    run->add_option("--max-wall-seconds", a.max_wall,
                     "stop cleanly with a checkpoint after this wall time (counted from the start; exit code 75)")
         ->check(CLI::NonNegativeNumber);
-    run->add_flag("--quiet", quiet, "no thermo lines while running (the start lines and the final report stay)");
-    std::uint64_t thermo_every = 0;
-    run->add_option("--thermo", thermo_every,
+    run->add_flag("--quiet", a.quiet, "no thermo lines while running (the start lines and the final report stay)");
+    run->add_option("--thermo", a.thermo_every,
                     "a thermo line (step, t, particles, KE, contacts, max overlap/R, psps, ETA) every N steps "
                     "(default 0: every output.log_interval seconds of wall time, 5 s)")
         ->check(CLI::NonNegativeNumber);
-    bool overwrite = false, force = false;
-    run->add_flag("--force", force, "run even when the memory estimate exceeds the available memory");
-    run->add_flag("--overwrite", overwrite,
+    run->add_flag("--force", a.force, "run even when the memory estimate exceeds the available memory");
+    run->add_flag("--overwrite", a.overwrite,
                   "replace a previous run in the --out folder (its run.h5, summary.json and checkpoints are removed)");
+    return run;
+}
 
+CLI::App* add_check(CLI::App& cli, Arguments& a) {
     auto* check = cli.add_subcommand("check", "Validate a case, print derived quantities and estimate the wall time of its run (short timed trial)");
-    check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
-    check->add_option("--set", sets, "override a case key (repeatable)");
-    check->add_option("--threads", threads, "threads the run would use, for the wall-time estimate (default as run)")
+    check->add_option("case", a.case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
+    check->add_option("--set", a.sets, "override a case key (repeatable)");
+    check->add_option("--threads", a.threads, "threads the run would use, for the wall-time estimate (default as run)")
         ->check(CLI::NonNegativeNumber);
-    check->add_flag("--force", force, "set the case up even when the memory estimate exceeds the available memory");
-    bool no_estimate = false;
-    check->add_flag("--no-estimate", no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
-    double max_trial_seconds = sim::EstimateOptions{}.max_trial_seconds;
-    check->add_option("--max-trial-seconds", max_trial_seconds,
+    check->add_flag("--force", a.force, "set the case up even when the memory estimate exceeds the available memory");
+    check->add_flag("--no-estimate", a.no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
+    check->add_option("--max-trial-seconds", a.max_trial_seconds,
                       "most CPU seconds of the estimate's trial (it stops once the case has developed; default 60)")
         ->check(CLI::PositiveNumber);
-    std::string target_error_text;
-    check->add_option("--target-error", target_error_text,
+    check->add_option("--target-error", a.target_error_text,
                       "relative error to stay within, e.g. 5% or 0.05: names the cheapest measured setting of each knob "
                       "(time step, Young's modulus, skin, CG width) that keeps it (docs/accuracy-cost.md)");
+    return check;
+}
 
-    std::string part, out_file;
+/// mesh, summarize and theory: the subcommands that need no case file.
+void add_tools(CLI::App& cli, Arguments& a, Subcommands& sub) {
     auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
-    mesh->add_option("part", part, "screw, barrel or hopper")->required()->check(CLI::IsMember({"screw", "barrel", "hopper"}));
-    mesh->add_option("--set", sets, "generator parameter key=value in SI units (repeatable)");
-    mesh->add_option("--out", out_file, "output file (.stl, .off, .obj, .ply)")->required();
+    mesh->add_option("part", a.part, "screw, barrel or hopper")->required()->check(CLI::IsMember({"screw", "barrel", "hopper"}));
+    mesh->add_option("--set", a.sets, "generator parameter key=value in SI units (repeatable)");
+    mesh->add_option("--out", a.out_file, "output file (.stl, .off, .obj, .ply)")->required();
     mesh->footer("`screwdem mesh screw|barrel|hopper --help` lists that part's parameters with unit and default.");
+    sub.mesh = mesh;
 
-    std::string run_dir, json_out;
     auto* summarize = cli.add_subcommand(
         "summarize", "Recompute the feed-rate statistics of a finished run from its folder: screwdem summarize RUN_DIR [--json FILE]");
-    summarize->add_option("run_dir", run_dir, "output folder of a run (run.h5, case.toml)")->required()->check(CLI::ExistingDirectory);
-    summarize->add_option("--json", json_out, "also write the feed_rate group (as in summary.json) to this file");
+    summarize->add_option("run_dir", a.run_dir, "output folder of a run (run.h5, case.toml)")->required()->check(CLI::ExistingDirectory);
+    summarize->add_option("--json", a.json_out, "also write the feed_rate group (as in summary.json) to this file");
+    sub.summarize = summarize;
 
-    std::string which;
     auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit|screw [--set k=v]... [--out FILE.csv]");
-    theory->add_option("model", which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")->required();
-    theory->add_option("--set", sets, "model parameter key=value in SI units (repeatable)");
-    theory->add_option("--out", out_file, "write the profiles as CSV");
+    theory->add_option("model", a.which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")->required();
+    theory->add_option("--set", a.sets, "model parameter key=value in SI units (repeatable)");
+    theory->add_option("--out", a.out_file, "write the profiles as CSV");
+    sub.theory = theory;
+}
 
-    try {
-        cli.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        // `screwdem mesh PART --help`: the part's parameter table (the one --set is checked against).
-        if (mesh->parsed() && !part.empty()) {
-            std::cout << mesh->help() << "\n" << geometry::mesh_parameter_help(part);
-            return 0;
-        }
-        return cli.exit(e) == 0 ? 0 : 2;
-    } catch (const CLI::ParseError& e) {
-        return cli.exit(e) == 0 ? 0 : 2;
+/// `screwdem check`: the report, the accuracy advice and (unless --no-estimate) the wall-time estimate.
+int run_check(const scene::Scene& sc, const Arguments& a) {
+    const std::optional<double> target_error = parse_target_error(a.target_error_text);
+    sim::check_memory(sc, a.force);
+    // One set-up for the report and the trial runs of the estimate.
+    sim::Simulation simulation(sc, a.threads);
+    sim::check_case(simulation, sc, std::cout);
+    sim::print_accuracy_advice(sim::measured_accuracy_table(), sim::case_knob_values(simulation, sc), target_error,
+                               std::cout);
+    if (!a.no_estimate) {
+        sim::EstimateOptions eo;
+        eo.threads = a.threads;
+        eo.max_trial_seconds = a.max_trial_seconds;
+        sim::print_wall_time_estimate(sim::estimate_wall_time(simulation, sc, eo), std::cout);
     }
+    return 0;
+}
 
-    // Ctrl-C, SIGTERM and the wall-time limit end set-up at once and make a run stop with a
-    // checkpoint (screwdem/core/stop.hpp; exit codes 130, 143, 75 in docs/output.md).
-    stop::install(*run ? max_wall : 0.0);
+/// `screwdem run`: one rank, or the decomposed run when mpirun started several.
+int run_run(const scene::Scene& sc, const Arguments& a, int argc, char** argv) {
+    sim::RunOptions opt;
+    opt.out_dir = a.out_dir.empty() ? (a.restart_dir.empty() ? default_out_dir(a.case_path) : a.restart_dir) : a.out_dir;
+    opt.threads = a.threads;
+    opt.restart_dir = a.restart_dir;
+    opt.quiet = a.quiet;
+    opt.thermo_every = a.thermo_every;
+    opt.command_line = command_line(argc, argv);
+    opt.max_wall_seconds = a.max_wall;
+    opt.overwrite = a.overwrite;
+    opt.force = a.force;
+    // mpirun -np N with a build without MPI would run N copies of the whole case into one folder.
+    if (!parallel::mpi_built() && parallel::launched_size() > 1)
+        throw InputError({}, "mpirun", "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
+                                           std::to_string(parallel::launched_size()) + " copies of the whole run",
+                         "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
+    // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
+    if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
+        return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);
+    const int code = sim::run_case(sc, opt, std::cout, std::cerr);
+    if (io::RunFile::abandoned_any()) {
+        // run.h5 was given up after a failed write: the HDF5 exit handler would try to flush
+        // it into the full disk again (it crashed doing so), so the process ends here.
+        std::cout.flush();
+        std::cerr.flush();
+        std::fflush(nullptr);
+        std::_Exit(code);
+    }
+    return code;
+}
+
+/// The parsed command: its exit code (0 done, 1 simulation failed, 2 input error).
+int dispatch(const Subcommands& sub, const Arguments& a, int argc, char** argv) {
     try {
-        if (*mesh) return geometry::run_mesh_command(part, split_sets(sets), out_file, std::cout, std::cerr);
-        if (*theory) return theory::run_theory_command(which, split_sets(sets), out_file, std::cout, std::cerr);
-        if (*summarize) return sim::run_summarize_command(run_dir, json_out, std::cout);
-        const scene::Scene sc = scene::load_case(case_path, sets);
-        if (*check) {
-            const std::optional<double> target_error = parse_target_error(target_error_text);
-            sim::check_memory(sc, force);
-            // One set-up for the report and the trial runs of the estimate.
-            sim::Simulation simulation(sc, threads);
-            sim::check_case(simulation, sc, std::cout);
-            sim::print_accuracy_advice(sim::measured_accuracy_table(), sim::case_knob_values(simulation, sc),
-                                       target_error, std::cout);
-            if (!no_estimate) {
-                sim::EstimateOptions eo;
-                eo.threads = threads;
-                eo.max_trial_seconds = max_trial_seconds;
-                sim::print_wall_time_estimate(sim::estimate_wall_time(simulation, sc, eo), std::cout);
-            }
-            return 0;
-        }
-        sim::RunOptions opt;
-        opt.out_dir = out_dir.empty() ? (restart_dir.empty() ? default_out_dir(case_path) : restart_dir) : out_dir;
-        opt.threads = threads;
-        opt.restart_dir = restart_dir;
-        opt.quiet = quiet;
-        opt.thermo_every = thermo_every;
-        opt.command_line = command_line(argc, argv);
-        opt.max_wall_seconds = max_wall;
-        opt.overwrite = overwrite;
-        opt.force = force;
-        // mpirun -np N with a build without MPI would run N copies of the whole case into one folder.
-        if (!parallel::mpi_built() && parallel::launched_size() > 1)
-            throw InputError({}, "mpirun", "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
-                                               std::to_string(parallel::launched_size()) + " copies of the whole run",
-                             "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
-        // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
-        if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
-            return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);
-        const int code = sim::run_case(sc, opt, std::cout, std::cerr);
-        if (io::RunFile::abandoned_any()) {
-            // run.h5 was given up after a failed write: the HDF5 exit handler would try to flush
-            // it into the full disk again (it crashed doing so), so the process ends here.
-            std::cout.flush();
-            std::cerr.flush();
-            std::fflush(nullptr);
-            std::_Exit(code);
-        }
-        return code;
+        if (*sub.mesh) return geometry::run_mesh_command(a.part, split_sets(a.sets), a.out_file, std::cout, std::cerr);
+        if (*sub.theory) return theory::run_theory_command(a.which, split_sets(a.sets), a.out_file, std::cout, std::cerr);
+        if (*sub.summarize) return sim::run_summarize_command(a.run_dir, a.json_out, std::cout);
+        const scene::Scene sc = scene::load_case(a.case_path, a.sets);
+        if (*sub.check) return run_check(sc, a);
+        return run_run(sc, a, argc, argv);
     } catch (const InputError& e) {
         // On several ranks every rank finds the same error: rank 0 reports it.
         if (!parallel::launched_by_mpi() || parallel::world().rank() == 0) std::cerr << e.what() << "\n";
@@ -240,6 +246,43 @@ int main(int argc, char** argv) {
         }
         return 1;
     }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App cli{"screwdem — discrete element simulation of hopper-coupled screw feeders.\n"
+                 "All quantities in SI units. Documentation: docs/ (case-format.md, output.md, physics.md)."};
+    cli.require_subcommand(1);
+    cli.footer("Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
+               "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
+               "143 has written a checkpoint (continue with --restart). See docs/output.md.");
+    const sim::BuildInfo& build = sim::build_info();
+    cli.set_version_flag("--version", "screwdem " + build.version + " (commit " + build.commit +
+                                          (build.dirty == "yes" ? ", modified" : "") + ", " + build.build_type + ")");
+
+    Arguments a;
+    Subcommands sub;
+    sub.run = add_run(cli, a);
+    sub.check = add_check(cli, a);
+    add_tools(cli, a, sub);
+    try {
+        cli.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        // `screwdem mesh PART --help`: the part's parameter table (the one --set is checked against).
+        if (sub.mesh->parsed() && !a.part.empty()) {
+            std::cout << sub.mesh->help() << "\n" << geometry::mesh_parameter_help(a.part);
+            return 0;
+        }
+        return cli.exit(e) == 0 ? 0 : 2;
+    } catch (const CLI::ParseError& e) {
+        return cli.exit(e) == 0 ? 0 : 2;
+    }
+
+    // Ctrl-C, SIGTERM and the wall-time limit end set-up at once and make a run stop with a
+    // checkpoint (screwdem/core/stop.hpp; exit codes 130, 143, 75 in docs/output.md).
+    stop::install(*sub.run ? a.max_wall : 0.0);
+    return dispatch(sub, a, argc, argv);
 }
 
 }  // namespace screwdem::app

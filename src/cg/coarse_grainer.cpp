@@ -259,18 +259,21 @@ void CoarseGrainer::count_contacts(const particles::ParticleStore& particles,
     }
 }
 
-void CoarseGrainer::add_particles(const particles::ParticleStore& ps) {
+bool CoarseGrainer::point_weights(const LocalPoint& lp) {
     const bool curvilinear = grid_.spec().system != CoordinateSystem::cartesian;
+    const double r = curvilinear ? lp.q[0] : 0.0;
+    for (int a = 0; a < 3; ++a) {
+        axis_weights(a, lp.q[a], r, scratch_[a]);
+        if (scratch_[a].empty()) return false;
+    }
+    return true;
+}
+
+void CoarseGrainer::add_particles(const particles::ParticleStore& ps) {
     double v[19];
     for (std::size_t i = 0; i < ps.size(); ++i) {
         const LocalPoint lp = grid_.locate(ps.position[i]);
-        const double r = curvilinear ? lp.q[0] : 0.0;
-        bool empty = false;
-        for (int a = 0; a < 3 && !empty; ++a) {
-            axis_weights(a, lp.q[a], r, scratch_[a]);
-            empty = scratch_[a].empty();
-        }
-        if (empty) continue;
+        if (!point_weights(lp)) continue;
         const double m = ps.mass[i], R = ps.radius[i];
         const double volume = 4.0 / 3.0 * pi * R * R * R;
         const Vec3 u{dot(lp.frame[0], ps.velocity[i]), dot(lp.frame[1], ps.velocity[i]),
@@ -331,13 +334,7 @@ void CoarseGrainer::add_contact(const Vec3& x, const Vec3& b, const Vec3& f) {
         for (int q = 0; q < 3; ++q) t[3 * p + q] = -f[p] * b[q];
     for (std::size_t k = 0; k < nq; ++k) {
         const LocalPoint lp = grid_.locate(x + gl.s[k] * b);
-        const double r = curvilinear ? lp.q[0] : 0.0;
-        bool empty = false;
-        for (int a = 0; a < 3 && !empty; ++a) {
-            axis_weights(a, lp.q[a], r, scratch_[a]);
-            empty = scratch_[a].empty();
-        }
-        if (empty) continue;
+        if (!point_weights(lp)) continue;
         if (!curvilinear) {
             // Fixed frame: sum the scalar weights of all nodes first, then add the 9 components
             // once per touched cell (cost (nq + 9) instead of 9 nq per support cell).

@@ -4,6 +4,7 @@
 #include "screwdem/geometry/validation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -47,17 +48,18 @@ double surface_area(const TriangleMesh& m) {
     return a;
 }
 
-ValidationReport validate_mesh(const TriangleMesh& m, const ValidationOptions& opt) {
-    ValidationReport r;
-    r.vertices = m.vertices.size();
-    r.triangles = m.triangles.size();
-    const std::size_t nv = m.vertices.size();
+namespace {
 
+bool repeats_vertex(const std::array<std::uint32_t, 3>& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
+
+/// The counts of one pass over the faces: invalid indices, degenerate, duplicate faces, boundary,
+/// non-manifold and inconsistent edges, unreferenced vertices. Returns the faces joined by shared edges.
+DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOptions& opt, ValidationReport& r) {
+    const std::size_t nv = m.vertices.size();
     // Per undirected edge: number of uses and the net direction (+1 for a→b with a<b, -1 reverse).
     struct EdgeUse { std::uint32_t count = 0; int net = 0; std::uint32_t first_face = 0; };
     std::unordered_map<std::uint64_t, EdgeUse> edges;
     edges.reserve(3 * m.triangles.size());
-    std::unordered_map<std::uint64_t, std::uint32_t> seen_faces;  // sorted-triple hash → count check
     std::vector<std::array<std::uint32_t, 3>> sorted_faces;
     std::vector<char> used(nv, 0);
     DisjointSets sets(m.triangles.size());
@@ -72,9 +74,9 @@ ValidationReport validate_mesh(const TriangleMesh& m, const ValidationOptions& o
         const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
         const double longest = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
         const double area = 0.5 * norm(cross(b - a, c - a));
-        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area > opt.degenerate_area_ratio * longest)) {
+        if (repeats_vertex(t) || !(area > opt.degenerate_area_ratio * longest)) {
             ++r.degenerate_faces;
-            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+            if (repeats_vertex(t)) continue;
         }
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t u = t[k], w = t[(k + 1) % 3];
@@ -97,26 +99,23 @@ ValidationReport validate_mesh(const TriangleMesh& m, const ValidationOptions& o
     for (std::size_t i = 1; i < sorted_faces.size(); ++i)
         if (sorted_faces[i] == sorted_faces[i - 1]) ++r.duplicate_faces;
     r.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
-    {
-        std::vector<char> root(m.triangles.size(), 0);
-        for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
-            const auto& t = m.triangles[f];
-            if (t[0] >= nv || t[1] >= nv || t[2] >= nv || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-            root[sets.find(f)] = 1;
-        }
-        r.components = static_cast<std::size_t>(std::count(root.begin(), root.end(), 1));
-    }
-    if (r.invalid_indices == 0) r.signed_volume = signed_volume(m);
+    return sets;
+}
 
-    if (opt.check_self_intersection && r.invalid_indices == 0 && m.triangles.size() <= opt.max_self_intersection_faces &&
-        r.non_manifold_edges == 0 && r.inconsistent_edges == 0) {
-        const std::size_t n = detail::count_self_intersections(m);
-        if (n != std::numeric_limits<std::size_t>::max()) {
-            r.self_intersection_checked = true;
-            r.self_intersecting_pairs = n;
-        }
+/// Edge-connected bodies among the usable faces.
+std::size_t count_components(const TriangleMesh& m, DisjointSets& sets) {
+    const std::size_t nv = m.vertices.size();
+    std::vector<char> root(m.triangles.size(), 0);
+    for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
+        const auto& t = m.triangles[f];
+        if (t[0] >= nv || t[1] >= nv || t[2] >= nv || repeats_vertex(t)) continue;
+        root[sets.find(f)] = 1;
     }
+    return static_cast<std::size_t>(std::count(root.begin(), root.end(), 1));
+}
 
+/// The report's counts as sentences: problems (non-zero counts) and notes.
+void describe(ValidationReport& r) {
     auto add = [&](std::size_t n, const std::string& what) {
         if (n > 0) r.problems.push_back(std::to_string(n) + " " + what);
     };
@@ -131,6 +130,27 @@ ValidationReport validate_mesh(const TriangleMesh& m, const ValidationOptions& o
         r.notes.push_back(std::to_string(r.components) + " separate bodies (edge-connected components)");
     if (!r.self_intersection_checked)
         r.notes.push_back("self-intersection not checked (too many faces, or not an oriented manifold)");
+}
+
+}  // namespace
+
+ValidationReport validate_mesh(const TriangleMesh& m, const ValidationOptions& opt) {
+    ValidationReport r;
+    r.vertices = m.vertices.size();
+    r.triangles = m.triangles.size();
+    DisjointSets sets = count_faces_and_edges(m, opt, r);
+    r.components = count_components(m, sets);
+    if (r.invalid_indices == 0) r.signed_volume = signed_volume(m);
+
+    if (opt.check_self_intersection && r.invalid_indices == 0 && m.triangles.size() <= opt.max_self_intersection_faces &&
+        r.non_manifold_edges == 0 && r.inconsistent_edges == 0) {
+        const std::size_t n = detail::count_self_intersections(m);
+        if (n != std::numeric_limits<std::size_t>::max()) {
+            r.self_intersection_checked = true;
+            r.self_intersecting_pairs = n;
+        }
+    }
+    describe(r);
     return r;
 }
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "screwdem/core/error.hpp"
 
@@ -21,6 +22,20 @@ namespace {
     if (!e.empty() && e[0] >= 'A' && e[0] <= 'Z' && !(e.size() > 1 && e[1] >= 'A' && e[1] <= 'Z')) e[0] = static_cast<char>(e[0] - 'A' + 'a');
     throw OutputError(what + " '" + path + "': " + e);
 }
+
+/// Writes all of `content` to `fd`, again after EINTR; false (errno set) on any other error.
+bool write_all(int fd, std::string_view content) {
+    std::size_t done = 0;
+    while (done < content.size()) {
+        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return false;
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    return true;
+}
 }  // namespace
 
 void write_file_atomically(const std::string& path, std::string_view content, bool durable) {
@@ -32,18 +47,12 @@ void write_file_atomically(const std::string& path, std::span<const std::string_
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) fail("cannot create", path);
     for (const std::string_view content : pieces) {
-        std::size_t done = 0;
-        while (done < content.size()) {
-            const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-            if (n < 0) {
-                if (errno == EINTR) continue;
-                const int e = errno;
-                ::close(fd);
-                ::unlink(tmp.c_str());
-                errno = e;
-                fail("cannot write", path);
-            }
-            done += static_cast<std::size_t>(n);
+        if (!write_all(fd, content)) {
+            const int e = errno;
+            ::close(fd);
+            ::unlink(tmp.c_str());
+            errno = e;
+            fail("cannot write", path);
         }
     }
     // fsync so that a machine crash after the rename cannot leave an empty file under the new name;
@@ -65,17 +74,11 @@ void write_file_atomically(const std::string& path, std::span<const std::string_
 void overwrite_file_in_place(const std::string& path, std::string_view content) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) fail("cannot write", path);
-    std::size_t done = 0;
-    while (done < content.size()) {
-        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            const int e = errno;
-            ::close(fd);
-            errno = e;
-            fail("cannot write", path);
-        }
-        done += static_cast<std::size_t>(n);
+    if (!write_all(fd, content)) {
+        const int e = errno;
+        ::close(fd);
+        errno = e;
+        fail("cannot write", path);
     }
     if (::fsync(fd) != 0 || ::close(fd) != 0) fail("cannot write", path);
 }

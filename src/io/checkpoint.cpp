@@ -237,8 +237,17 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
     write_file_atomically(path, pieces);
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
-    const std::string bytes = read_whole_file(path);
+namespace {
+
+/// Where the payload of a checkpoint file is, once its magic, byte order, version, length and
+/// checksum are checked, and the format version it was written in.
+struct Payload {
+    const char* data;
+    std::uint64_t size;
+    std::uint32_t version;
+};
+
+Payload verified_payload(const std::string& path, const std::string& bytes) {
     auto fail = [&](const std::string& what, const std::string& fix) -> void {
         throw InputError({path, 0, 0}, "", what, fix);
     };
@@ -264,53 +273,53 @@ Checkpoint read_checkpoint(const std::string& path) {
     std::uint64_t stored_sum;
     std::memcpy(&stored_sum, payload + payload_size, 8);
     if (stored_sum != fnv1a64(payload, payload_size)) fail("checkpoint checksum mismatch (file is corrupt)", no_fix);
+    return {payload, payload_size, version};
+}
 
-    Checkpoint c;
-    Reader r(path, payload, payload_size);
-    r.section("run");
-    c.time = r.get<double>();
-    c.step = r.get<std::uint64_t>();
-    c.next_id = r.get<std::uint64_t>();
-    c.case_hash = r.get_string();
-    r.section("particles");
-    const auto n = r.get<std::uint64_t>();
-    auto& p = c.particles;
-    for (auto* a : {&p.position, &p.velocity, &p.angular_velocity, &p.force, &p.torque}) r.get_array(*a, n);
-    for (auto* a : {&p.radius, &p.mass, &p.inverse_mass, &p.inertia, &p.inverse_inertia}) r.get_array(*a, n);
-    r.get_array(p.material, n);
-    r.get_array(p.id, n);
-    // `per` doubles for each of `n` records, the product checked against overflow first.
-    auto get_records = [&r](std::vector<double>& values, std::uint64_t n, std::uint32_t per) {
-        if (per != 0 && n > ~std::uint64_t{0} / per) r.fail("record count overflows");
-        r.get_array(values, n * per);
-    };
+/// `per` doubles for each of `n` records, the product checked against overflow first.
+void get_records(Reader& r, std::vector<double>& values, std::uint64_t n, std::uint32_t per) {
+    if (per != 0 && n > ~std::uint64_t{0} / per) r.fail("record count overflows");
+    r.get_array(values, n * per);
+}
+
+/// How each history section begins: the values per record, then the record count (returned).
+template <class History>
+std::uint64_t get_history_head(Reader& r, History& h) {
+    h.values_per_record = r.get<std::uint32_t>();
+    return r.get<std::uint64_t>();
+}
+
+/// A history keyed by two arrays (pair: the two ids; box wall: particle id and wall).
+template <class History, class A, class B>
+void get_keyed_history(Reader& r, History& h, std::vector<A>& key_a, std::vector<B>& key_b) {
+    const auto n = get_history_head(r, h);
+    r.get_array(key_a, n);
+    r.get_array(key_b, n);
+    get_records(r, h.values, n, h.values_per_record);
+}
+
+/// The pair, box-wall and (format 2 on) mesh-wall contact histories.
+void read_histories(Reader& r, Checkpoint& c, std::uint32_t version) {
     r.section("pair history");
-    auto& ph = c.pair_history;
-    ph.values_per_record = r.get<std::uint32_t>();
-    const auto np = r.get<std::uint64_t>();
-    r.get_array(ph.id_a, np);
-    r.get_array(ph.id_b, np);
-    get_records(ph.values, np, ph.values_per_record);
+    get_keyed_history(r, c.pair_history, c.pair_history.id_a, c.pair_history.id_b);
     r.section("wall history");
-    auto& wh = c.wall_history;
-    wh.values_per_record = r.get<std::uint32_t>();
-    const auto nw = r.get<std::uint64_t>();
-    r.get_array(wh.particle_id, nw);
-    r.get_array(wh.wall_index, nw);
-    get_records(wh.values, nw, wh.values_per_record);
+    get_keyed_history(r, c.wall_history, c.wall_history.particle_id, c.wall_history.wall_index);
     if (version >= 2) {
         r.section("mesh history");
         auto& mh = c.mesh_history;
-        mh.values_per_record = r.get<std::uint32_t>();
-        const auto nm = r.get<std::uint64_t>();
+        const auto nm = get_history_head(r, mh);
         r.get_array(mh.mesh, nm);
         r.get_array(mh.particle_id, nm);
         r.get_array(mh.triangle, nm);
         r.get_array(mh.patch, nm);
         r.get_array(mh.stamp, nm);
-        get_records(mh.normal, nm, 3);
-        get_records(mh.values, nm, mh.values_per_record);
+        get_records(r, mh.normal, nm, 3);
+        get_records(r, mh.values, nm, mh.values_per_record);
     }
+}
+
+/// The named sections: generator states, accumulators and (format 3 on) arrays and the case text.
+void read_named(Reader& r, Checkpoint& c, std::uint32_t version) {
     r.section("rng states");
     const auto nr = r.get<std::uint64_t>();
     for (std::uint64_t i = 0; i < nr; ++i) {
@@ -334,6 +343,29 @@ Checkpoint read_checkpoint(const std::string& path) {
         r.section("case text");
         c.case_text = r.get_string();
     }
+}
+
+}  // namespace
+
+Checkpoint read_checkpoint(const std::string& path) {
+    const std::string bytes = read_whole_file(path);
+    const Payload payload = verified_payload(path, bytes);
+    Checkpoint c;
+    Reader r(path, payload.data, payload.size);
+    r.section("run");
+    c.time = r.get<double>();
+    c.step = r.get<std::uint64_t>();
+    c.next_id = r.get<std::uint64_t>();
+    c.case_hash = r.get_string();
+    r.section("particles");
+    const auto n = r.get<std::uint64_t>();
+    auto& p = c.particles;
+    for (auto* a : {&p.position, &p.velocity, &p.angular_velocity, &p.force, &p.torque}) r.get_array(*a, n);
+    for (auto* a : {&p.radius, &p.mass, &p.inverse_mass, &p.inertia, &p.inverse_inertia}) r.get_array(*a, n);
+    r.get_array(p.material, n);
+    r.get_array(p.id, n);
+    read_histories(r, c, payload.version);
+    read_named(r, c, payload.version);
     if (!r.at_end()) r.fail("unread bytes after the last section");
     return c;
 }

@@ -1,33 +1,21 @@
 #include "screwdem/io/run_file.hpp"
 
-#include <sys/statvfs.h>
-
 #include <cstdio>
-#include <map>
 #include <stdexcept>
 
-#include "screwdem/core/error.hpp"
-#include "screwdem/io/atomic_file.hpp"
-#include "screwdem/io/hdf5_support.hpp"
-#include "screwdem/io/xdmf.hpp"
+#include "run_file_impl.hpp"
 #include "snapshot_extras.hpp"
 
 namespace screwdem::io {
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are written as N×3 doubles");
 
-namespace {
+namespace detail {
 
 std::string frame_name(std::size_t k) {
     char buf[16];
     std::snprintf(buf, sizeof buf, "%06zu", k);
     return buf;
-}
-
-std::string join(const std::vector<SeriesColumn>& cols, bool units) {
-    std::string s;
-    for (std::size_t i = 0; i < cols.size(); ++i) s += (i ? "," : "") + (units ? cols[i].units : cols[i].name);
-    return s;
 }
 
 /// File-access properties that make the on-disk file change only inside H5Fflush: with evictions
@@ -71,17 +59,6 @@ h5::Handle growing_group_gcpl(bool kill_safe) {
     return gcpl;
 }
 
-/// The standard time series: name, unit, integer-valued.
-struct Std {
-    const char* name;
-    const char* units;
-    bool integer;
-};
-constexpr Std standard[] = {
-    {"time", "s", false},           {"step", "1", true},           {"kinetic_energy", "J", false},
-    {"rotational_energy", "J", false}, {"elastic_energy", "J", false}, {"contact_count", "1", true},
-    {"max_overlap_ratio", "1", false}, {"particles_present", "1", true}};
-
 /// XDMF grid of the snapshot group `group` holding n particles.
 XdmfGrid particle_grid(const std::string& group, std::size_t n) {
     XdmfGrid grid;
@@ -108,6 +85,18 @@ XdmfGrid mesh_grid(const std::string& name, const std::string& group, std::size_
     return grid;
 }
 
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
+
+std::string join(const std::vector<SeriesColumn>& cols, bool units) {
+    std::string s;
+    for (std::size_t i = 0; i < cols.size(); ++i) s += (i ? "," : "") + (units ? cols[i].units : cols[i].name);
+    return s;
+}
+
 const double* as_doubles(const std::vector<Vec3>& v) { return reinterpret_cast<const double*>(v.data()); }
 
 void write_attribute(hid_t obj, const Attribute& a) {
@@ -115,102 +104,6 @@ void write_attribute(hid_t obj, const Attribute& a) {
 }
 
 }  // namespace
-
-struct RunFile::Impl {
-    std::string folder, h5_path, xdmf_path;
-    RunFileOptions options;
-    h5::Handle file;
-    // Standard time series in a fixed order, then the extras.
-    std::vector<h5::AppendableDataset> series;
-    std::vector<SeriesColumn> extra;
-    std::map<std::string, std::pair<h5::AppendableDataset, std::vector<SeriesColumn>>> tables;
-    std::map<std::string, std::size_t> mesh_frames;
-    std::size_t snapshots = 0, samples = 0;
-    XdmfSeries xdmf;
-
-    h5::Handle snapshots_group, series_group;
-    std::size_t objects_since_open = 0;
-
-    /// Closes and reopens the file. With evictions disabled the metadata cache holds every object
-    /// touched since the file was opened, and each H5Fflush walks the whole cache: measured 1.3 ms
-    /// per snapshot commit after 500 snapshots but 32 ms after 2000, and ~43 kB of memory per
-    /// snapshot. Reopening at a committed (fully flushed) state empties the cache and bounds both.
-    void reopen() {
-        series.clear();
-        for (auto& [path, t] : tables) t.first = h5::AppendableDataset();
-        snapshots_group.reset();
-        series_group.reset();
-        file.reset();
-        h5::Handle fapl = make_fapl(options.kill_safe);
-        file = h5::Handle(H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, fapl.get()), "reopen " + h5_path);
-        snapshots_group = h5::Handle(H5Gopen2(file.get(), "/snapshots", H5P_DEFAULT), "open /snapshots");
-        series_group = h5::Handle(H5Gopen2(file.get(), "/timeseries", H5P_DEFAULT), "open /timeseries");
-        for (const Std& s : standard) series.push_back(h5::AppendableDataset::open(series_group.get(), s.name));
-        for (const SeriesColumn& c : extra) series.push_back(h5::AppendableDataset::open(series_group.get(), c.name));
-        for (auto& [path, t] : tables) t.first = h5::AppendableDataset::open(file.get(), path);
-        objects_since_open = 0;
-    }
-    /// Counts created objects and reopens the file when the cache has grown (call after a commit).
-    void created(std::size_t objects) {
-        objects_since_open += objects;
-        if (objects_since_open >= reopen_after_objects) reopen();
-    }
-    static constexpr std::size_t reopen_after_objects = 256;  // ≈ 36 snapshots; measured optimum 70–256
-
-    void flush() { h5::check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush " + h5_path); }
-    /// Two-phase commit: flush the new data, then advance the counter attribute `name` of `obj`
-    /// and flush again. A kill inside the first flush can leave some new objects or rows on disk
-    /// and others not, but the counter still names only data that was completely flushed before.
-    void commit(hid_t obj, const char* name, std::int64_t value) {
-        flush();
-        h5::write_attribute(obj, name, value);
-        flush();
-    }
-    void resume();
-    void resume_table(const std::string& path);
-    /// Removes the link `path` to an uncommitted object, without opening it. Unlinking reads the
-    /// object's header, which a write that failed half way or a kill may have left beyond the end
-    /// of the file: then the link is moved aside to "<path>.uncommitted<k>" (readers follow the
-    /// commit counters, not the links), and if that fails too the restart is refused with the
-    /// way out (ensure_space() keeps a full disk from getting here).
-    void discard_link(const std::string& path) {
-        if (H5Ldelete(file.get(), path.c_str(), H5P_DEFAULT) >= 0) return;
-        for (int k = 0; k < 1000; ++k) {
-            const std::string aside = path + ".uncommitted" + std::to_string(k);
-            if (h5::exists(file.get(), aside)) continue;
-            if (H5Lmove(file.get(), path.c_str(), file.get(), aside.c_str(), H5P_DEFAULT, H5P_DEFAULT) >= 0) return;
-            break;
-        }
-        throw InputError({h5_path}, "--restart",
-                         "run.h5 cannot be continued: " + path + " was left incomplete by a write that failed (disk full) "
-                         "or was killed, and can be neither opened nor removed",
-                         "continue into another folder (--restart DIR --out NEW_DIR): the new run.h5 starts at the "
-                         "checkpoint, the old one keeps everything before it");
-    }
-
-    void require_open() const {
-        if (!file.valid()) throw std::logic_error("RunFile: " + h5_path + " is closed");
-    }
-    /// Refuses an append that would not fit on the file system, before anything is written: an
-    /// HDF5 flush that fails half way (disk full) can leave the group index pointing at objects
-    /// past the recorded end of the file, which can then be neither opened nor unlinked, and a
-    /// restart could not continue the file. `bytes`: the data of the append; the margin covers
-    /// the metadata of the flush and a new chunk of every time series.
-    void ensure_space(double bytes) const {
-        struct statvfs fs_info;
-        if (::statvfs(folder.c_str(), &fs_info) != 0) return;  // unknown: let the write report it
-        const double free_bytes = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
-        const double margin = 65536.0 + 8.0 * static_cast<double>(options.chunk_rows) * static_cast<double>(series.size());
-        if (free_bytes >= bytes + margin) return;
-        char what[200];
-        std::snprintf(what, sizeof what, " (%.0f bytes free, the next write needs about %.0f)", free_bytes, bytes + margin);
-        throw OutputError("cannot write '" + h5_path + "': no space left on device" + what);
-    }
-    void write_xdmf() {
-        // Not fsync'ed: rewritten after every snapshot, and run.h5 itself is not fsync'ed either.
-        if (options.write_xdmf) write_file_atomically(xdmf_path, xdmf.render("run.h5"), false);
-    }
-};
 
 RunFile::RunFile(const std::string& folder, RunFileOptions options) : impl_(std::make_unique<Impl>()) {
     Impl& m = *impl_;
@@ -254,112 +147,6 @@ RunFile::RunFile(const std::string& folder, RunFileOptions options) : impl_(std:
     }
     m.flush();
     m.write_xdmf();
-}
-
-void RunFile::Impl::resume() {
-    for (const SeriesColumn& c : options.extra_series) extra.push_back(c);
-    reopen();  // opens the file, the groups and every series (throws if one is missing)
-    if (h5::read_int_attribute(file.get(), "format_version", -1) != 1)
-        throw std::runtime_error("RunFile: " + h5_path + " is not a screwdem run file of format version 1");
-    // Time series: committed rows whose step is within the checkpoint (steps never decrease).
-    const auto steps = h5::read_all<std::int64_t>(series_group.get(), "step");
-    std::size_t keep = std::min<std::size_t>(steps.size(), h5::read_int_attribute(series_group.get(), "rows", 0));
-    while (keep > 0 && steps[keep - 1] > static_cast<std::int64_t>(options.resume_step)) --keep;
-    for (auto& d : series) d.truncate(keep);
-    samples = keep;
-    // Snapshots: committed ones within the checkpoint; later or partial groups are unlinked.
-    const auto count = static_cast<std::size_t>(h5::read_int_attribute(snapshots_group.get(), "count", 0));
-    for (std::size_t k = 0;; ++k) {
-        const std::string name = "/snapshots/" + frame_name(k);
-        if (!h5::exists(file.get(), name)) break;
-        if (k >= count) {  // never committed: possibly incomplete on disk (a kill, a full disk), so not opened
-            discard_link(name);
-            continue;
-        }
-        h5::Handle g(H5Gopen2(file.get(), name.c_str(), H5P_DEFAULT), "open " + name);
-        const bool kept = k == snapshots && k < count &&
-                          h5::read_int_attribute(g.get(), "step", 0) <= static_cast<std::int64_t>(options.resume_step);
-        if (kept) {
-            std::vector<hsize_t> dims;
-            h5::read_all<double>(g.get(), "radius", &dims);
-            XdmfGrid grid = particle_grid(name, dims.at(0));
-            const detail::ExistingExtras x = detail::existing_extras(file.get(), name);
-            detail::add_particle_arrays(grid, name, x.force, x.torque);
-            std::vector<XdmfGrid> companions;
-            if (x.contacts) companions.push_back(detail::contact_grid(name, x.contact_count));
-            xdmf.add_particles(h5::read_double_attribute(g.get(), "time", 0.0), std::move(grid), std::move(companions));
-            ++snapshots;
-        } else {
-            g.reset();
-            h5::check(H5Ldelete(file.get(), name.c_str(), H5P_DEFAULT), "unlink " + name);
-        }
-    }
-    // Mesh frames: committed ones up to resume_time.
-    if (h5::exists(file.get(), "/meshes")) {
-        h5::Handle meshes(H5Gopen2(file.get(), "/meshes", H5P_DEFAULT), "open /meshes");
-        H5G_info_t info;
-        h5::check(H5Gget_info(meshes.get(), &info), "info /meshes");
-        std::vector<std::string> names;
-        for (hsize_t i = 0; i < info.nlinks; ++i) {
-            const ssize_t len = H5Lget_name_by_idx(meshes.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-            std::string n(static_cast<std::size_t>(len), '\0');
-            H5Lget_name_by_idx(meshes.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, n.data(), n.size() + 1, H5P_DEFAULT);
-            names.push_back(n);
-        }
-        for (const std::string& mesh : names) {
-            h5::Handle mg(H5Gopen2(meshes.get(), mesh.c_str(), H5P_DEFAULT), "open mesh " + mesh);
-            const auto committed = static_cast<std::size_t>(h5::read_int_attribute(mg.get(), "count", 0));
-            std::size_t& kept_frames = mesh_frames[mesh];
-            for (std::size_t k = 0;; ++k) {
-                const std::string path = "/meshes/" + mesh + "/" + frame_name(k);
-                if (!h5::exists(file.get(), path)) break;
-                if (k >= committed) {
-                    discard_link(path);
-                    continue;
-                }
-                h5::Handle g(H5Gopen2(file.get(), path.c_str(), H5P_DEFAULT), "open " + path);
-                const double t = h5::read_double_attribute(g.get(), "time", 0.0);
-                if (k == kept_frames && k < committed && t <= options.resume_time) {
-                    std::vector<hsize_t> v, tri;
-                    h5::read_all<double>(g.get(), "vertices", &v);
-                    h5::read_all<std::uint32_t>(g.get(), "triangles", &tri);
-                    xdmf.add_mesh(t, mesh_grid(mesh, path, v.at(0), tri.at(0)));
-                    ++kept_frames;
-                } else {
-                    g.reset();
-                    h5::check(H5Ldelete(file.get(), path.c_str(), H5P_DEFAULT), "unlink " + path);
-                }
-            }
-            h5::write_attribute(mg.get(), "count", static_cast<std::int64_t>(kept_frames));
-        }
-    }
-    h5::write_attribute(snapshots_group.get(), "count", static_cast<std::int64_t>(snapshots));
-    commit(series_group.get(), "rows", static_cast<std::int64_t>(samples));
-    write_xdmf();
-}
-
-void RunFile::Impl::resume_table(const std::string& path) {
-    auto d = h5::AppendableDataset::open(file.get(), path);
-    std::vector<hsize_t> dims;
-    const auto values = h5::read_all<double>(file.get(), path, &dims);
-    const std::size_t cols = dims.size() == 2 ? dims[1] : 1;
-    std::size_t keep = std::min<std::size_t>(d.rows(), h5::read_int_attribute(d.id(), "rows", 0));
-    h5::Handle attr(H5Aopen(d.id(), "columns", H5P_DEFAULT), "columns of " + path);
-    h5::Handle type(H5Aget_type(attr.get()), "type");
-    std::string names(H5Tget_size(type.get()), '\0');
-    h5::check(H5Aread(attr.get(), type.get(), names.data()), "read columns");
-    if (names.rfind("time,", 0) == 0 || names.c_str() == std::string("time"))
-        while (keep > 0 && values[(keep - 1) * cols] > options.resume_time) --keep;
-    d.truncate(keep);
-    std::vector<SeriesColumn> columns;
-    std::string list = names.c_str();
-    for (std::size_t b = 0; b <= list.size();) {
-        const std::size_t e = std::min(list.find(',', b), list.size());
-        columns.push_back({list.substr(b, e - b), ""});
-        b = e + 1;
-    }
-    tables.emplace(path, std::make_pair(std::move(d), std::move(columns)));
-    commit(tables.at(path).first.id(), "rows", static_cast<std::int64_t>(keep));
 }
 
 RunFile::~RunFile() {

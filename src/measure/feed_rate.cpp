@@ -169,12 +169,8 @@ MassBalance mass_balance(const HoldUpSeries& h, double t0, double t1, double bat
     return m;
 }
 
-}  // namespace
-
-FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<const double> masses,
-                                    const FeedRateOptions& options) {
-    if (times.size() != masses.size())
-        throw std::invalid_argument("summarize_feed_rate: times and masses differ in length");
+/// A summary with every statistic NaN, filled in as far as the record allows.
+FeedRateSummary empty_summary(const FeedRateOptions& options) {
     FeedRateSummary s;
     s.confidence = options.confidence;
     s.mean_rate = nan;
@@ -185,6 +181,128 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     s.trend.slope = {nan, nan, nan, nan, 0};
     s.trend.change_fraction = nan;
     s.peak.frequency_hz = s.peak.per_rotation = s.peak.resolution_hz = s.peak.relative_power = nan;
+    return s;
+}
+
+/// Marks the record not steady and adds `why` to the reasons.
+void not_steady(FeedRateSummary& s, const std::string& why) {
+    s.steady = false;
+    if (!s.steady_note.empty()) s.steady_note += "; ";
+    s.steady_note += why;
+}
+
+/// The windows asked for, labelled, before their statistics are known.
+void label_windows(FeedRateSummary& s, const FeedRateOptions& options, double tau) {
+    for (double f : options.windows_in_periods) {
+        if (!(tau > 0.0)) break;
+        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, f * tau));
+        s.windows.back().label = number_label(f, "tau");
+    }
+    for (double w : options.windows_in_seconds) {
+        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, w));
+        s.windows.back().label = number_label(w, "s");
+    }
+}
+
+/// The windowed statistics, the binned rate series and its dominant frequency over (t0, t1].
+void window_and_series_statistics(FeedRateSummary& s, std::span<const double> times, std::span<const double> masses,
+                                  const FeedRateOptions& options, double tau) {
+    const double t0 = s.start_time, t1 = s.end_time, span = t1 - t0;
+    for (auto& w : s.windows) {
+        const std::string label = w.label;
+        w = window_statistics(times, masses, t0, t1, w.window);
+        w.label = label;
+        // Blocks of whole batches (whole revolutions), at least one window each.
+        const auto per_block = static_cast<std::size_t>(std::max(1.0, std::floor(s.batch_length / w.window * (1.0 + 1e-12))));
+        w.cv_interval = cv_jackknife_interval(window_rates(times, masses, t0, t1, w.window), per_block, options.confidence);
+    }
+    double width = options.bin_width;
+    if (!(width > 0.0)) width = tau > 0.0 ? tau / 32.0 : span / 512.0;
+    s.series.bin_width = width;
+    s.series.rate = window_rates(times, masses, t0, t1, width);
+    for (std::size_t i = 0; i < s.series.rate.size(); ++i) s.series.bin_centre.push_back(t0 + (static_cast<double>(i) + 0.5) * width);
+    if (s.valid) s.peak = dominant_frequency(s.series.rate, width, tau);
+    if (!(s.peak.frequency_hz > 0.0)) s.peak.frequency_hz = s.peak.per_rotation = nan;
+}
+
+/// Trend of the complete batches' rates (the same batches as the mean's interval).
+void batch_trend(FeedRateSummary& s, const std::vector<double>& batch, std::size_t nb, double confidence) {
+    const double t0 = s.start_time, span = s.end_time - s.start_time;
+    std::vector<double> centre, rate;
+    for (std::size_t b = 0; b < batch.size() && b < nb; ++b) {
+        centre.push_back(t0 + (static_cast<double>(b) + 0.5) * s.batch_length);
+        rate.push_back(batch[b]);
+    }
+    s.trend.slope = slope_interval(centre, rate, confidence);
+    s.trend.tested = std::isfinite(s.trend.slope.half_width);
+    s.trend.agrees = s.trend.tested && s.trend.slope.low <= 0.0 && s.trend.slope.high >= 0.0;
+    s.trend.change_fraction = s.mean_rate != 0.0 ? s.trend.slope.value * span / s.mean_rate : nan;
+}
+
+/// The mass balances' part of the verdict: each untestable or failed balance with its reason.
+void judge_balances(FeedRateSummary& s) {
+    if (s.balance.measured) {
+        if (!std::isfinite(s.balance.drift.half_width))
+            not_steady(s, "fewer than 3 hold-up batches: the mass balance cannot be tested");
+        else if (!s.balance.agrees) {
+            char b[200];
+            std::snprintf(b, sizeof b, "the hold-up still changes: dH/dt = %.3g +- %.2g kg/s (inflow != outflow)",
+                          s.balance.drift.value, s.balance.drift.half_width);
+            not_steady(s, b);
+        }
+    }
+    if (s.feeder_balance.measured) {
+        if (!std::isfinite(s.feeder_balance.drift.half_width))
+            not_steady(s, "fewer than 3 batches: the feeder's mass balance cannot be tested");
+        else if (!s.feeder_balance.agrees) {
+            char b[240];
+            std::snprintf(b, sizeof b,
+                          "the feeder's hold-up (hopper + barrel) still changes: dM/dt = %.3g +- %.2g kg/s (supply %.4g "
+                          "kg/s != discharge %.4g kg/s)",
+                          s.feeder_balance.drift.value, s.feeder_balance.drift.half_width, s.feeder_balance.inflow,
+                          s.mean_rate);
+            not_steady(s, b);
+        }
+    }
+}
+
+/// The verdict: steady unless a test below says not, each failure with its reason in steady_note.
+void judge_steadiness(FeedRateSummary& s) {
+    const double t0 = s.start_time;
+    s.steady = true;
+    if (!s.valid) not_steady(s, s.note);
+    if (!s.detection.rate_steady) not_steady(s, "the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.holdup_steady) not_steady(s, "the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.feeder_steady)
+        not_steady(s, "the feeder's hold-up (hopper + barrel) has no stationary part (MSER-5 truncation in the second half "
+                      "of the record): the supply does not match the discharge (a level-controlled insertion holds it), "
+                      "or run longer");
+    if (t0 < s.detection.start_time - 1e-12) {
+        char b[160];
+        std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s", t0,
+                      s.detection.start_time);
+        not_steady(s, b);
+    }
+    if (s.mean_interval.samples < 2) not_steady(s, "fewer than 2 batches after the start-up: no interval for the mean");
+    judge_balances(s);
+    if (s.mean_interval.samples >= 2 && !s.trend.tested) not_steady(s, "fewer than 3 batches: the trend of the feed rate cannot be tested");
+    else if (s.trend.tested && !s.trend.agrees) {
+        char b[240];
+        std::snprintf(b, sizeof b,
+                      "the feed rate drifts: its batch means change by %.3g +- %.2g kg/s per s (%+.1f %% of the mean over "
+                      "the interval)",
+                      s.trend.slope.value, s.trend.slope.half_width, 100.0 * s.trend.change_fraction);
+        not_steady(s, b);
+    }
+}
+
+}  // namespace
+
+FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<const double> masses,
+                                    const FeedRateOptions& options) {
+    if (times.size() != masses.size())
+        throw std::invalid_argument("summarize_feed_rate: times and masses differ in length");
+    FeedRateSummary s = empty_summary(options);
     double t1 = options.end_time;
     const double tau = options.rotation_period;
     if (!(t1 > options.start_time) && !(options.start_up == FeedRateOptions::StartUp::detect && t1 > options.origin)) {
@@ -203,23 +321,10 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
             s.total_mass += masses[k];
         }
     }
-    for (double f : options.windows_in_periods) {
-        if (!(tau > 0.0)) break;
-        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, f * tau));
-        s.windows.back().label = number_label(f, "tau");
-    }
-    for (double w : options.windows_in_seconds) {
-        s.windows.push_back(window_statistics({}, {}, 0.0, 0.0, w));
-        s.windows.back().label = number_label(w, "s");
-    }
-    auto not_steady = [&s](const std::string& why) {
-        s.steady = false;
-        if (!s.steady_note.empty()) s.steady_note += "; ";
-        s.steady_note += why;
-    };
+    label_windows(s, options, tau);
     if (!(t1 > t0)) {
         s.note = "end time not after the start-up time: no measurement interval";
-        not_steady(s.note);
+        not_steady(s, s.note);
         return s;
     }
     const double span = t1 - t0;
@@ -234,22 +339,7 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     s.mean_interval.value = s.mean_rate;
     s.mean_interval.low = s.mean_rate - s.mean_interval.half_width;
     s.mean_interval.high = s.mean_rate + s.mean_interval.half_width;
-
-    for (auto& w : s.windows) {
-        const std::string label = w.label;
-        w = window_statistics(times, masses, t0, t1, w.window);
-        w.label = label;
-        // Blocks of whole batches (whole revolutions), at least one window each.
-        const auto per_block = static_cast<std::size_t>(std::max(1.0, std::floor(s.batch_length / w.window * (1.0 + 1e-12))));
-        w.cv_interval = cv_jackknife_interval(window_rates(times, masses, t0, t1, w.window), per_block, options.confidence);
-    }
-    double width = options.bin_width;
-    if (!(width > 0.0)) width = tau > 0.0 ? tau / 32.0 : span / 512.0;
-    s.series.bin_width = width;
-    s.series.rate = window_rates(times, masses, t0, t1, width);
-    for (std::size_t i = 0; i < s.series.rate.size(); ++i) s.series.bin_centre.push_back(t0 + (static_cast<double>(i) + 0.5) * width);
-    if (s.valid) s.peak = dominant_frequency(s.series.rate, width, tau);
-    if (!(s.peak.frequency_hz > 0.0)) s.peak.frequency_hz = s.peak.per_rotation = nan;
+    window_and_series_statistics(s, times, masses, options, tau);
 
     const auto nb = static_cast<std::size_t>(std::floor(span / s.batch_length * (1.0 + 1e-12)));
     if (!options.holdup.empty())
@@ -258,66 +348,8 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
     if (!options.feeder_holdup.empty())
         s.feeder_balance = mass_balance(options.feeder_holdup, t0, t1, s.batch_length, nb, s.mean_rate,
                                         s.mean_interval.half_width, options.confidence);
-    {
-        // Trend of the complete batches' rates (the same batches as the mean's interval).
-        std::vector<double> centre, rate;
-        for (std::size_t b = 0; b < batch.size() && b < nb; ++b) {
-            centre.push_back(t0 + (static_cast<double>(b) + 0.5) * s.batch_length);
-            rate.push_back(batch[b]);
-        }
-        s.trend.slope = slope_interval(centre, rate, options.confidence);
-        s.trend.tested = std::isfinite(s.trend.slope.half_width);
-        s.trend.agrees = s.trend.tested && s.trend.slope.low <= 0.0 && s.trend.slope.high >= 0.0;
-        s.trend.change_fraction = s.mean_rate != 0.0 ? s.trend.slope.value * span / s.mean_rate : nan;
-    }
-
-    s.steady = true;
-    if (!s.valid) not_steady(s.note);
-    if (!s.detection.rate_steady) not_steady("the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
-    if (!s.detection.holdup_steady) not_steady("the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
-    if (!s.detection.feeder_steady)
-        not_steady("the feeder's hold-up (hopper + barrel) has no stationary part (MSER-5 truncation in the second half "
-                   "of the record): the supply does not match the discharge (a level-controlled insertion holds it), "
-                   "or run longer");
-    if (t0 < s.detection.start_time - 1e-12) {
-        char b[160];
-        std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s", t0,
-                      s.detection.start_time);
-        not_steady(b);
-    }
-    if (s.mean_interval.samples < 2) not_steady("fewer than 2 batches after the start-up: no interval for the mean");
-    if (s.balance.measured) {
-        if (!std::isfinite(s.balance.drift.half_width))
-            not_steady("fewer than 3 hold-up batches: the mass balance cannot be tested");
-        else if (!s.balance.agrees) {
-            char b[200];
-            std::snprintf(b, sizeof b, "the hold-up still changes: dH/dt = %.3g +- %.2g kg/s (inflow != outflow)",
-                          s.balance.drift.value, s.balance.drift.half_width);
-            not_steady(b);
-        }
-    }
-    if (s.feeder_balance.measured) {
-        if (!std::isfinite(s.feeder_balance.drift.half_width))
-            not_steady("fewer than 3 batches: the feeder's mass balance cannot be tested");
-        else if (!s.feeder_balance.agrees) {
-            char b[240];
-            std::snprintf(b, sizeof b,
-                          "the feeder's hold-up (hopper + barrel) still changes: dM/dt = %.3g +- %.2g kg/s (supply %.4g "
-                          "kg/s != discharge %.4g kg/s)",
-                          s.feeder_balance.drift.value, s.feeder_balance.drift.half_width, s.feeder_balance.inflow,
-                          s.mean_rate);
-            not_steady(b);
-        }
-    }
-    if (s.mean_interval.samples >= 2 && !s.trend.tested) not_steady("fewer than 3 batches: the trend of the feed rate cannot be tested");
-    else if (s.trend.tested && !s.trend.agrees) {
-        char b[240];
-        std::snprintf(b, sizeof b,
-                      "the feed rate drifts: its batch means change by %.3g +- %.2g kg/s per s (%+.1f %% of the mean over "
-                      "the interval)",
-                      s.trend.slope.value, s.trend.slope.half_width, 100.0 * s.trend.change_fraction);
-        not_steady(b);
-    }
+    batch_trend(s, batch, nb, options.confidence);
+    judge_steadiness(s);
     return s;
 }
 

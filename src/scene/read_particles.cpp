@@ -150,6 +150,125 @@ void region_bounds(const Region& g, Vec3& lo, Vec3& hi) {
     }
 }
 
+namespace {
+
+/// The target of a kind = "fill" insertion (count or volume fraction) and whether its method can reach it.
+void read_fill_target(const TableReader& r, InsertionSpec& s) {
+    using M = InsertionSpec::Method;
+    const std::string fix = "remove it, or set kind = \"rate\"";
+    for (const char* k : {"mass_rate", "start_time", "end_time"})
+        r.reject(k, "applies only to kind = \"rate\" insertion", fix);
+    for (const char* k : {"level_mass", "level_region"})
+        r.reject(k, "applies only to kind = \"rate\" insertion (a level-controlled supply)", fix);
+    const bool has_count = r.has("count"), has_fraction = r.has("volume_fraction");
+    if (!has_count && !has_fraction)
+        r.fail_here("a fill insertion needs a target: 'count' or 'volume_fraction'",
+                    "add count = <number of particles> or volume_fraction = <solid fraction of the region>");
+    if (has_count && has_fraction)
+        r.fail("volume_fraction", "give either 'count' or 'volume_fraction', not both",
+               "remove one of the two targets");
+    s.count = r.count("count").value_or(0);
+    s.volume_fraction = r.number("volume_fraction", 0.0);
+    if (has_count) r.check(s.count > 0, "count", "count must be > 0", "e.g. count = 2000");
+    if (has_fraction)
+        r.check(s.volume_fraction > 0.0 && s.volume_fraction < 1.0, "volume_fraction",
+                "volume_fraction must lie in (0, 1)" + got(s.volume_fraction), "e.g. volume_fraction = 0.3");
+    if (s.method == M::dense) {
+        r.check(has_fraction, "count", "method = \"dense\" grows the particles to a solid fraction, not a count",
+                "replace count with volume_fraction = <solid fraction of the region's free volume, up to 0.64>");
+        r.check(s.volume_fraction <= random_close_packing, "volume_fraction",
+                "volume_fraction " + format_number(s.volume_fraction) +
+                    " is above the random close packing of frictionless spheres, 0.64, which a random dense fill "
+                    "cannot exceed (walls lower it further)",
+                "use volume_fraction <= 0.64 (0.58 to 0.62 relaxes quickly); an ordered packing needs method = "
+                "\"lattice\"");
+        s.overlap_tolerance = r.number("overlap_tolerance", s.overlap_tolerance);
+        r.check(s.overlap_tolerance > 0.0 && s.overlap_tolerance <= 0.05, "overlap_tolerance",
+                "overlap_tolerance must lie in (0, 0.05] (largest overlap / radius)" + got(s.overlap_tolerance),
+                "e.g. overlap_tolerance = 0.005");
+    } else {
+        r.reject("overlap_tolerance", "applies only to method = \"dense\"", "remove it, or set method = \"dense\"");
+    }
+    // Solid fraction the target implies, against what the insertion method can reach.
+    const double phi = has_fraction ? s.volume_fraction
+                                    : static_cast<double>(s.count) * mean_particle_volume(s.size) / s.region.volume();
+    const double limit = s.method == M::random ? random_insertion_limit
+                         : s.method == M::dense ? random_close_packing
+                                                : densest_packing;
+    const std::string key = has_fraction ? "volume_fraction" : "count";
+    r.check(phi <= limit, key,
+            "the particles cannot fit: the target solid fraction is " + format_number(std::round(phi * 1000) / 1000) +
+                " (particle volume / region volume), above the " + format_number(limit) + " that " +
+                (s.method == M::random ? "random insertion can reach (jamming limit of random sequential addition)"
+                                       : "any sphere packing can reach"),
+            s.method == M::random ? "lower the target, enlarge the region, or use method = \"lattice\""
+                                  : "lower the target or enlarge the region");
+}
+
+/// The supply of a kind = "rate" insertion: mass rate, times and the level control.
+void read_rate_supply(const TableReader& r, InsertionSpec& s) {
+    using M = InsertionSpec::Method;
+    const std::string fix = "remove it; a rate insertion is set by mass_rate, start_time and end_time";
+    for (const char* k : {"count", "volume_fraction"}) r.reject(k, "applies only to kind = \"fill\" insertion", fix);
+    r.reject("overlap_tolerance", "applies only to kind = \"fill\" insertion with method = \"dense\"", fix);
+    r.check(s.method != M::dense, "method", "method = \"dense\" applies only to kind = \"fill\" insertion",
+            "remove method, or set kind = \"fill\"");
+    s.mass_rate = r.required_number("mass_rate", "mass_rate = 0.01 (kg/s)");
+    r.check(s.mass_rate > 0.0, "mass_rate", "mass_rate must be > 0 kg/s" + got(s.mass_rate), "e.g. mass_rate = 0.01");
+    s.start_time = r.number("start_time", s.start_time);
+    r.check(s.start_time >= 0.0, "start_time", "start_time must be >= 0 s" + got(s.start_time), "e.g. start_time = 0");
+    s.end_time = r.number("end_time", s.end_time);
+    r.check(s.end_time > s.start_time, "end_time",
+            "end_time must be later than start_time (" + format_number(s.start_time) + " s)" + got(s.end_time),
+            "give the time the insertion stops, in s");
+    // Level-controlled supply (a refill that keeps the hopper's fill at a target).
+    s.level_region = s.region;
+    if (r.has("level_mass")) {
+        s.level_mass = r.number("level_mass", 0.0);
+        r.check(s.level_mass > 0.0, "level_mass",
+                "level_mass must be > 0 kg (the mass to keep inside level_region)" + got(s.level_mass),
+                "e.g. level_mass = 0.05 (kg), or remove it for a constant mass_rate");
+        if (auto level = r.table("level_region", "insertion.level_region")) s.level_region = read_region(*level);
+    } else if (r.has("level_region")) {
+        r.fail("level_region", "level_region is where a level-controlled supply measures its fill, but no "
+                               "level_mass (the target) is given",
+               "add level_mass = <kg to keep inside level_region>, or remove level_region");
+    }
+}
+
+/// Every inserted particle must lie in the domain, and a whole particle must fit in the region
+/// (`region` is the reader of the insertion's region table, `r` the insertion's).
+void check_region_fits(const TableReader& r, const TableReader& region, const InsertionSpec& s, const domain::Box& box) {
+    Vec3 lo, hi;
+    region_bounds(s.region, lo, hi);
+    const double eps = 1e-12 * std::max(1.0, norm(box.hi - box.lo));
+    for (int k = 0; k < 3; ++k) {
+        if (lo[k] >= box.lo[k] - eps && hi[k] <= box.hi[k] + eps) continue;
+        // Blame the corner that crosses for a box (it may come from a --set); the region for a cylinder.
+        const bool box_region = s.region.kind == Region::Kind::box;
+        const char* key = !box_region ? "region" : (lo[k] < box.lo[k] - eps ? "lo" : "hi");
+        const TableReader& at = box_region ? region : r;
+        at.fail(key,
+                std::string("the region of [[insertion]] ") + r.path().substr(r.path().rfind('.') + 1) +
+                    " extends outside the domain along " + axis_name(k) + ": region " + axis_name(k) + " in [" +
+                    format_number(lo[k]) + ", " + format_number(hi[k]) + "] m, domain [" + format_number(box.lo[k]) +
+                    ", " + format_number(box.hi[k]) + "] m",
+                "move or shrink the region so that it lies inside [domain], or enlarge the domain");
+    }
+    const double rmax = largest_radius(s.size);
+    double thinnest = 0.0;
+    if (s.region.kind == Region::Kind::box)
+        thinnest = std::min({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+    else
+        thinnest = std::min(s.region.radius - s.region.inner_radius, s.region.length);
+    r.check(thinnest >= 2.0 * rmax, "region",
+            "particles of radius " + format_number(rmax) + " m cannot fit: the region is only " + format_number(thinnest) +
+                " m thick",
+            "make the region at least one particle diameter (" + format_number(2 * rmax) + " m) thick in every direction");
+}
+
+}  // namespace
+
 std::vector<InsertionSpec> read_insertions(const TableReader& root, const MaterialNames& materials,
                                            const domain::Box& box) {
     using K = InsertionSpec::Kind;
@@ -168,115 +287,13 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
         if (!region) r.missing("region", "region = { kind = \"box\", lo = [x, y, z], hi = [x, y, z] } (m)");
         s.region = read_region(*region);
 
-        if (s.kind == K::fill) {
-            const std::string fix = "remove it, or set kind = \"rate\"";
-            r.reject("mass_rate", "applies only to kind = \"rate\" insertion", fix);
-            r.reject("start_time", "applies only to kind = \"rate\" insertion", fix);
-            r.reject("end_time", "applies only to kind = \"rate\" insertion", fix);
-            r.reject("level_mass", "applies only to kind = \"rate\" insertion (a level-controlled supply)", fix);
-            r.reject("level_region", "applies only to kind = \"rate\" insertion (a level-controlled supply)", fix);
-            const bool has_count = r.has("count"), has_fraction = r.has("volume_fraction");
-            if (!has_count && !has_fraction)
-                r.fail_here("a fill insertion needs a target: 'count' or 'volume_fraction'",
-                            "add count = <number of particles> or volume_fraction = <solid fraction of the region>");
-            if (has_count && has_fraction)
-                r.fail("volume_fraction", "give either 'count' or 'volume_fraction', not both",
-                       "remove one of the two targets");
-            s.count = r.count("count").value_or(0);
-            s.volume_fraction = r.number("volume_fraction", 0.0);
-            if (has_count) r.check(s.count > 0, "count", "count must be > 0", "e.g. count = 2000");
-            if (has_fraction)
-                r.check(s.volume_fraction > 0.0 && s.volume_fraction < 1.0, "volume_fraction",
-                        "volume_fraction must lie in (0, 1)" + got(s.volume_fraction), "e.g. volume_fraction = 0.3");
-            if (s.method == M::dense) {
-                r.check(has_fraction, "count", "method = \"dense\" grows the particles to a solid fraction, not a count",
-                        "replace count with volume_fraction = <solid fraction of the region's free volume, up to 0.64>");
-                r.check(s.volume_fraction <= random_close_packing, "volume_fraction",
-                        "volume_fraction " + format_number(s.volume_fraction) +
-                            " is above the random close packing of frictionless spheres, 0.64, which a random dense fill "
-                            "cannot exceed (walls lower it further)",
-                        "use volume_fraction <= 0.64 (0.58 to 0.62 relaxes quickly); an ordered packing needs method = "
-                        "\"lattice\"");
-                s.overlap_tolerance = r.number("overlap_tolerance", s.overlap_tolerance);
-                r.check(s.overlap_tolerance > 0.0 && s.overlap_tolerance <= 0.05, "overlap_tolerance",
-                        "overlap_tolerance must lie in (0, 0.05] (largest overlap / radius)" + got(s.overlap_tolerance),
-                        "e.g. overlap_tolerance = 0.005");
-            } else {
-                r.reject("overlap_tolerance", "applies only to method = \"dense\"", "remove it, or set method = \"dense\"");
-            }
-            // Solid fraction the target implies, against what the insertion method can reach.
-            const double phi = has_fraction ? s.volume_fraction
-                                            : static_cast<double>(s.count) * mean_particle_volume(s.size) / s.region.volume();
-            const double limit = s.method == M::random ? random_insertion_limit
-                                 : s.method == M::dense ? random_close_packing
-                                                        : densest_packing;
-            const std::string key = has_fraction ? "volume_fraction" : "count";
-            r.check(phi <= limit, key,
-                    "the particles cannot fit: the target solid fraction is " + format_number(std::round(phi * 1000) / 1000) +
-                        " (particle volume / region volume), above the " + format_number(limit) + " that " +
-                        (s.method == M::random ? "random insertion can reach (jamming limit of random sequential addition)"
-                                               : "any sphere packing can reach"),
-                    s.method == M::random ? "lower the target, enlarge the region, or use method = \"lattice\""
-                                          : "lower the target or enlarge the region");
-        } else {
-            const std::string fix = "remove it; a rate insertion is set by mass_rate, start_time and end_time";
-            r.reject("count", "applies only to kind = \"fill\" insertion", fix);
-            r.reject("volume_fraction", "applies only to kind = \"fill\" insertion", fix);
-            r.reject("overlap_tolerance", "applies only to kind = \"fill\" insertion with method = \"dense\"", fix);
-            r.check(s.method != M::dense, "method", "method = \"dense\" applies only to kind = \"fill\" insertion",
-                    "remove method, or set kind = \"fill\"");
-            s.mass_rate = r.required_number("mass_rate", "mass_rate = 0.01 (kg/s)");
-            r.check(s.mass_rate > 0.0, "mass_rate", "mass_rate must be > 0 kg/s" + got(s.mass_rate), "e.g. mass_rate = 0.01");
-            s.start_time = r.number("start_time", s.start_time);
-            r.check(s.start_time >= 0.0, "start_time", "start_time must be >= 0 s" + got(s.start_time), "e.g. start_time = 0");
-            s.end_time = r.number("end_time", s.end_time);
-            r.check(s.end_time > s.start_time, "end_time",
-                    "end_time must be later than start_time (" + format_number(s.start_time) + " s)" + got(s.end_time),
-                    "give the time the insertion stops, in s");
-            // Level-controlled supply (a refill that keeps the hopper's fill at a target).
-            s.level_region = s.region;
-            if (r.has("level_mass")) {
-                s.level_mass = r.number("level_mass", 0.0);
-                r.check(s.level_mass > 0.0, "level_mass",
-                        "level_mass must be > 0 kg (the mass to keep inside level_region)" + got(s.level_mass),
-                        "e.g. level_mass = 0.05 (kg), or remove it for a constant mass_rate");
-                if (auto level = r.table("level_region", "insertion.level_region")) s.level_region = read_region(*level);
-            } else if (r.has("level_region")) {
-                r.fail("level_region", "level_region is where a level-controlled supply measures its fill, but no "
-                                       "level_mass (the target) is given",
-                       "add level_mass = <kg to keep inside level_region>, or remove level_region");
-            }
-        }
+        if (s.kind == K::fill)
+            read_fill_target(r, s);
+        else
+            read_rate_supply(r, s);
         s.velocity = r.vec3("velocity").value_or(s.velocity);
         s.seed = r.count("seed").value_or(s.seed);
-
-        // Every inserted particle must lie in the domain, and a whole particle must fit in the region.
-        Vec3 lo, hi;
-        region_bounds(s.region, lo, hi);
-        const double eps = 1e-12 * std::max(1.0, norm(box.hi - box.lo));
-        for (int k = 0; k < 3; ++k) {
-            if (lo[k] >= box.lo[k] - eps && hi[k] <= box.hi[k] + eps) continue;
-            // Blame the corner that crosses for a box (it may come from a --set); the region for a cylinder.
-            const bool box_region = s.region.kind == Region::Kind::box;
-            const char* key = !box_region ? "region" : (lo[k] < box.lo[k] - eps ? "lo" : "hi");
-            const TableReader& at = box_region ? *region : r;
-            at.fail(key,
-                    std::string("the region of [[insertion]] ") + r.path().substr(r.path().rfind('.') + 1) +
-                        " extends outside the domain along " + axis_name(k) + ": region " + axis_name(k) + " in [" +
-                        format_number(lo[k]) + ", " + format_number(hi[k]) + "] m, domain [" + format_number(box.lo[k]) +
-                        ", " + format_number(box.hi[k]) + "] m",
-                    "move or shrink the region so that it lies inside [domain], or enlarge the domain");
-        }
-        const double rmax = largest_radius(s.size);
-        double thinnest = 0.0;
-        if (s.region.kind == Region::Kind::box)
-            thinnest = std::min({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
-        else
-            thinnest = std::min(s.region.radius - s.region.inner_radius, s.region.length);
-        r.check(thinnest >= 2.0 * rmax, "region",
-                "particles of radius " + format_number(rmax) + " m cannot fit: the region is only " + format_number(thinnest) +
-                    " m thick",
-                "make the region at least one particle diameter (" + format_number(2 * rmax) + " m) thick in every direction");
+        check_region_fits(r, *region, s, box);
         out.push_back(s);
     }
     return out;

@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <string>
 
 #include "screwdem/core/constants.hpp"
+#include "screwdem/core/error.hpp"
 #include "screwdem/geometry/barrel.hpp"
 #include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/geometry/mesh_io.hpp"
@@ -112,5 +114,21 @@ TEST(MeshCommand, HelpOfThePartPrintsItsTable) {
         while (std::fgets(buf, sizeof buf, pipe)) text += buf;
         EXPECT_EQ(::pclose(pipe), 0) << text;
         EXPECT_NE(text.find(mesh_parameter_help(part)), std::string::npos) << text;
+    }
+}
+
+// Generator integers beyond their range are refused naming the key and the range (they used to
+// wrap modulo 2^32).
+TEST(MeshCommand, GeneratorIntegerOutOfRangeIsRefusedNotWrapped) {
+    // 4294967344 = 2^32 + 48: an int cast made it 48 segments.
+    for (const char* v : {"4294967344", "-5", "99999999999999999999999"}) {
+        try {
+            generate_part("barrel", {{"segments", v}}, {"case.toml", 3, 1});
+            ADD_FAILURE() << "segments = " << v << " was accepted";
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            EXPECT_EQ(e.key(), "segments");
+            EXPECT_NE(m.find("0 to 1000000"), std::string::npos) << m;
+        }
     }
 }

@@ -1,11 +1,10 @@
 // Integers a key cannot hold are refused naming the key and the valid range: an integer beyond
 // +-2^53 in a number key (a double cannot hold it; toml++ gives no double at all and it used to
-// read as 0), and generator integers beyond their range (they used to wrap modulo 2^32).
+// read as 0). (Generator integers: tests/geometry/mesh_command_test.cpp.)
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "screwdem/geometry/mesh_command.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "scene_test_cases.hpp"
 
@@ -55,20 +54,6 @@ TEST(Limits, IntegerBeyond2To53InAVectorIsRefused) {
     const std::string e = load_error(s, &key);
     EXPECT_EQ(key, "domain.hi") << e;
     EXPECT_NE(e.find("2^53"), std::string::npos) << e;
-}
-
-TEST(Limits, GeneratorIntegerOutOfRangeIsRefusedNotWrapped) {
-    // 4294967344 = 2^32 + 48: an int cast made it 48 segments.
-    for (const char* v : {"4294967344", "-5", "99999999999999999999999"}) {
-        try {
-            geometry::generate_part("barrel", {{"segments", v}}, {"case.toml", 3, 1});
-            ADD_FAILURE() << "segments = " << v << " was accepted";
-        } catch (const InputError& e) {
-            const std::string m = e.what();
-            EXPECT_EQ(e.key(), "segments");
-            EXPECT_NE(m.find("0 to 1000000"), std::string::npos) << m;
-        }
-    }
 }
 
 }  // namespace screwdem::scene

@@ -91,6 +91,9 @@ private:
 
     void update_periods(const domain::Box& box);
     void axis_weights(int a, double q, double r, WeightList& out) const;
+    /// The weights of the point `lp` along each axis into scratch_; false when an axis has none
+    /// (the point touches no cell).
+    bool point_weights(const LocalPoint& lp);
     void line_weights(int a, double q, double beta, double s0, double s1, WeightList& out) const;
     bool exact_line(const Vec3& x, const Vec3& b, double& s0, double& s1) const;
     void deposit(const std::array<WeightList, 3>& w, const double* values, std::size_t n,
