@@ -10,40 +10,47 @@ namespace screwdem::integrate {
 // Loops are written over raw pointers with a fixed trip count so the compiler vectorises them and
 // OpenMP can split them; each element is independent, so results do not depend on thread count.
 
+namespace {
+
+/// body(i) for every slot i < n, split over the threads from parallel_min_integration_particles on.
+template <class Body>
+void for_each_particle(std::ptrdiff_t n, Body body) {
+#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
+    for (std::ptrdiff_t i = 0; i < n; ++i) body(i);
+}
+
+std::ptrdiff_t count(const particles::ParticleStore& p) { return static_cast<std::ptrdiff_t>(p.size()); }
+
+}  // namespace
+
 void kick_translation(particles::ParticleStore& p, double half_dt, const Vec3& gravity) {
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* v = p.velocity.data();
     const Vec3* f = p.force.data();
     const double* im = p.inverse_mass.data();
     const Vec3 dv_g = gravity * half_dt;
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
-    for (std::ptrdiff_t i = 0; i < n; ++i) v[i] += f[i] * (im[i] * half_dt) + dv_g;
+    for_each_particle(count(p), [=](std::ptrdiff_t i) { v[i] += f[i] * (im[i] * half_dt) + dv_g; });
 }
 
 void kick_translation(particles::ParticleStore& p, double half_dt) {
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+    // Its own loop, not the one above with g = 0: adding a zero gravity term is not bit-neutral
+    // (-0 + 0 = +0), and the fused kick without gravity adds none either.
     Vec3* v = p.velocity.data();
     const Vec3* f = p.force.data();
     const double* im = p.inverse_mass.data();
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
-    for (std::ptrdiff_t i = 0; i < n; ++i) v[i] += f[i] * (im[i] * half_dt);
+    for_each_particle(count(p), [=](std::ptrdiff_t i) { v[i] += f[i] * (im[i] * half_dt); });
 }
 
 void kick_rotation(particles::ParticleStore& p, double half_dt) {
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* w = p.angular_velocity.data();
     const Vec3* t = p.torque.data();
     const double* ii = p.inverse_inertia.data();
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
-    for (std::ptrdiff_t i = 0; i < n; ++i) w[i] += t[i] * (ii[i] * half_dt);
+    for_each_particle(count(p), [=](std::ptrdiff_t i) { w[i] += t[i] * (ii[i] * half_dt); });
 }
 
 void drift(particles::ParticleStore& p, double dt) {
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
     Vec3* x = p.position.data();
     const Vec3* v = p.velocity.data();
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
-    for (std::ptrdiff_t i = 0; i < n; ++i) x[i] += v[i] * dt;
+    for_each_particle(count(p), [=](std::ptrdiff_t i) { x[i] += v[i] * dt; });
 }
 
 namespace {

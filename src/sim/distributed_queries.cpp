@@ -14,7 +14,7 @@ using namespace distributed;
 
 double DistributedSimulation::time() const { return st_->s->time; }
 std::uint64_t DistributedSimulation::step_count() const { return st_->s->step; }
-double DistributedSimulation::dt() const { return st_->s->dt; }
+double DistributedSimulation::dt() const { return st_->s->dt(); }
 std::size_t DistributedSimulation::owned_count() const { return st_->owned; }
 std::size_t DistributedSimulation::ghost_count() const { return st_->s->store.size() - st_->owned; }
 std::size_t DistributedSimulation::rebuild_count() const { return st_->rebuilds; }
@@ -35,7 +35,7 @@ particles::ParticleStore DistributedSimulation::owned_at_full_step() const {
     p.reserve(d.owned);
     for (std::size_t i = 0; i < d.owned; ++i) append_slot(s.store, i, p);
     // The closing half kick on a copy: looking does not change the run (as Simulation::particles()).
-    if (s.closing_kick_pending) integrate::kick(p, 0.5 * s.dt, s.scene.gravity, s.effects.gravity, d.rotation);
+    if (s.closing_kick_pending) integrate::kick(p, 0.5 * s.dt(), s.scene.gravity, s.effects.gravity, d.rotation);
     return p;
 }
 
@@ -124,7 +124,7 @@ void DistributedSimulation::check_health() const {
         if (is_finite(s.store.position[i]) && is_finite(s.store.velocity[i])) continue;
         std::ostringstream m;
         m << "particle id " << s.store.id[i] << " (rank " << d.comm->rank() << ") has a non-finite position or velocity at step "
-          << s.step << " (t = " << s.time << " s). Likely cause: the time step " << s.dt
+          << s.step << " (t = " << s.time << " s). Likely cause: the time step " << s.dt()
           << " s is too large for the contact stiffness (stability limit " << s.scales.stability_limit << " s).";
         throw SimulationError(m.str());
     }

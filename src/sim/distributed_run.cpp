@@ -2,7 +2,6 @@
 // summary.json written by rank 0.
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <iomanip>
 
@@ -11,15 +10,13 @@
 #include "screwdem/io/json.hpp"
 #include "screwdem/sim/build_info.hpp"
 #include "screwdem/sim/distributed_simulation.hpp"
+#include "run_loop.hpp"
 
 namespace screwdem::sim {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-/// CPU time of this process [s] (all its threads).
-double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 io::JsonObject diagnostics_json(const DistributedDiagnostics& g, const std::vector<std::string>& mesh_names) {
     io::JsonObject o;
@@ -165,7 +162,7 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
     const bool root = comm.rank() == 0;
     try {
         const auto wall_start = std::chrono::steady_clock::now();
-        const double cpu_start = cpu_seconds();
+        const double cpu_start = process_cpu_seconds();
         DistributedOptions dopt;
         dopt.threads = opt.threads > 0 ? opt.threads : 1;  // ranks fill the cores; threads only when asked
         DistributedSimulation sim(sc, comm, dopt);
@@ -184,20 +181,20 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
         };
         thermo(first);
         const auto loop_start = std::chrono::steady_clock::now();
-        const double loop_cpu_start = cpu_seconds();
+        const double loop_cpu_start = process_cpu_seconds();
         while (sim.step_count() < steps) {
             sim.step();
             if (sim.step_count() % every == 0 && sim.step_count() < steps) thermo(sim.diagnostics());
         }
         times.loop = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-        std::vector<double> cpu{cpu_seconds() - loop_cpu_start};
+        std::vector<double> cpu{process_cpu_seconds() - loop_cpu_start};
         times.loop_cpu_rank0 = cpu[0];
         comm.sum(std::span<double>(cpu));
         times.loop_cpu_all = cpu[0];
         const DistributedDiagnostics last = sim.diagnostics();
         thermo(last);
         if (root) {
-            times.cpu_total = cpu_seconds() - cpu_start;
+            times.cpu_total = process_cpu_seconds() - cpu_start;
             const io::JsonObject s = distributed_summary_json(sc, opt, sim, comm, first, last, times);
             fs::create_directories(opt.out_dir);
             io::write_file_atomically(summary_path.string(), io::to_json(s));

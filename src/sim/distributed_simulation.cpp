@@ -175,12 +175,12 @@ void DistributedSimulation::step() {
     // The serial step's integration (Simulation::step): the opening half kick merged with the
     // last step's closing one, forces and torques zeroed in the same pass. Ghosts are kicked too
     // (harmless: their state is overwritten below) so that their forces are zeroed as well.
-    const double first_kick = s.closing_kick_pending ? s.dt : 0.5 * s.dt;
+    const double first_kick = s.closing_kick_pending ? s.dt() : 0.5 * s.dt();
     s.closing_kick_pending = false;
-    integrate::kick_drift(s.store, first_kick, s.dt, s.scene.gravity, s.effects.gravity, d.rotation,
+    integrate::kick_drift(s.store, first_kick, s.dt(), s.scene.gravity, s.effects.gravity, d.rotation,
                           /*clear_forces=*/true);
     ++s.step;
-    s.time = static_cast<double>(s.step) * s.dt;
+    s.time = static_cast<double>(s.step) * s.dt();
     // Every rank holds every mesh (replicated) and moves it identically.
     if (s.meshes.size() > 0) s.meshes.move_to(s.time);
     // Ghosts first, so that the displacement criterion sees their true positions; one decision

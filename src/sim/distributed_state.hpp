@@ -11,6 +11,7 @@
 #include "screwdem/particles/particle_store.hpp"
 #include "screwdem/sim/distributed_simulation.hpp"
 #include "screwdem/io/checkpoint.hpp"
+#include "particle_fields.hpp"
 #include "sim_state.hpp"
 
 namespace screwdem::sim {
@@ -51,33 +52,12 @@ inline void unpack_particle(const double* r, particles::ParticleStore& p) {
 
 /// Copies slot i of `from` onto the end of `to` (all arrays, force and torque included).
 inline void append_slot(const particles::ParticleStore& from, std::size_t i, particles::ParticleStore& to) {
-    to.id.push_back(from.id[i]);
-    to.position.push_back(from.position[i]);
-    to.velocity.push_back(from.velocity[i]);
-    to.angular_velocity.push_back(from.angular_velocity[i]);
-    to.force.push_back(from.force[i]);
-    to.torque.push_back(from.torque[i]);
-    to.radius.push_back(from.radius[i]);
-    to.mass.push_back(from.mass[i]);
-    to.inverse_mass.push_back(from.inverse_mass[i]);
-    to.inertia.push_back(from.inertia[i]);
-    to.inverse_inertia.push_back(from.inverse_inertia[i]);
-    to.material.push_back(from.material[i]);
+    for_each_field(from, to, [i](const auto& src, auto& dst) { dst.push_back(src[i]); });
 }
 
+/// Keeps slots [0, n) of every array.
 inline void truncate(particles::ParticleStore& p, std::size_t n) {
-    p.id.resize(n);
-    p.position.resize(n);
-    p.velocity.resize(n);
-    p.angular_velocity.resize(n);
-    p.force.resize(n);
-    p.torque.resize(n);
-    p.radius.resize(n);
-    p.mass.resize(n);
-    p.inverse_mass.resize(n);
-    p.inertia.resize(n);
-    p.inverse_inertia.resize(n);
-    p.material.resize(n);
+    for_each_field(p, [n](auto& a) { a.resize(n); });
 }
 
 inline bool all_zero(const double* v, std::size_t n) {

@@ -54,10 +54,7 @@ void TimeSeriesObserver::prepare(RunContext& ctx) {
 }
 
 void TimeSeriesObserver::sample(RunContext& ctx) {
-    const double t = ctx.sim.time(), dt = ctx.sim.dt();
-    if (!schedule_.due(t, dt)) return;
-    row(ctx);
-    schedule_.advance(t, dt);
+    if (schedule_.take(ctx.sim.time(), ctx.sim.dt())) row(ctx);
 }
 
 void TimeSeriesObserver::finish(RunContext& ctx, bool failed) {
@@ -151,10 +148,7 @@ CheckpointObserver::CheckpointObserver(const scene::Scene& scene, const Simulati
       schedule_(scene.output.checkpoint_interval, sim.time(), sim.dt(), true) {}
 
 void CheckpointObserver::sample(RunContext& ctx) {
-    const double t = ctx.sim.time(), dt = ctx.sim.dt();
-    if (!schedule_.due(t, dt)) return;
-    write(ctx);
-    schedule_.advance(t, dt);
+    if (schedule_.take(ctx.sim.time(), ctx.sim.dt())) write(ctx);
 }
 
 void CheckpointObserver::finish(RunContext& ctx, bool failed) {

@@ -11,14 +11,13 @@
 
 namespace screwdem::sim {
 
-namespace {
-
-/// CPU time of the process, all threads [s] (for the ETA: independent of other jobs' load).
 double process_cpu_seconds() {
     timespec ts{};
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+namespace {
 
 /// Thermo lines (docs/output.md, "Terminal") and the ETA they print: every opt.thermo_every
 /// steps, else every output.log_interval seconds of wall time; none with --quiet.

@@ -14,6 +14,10 @@
 
 namespace screwdem::sim {
 
+/// CPU time of the process, all threads [s] (for the ETA: independent of other jobs' load; for the
+/// CPU times of summary.json).
+double process_cpu_seconds();
+
 /// How the stepping loop ended, and what it measured.
 struct LoopResult {
     std::string status = "finished";  ///< "finished", "failed" or the stop's reason

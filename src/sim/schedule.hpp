@@ -24,6 +24,12 @@ struct Schedule {
     void advance(double t, double dt) {
         if (interval > 0) next = (std::floor((t + 0.5 * dt) / interval) + 1.0) * interval;
     }
+    /// due(t, dt), and when it is, advance(t, dt): the step at t takes its grid time.
+    bool take(double t, double dt) {
+        if (!due(t, dt)) return false;
+        advance(t, dt);
+        return true;
+    }
 };
 
 }  // namespace screwdem::sim

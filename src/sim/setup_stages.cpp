@@ -240,7 +240,7 @@ void threads_stage(SimState& s, int threads, std::size_t present) {
 #endif
     // Rate insertion runs every ~1 ms of simulated time: often enough for a steady feed, rare
     // enough that its O(N) overlap grid costs nothing per step.
-    s.insert_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / s.dt));
+    s.insert_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / s.dt()));
     s.remover = Remover(s.scene.outlets);
 }
 

@@ -5,7 +5,7 @@
 //   scene_stage       the scene, its materials and effects     -> scene, box, table, effects, rng, box walls
 //   import_stage      [[import]] particles                     -> store, next_id, inserted
 //   radii_stage       radii that set dt, skin and cell size    -> setup_{min,max,mean}_radius, skin
-//   time_step_stage   time scales, dt and its limits           -> (returned: the caller sets scales, dt, params)
+//   time_step_stage   time scales, dt and its limits           -> (returned: the caller sets scales, params)
 //   walls_stage       [[mesh]] walls, solids, stress bins      -> meshes, mesh_solids
 //   insertion_stage   fills now, rate inserters for later      -> store, fill_summaries, rate_inserters
 //   threads_stage     thread count, insertion and outlet cadence -> threads, insert_every, remover

@@ -32,8 +32,9 @@ struct SimState {
     contact::InteractionTable table;
     contact::Effects effects;
     contact::LawParams params;
-    TimeScales scales;
-    double dt = 0.0;
+    TimeScales scales;                  ///< dt is held here only (time_step_stage)
+    /// The time step [s].
+    double dt() const { return scales.dt; }
     double time = 0.0;
     std::uint64_t step = 0;
     std::uint64_t next_id = 1;

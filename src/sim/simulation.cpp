@@ -41,8 +41,7 @@ void Simulation::setup(const scene::Scene& scene, int threads, const io::Checkpo
     radii_stage(s, recorded ? &*recorded : nullptr);
     s.scales = time_step_stage(scene, s.table, s.setup_min_radius,
                                s.has_box_walls ? static_cast<std::int64_t>(s.wall_material) : -1);
-    s.dt = s.scales.dt;
-    s.params = law_params_of(scene.contact, s.dt);
+    s.params = law_params_of(scene.contact, s.dt());
     walls_stage(s, restart != nullptr);
     insertion_stage(s, restart != nullptr);
     threads_stage(s, threads, restart ? restart->particles.size() : s.store.size());
@@ -63,7 +62,7 @@ void to_full_step(SimState& s, bool keep_half_step) {
         s.half_step_velocity.assign(s.store.velocity.begin(), s.store.velocity.end());
         s.half_step_angular_velocity.assign(s.store.angular_velocity.begin(), s.store.angular_velocity.end());
     }
-    integrate::kick(s.store, 0.5 * s.dt, s.scene.gravity, s.effects.gravity, s.dynamics->exerts_torque());
+    integrate::kick(s.store, 0.5 * s.dt(), s.scene.gravity, s.effects.gravity, s.dynamics->exerts_torque());
     if (keep_half_step) {
         s.observed_at_full_step = true;
     } else {
@@ -91,7 +90,7 @@ void Simulation::step() {
     // micro-runs, tests comparing thread counts) each step makes its own simulation's current.
     if (omp_get_max_threads() != s.threads) omp_set_num_threads(s.threads);
 #endif
-    const double half = 0.5 * s.dt;
+    const double half = 0.5 * s.dt();
     const bool rotation = s.dynamics->exerts_torque();
     if (s.observed_at_full_step) {  // put back the half-step velocities nobody changed
         std::copy(s.half_step_velocity.begin(), s.half_step_velocity.end(), s.store.velocity.begin());
@@ -101,13 +100,13 @@ void Simulation::step() {
     }
     // Opening half kick, plus last step's closing half kick when it is pending (one kick of dt).
     // The forces are used for the last time here: the same pass zeroes them for this step's sum.
-    const double first_kick = s.closing_kick_pending ? s.dt : half;
+    const double first_kick = s.closing_kick_pending ? s.dt() : half;
     s.closing_kick_pending = false;
     // Stage timers (StageTimes): clock reads only, the trajectory does not depend on them.
     StageClock clock;
-    s.displacement_bound += s.dt * integrate::kick_drift(s.store, first_kick, s.dt, s.scene.gravity, s.effects.gravity,
+    s.displacement_bound += s.dt() * integrate::kick_drift(s.store, first_kick, s.dt(), s.scene.gravity, s.effects.gravity,
                                                          rotation, /*clear_forces=*/true);
-    s.time = static_cast<double>(s.step + 1) * s.dt;  // no accumulated round-off in t
+    s.time = static_cast<double>(s.step + 1) * s.dt();  // no accumulated round-off in t
     ++s.step;
     s.timing.integration += clock.lap();
     if (s.meshes.size() > 0) {
@@ -172,7 +171,7 @@ void Simulation::check_health(double max_overlap_ratio) const {
             continue;
         std::ostringstream m;
         m << "particle id " << s.store.id[i] << " has a non-finite position or velocity at step " << s.step
-          << " (t = " << s.time << " s). Likely cause: the time step " << s.dt
+          << " (t = " << s.time << " s). Likely cause: the time step " << s.dt()
           << " s is too large for the contact stiffness (stability limit " << s.scales.stability_limit
           << " s), or an impossible configuration (particle squeezed through a wall).";
         throw SimulationError(m.str());
@@ -204,7 +203,7 @@ void Simulation::check_health(double max_overlap_ratio) const {
         if (worst + 1e-12 < s.last_stats.max_overlap_ratio) who = "a particle and a mesh wall";
         std::ostringstream m;
         m << "runaway overlap: " << who << " reached overlap/radius = " << s.last_stats.max_overlap_ratio
-          << " at step " << s.step << " (t = " << s.time << " s). Likely cause: dt " << s.dt
+          << " at step " << s.step << " (t = " << s.time << " s). Likely cause: dt " << s.dt()
           << " s too large (limit " << s.scales.stability_limit
           << " s), a material too soft for the loads (raise youngs_modulus), or a particle pinched in a gap "
              "narrower than its diameter";
@@ -214,7 +213,7 @@ void Simulation::check_health(double max_overlap_ratio) const {
 
 double Simulation::time() const { return impl_->time; }
 std::uint64_t Simulation::step_count() const { return impl_->step; }
-double Simulation::dt() const { return impl_->dt; }
+double Simulation::dt() const { return impl_->dt(); }
 double Simulation::skin() const { return impl_->skin; }
 double Simulation::mean_radius() const { return impl_->setup_mean_radius; }
 const TimeScales& Simulation::time_scales() const { return impl_->scales; }

@@ -83,7 +83,7 @@ bool SnapshotOutput::due(const Simulation& sim) const { return due_at(sim.step_c
 
 void SnapshotOutput::advance(const Simulation& sim) {
     const std::uint64_t now = sim.step_count();
-    if (interval_.due(sim.time(), sim.dt())) interval_.advance(sim.time(), sim.dt());
+    interval_.take(sim.time(), sim.dt());
     while (next_listed_ < listed_steps_.size() && listed_steps_[next_listed_] <= now) ++next_listed_;
 }
 

@@ -50,8 +50,7 @@ std::unique_ptr<sim::SimState> bed(double mu, double mu_r) {
     sim::import_stage(*s);
     sim::radii_stage(*s, nullptr);
     s->scales = sim::time_step_stage(s->scene, s->table, s->setup_min_radius, static_cast<std::int64_t>(s->wall_material));
-    s->dt = s->scales.dt;
-    s->params = sim::law_params_of(s->scene.contact, s->dt);
+    s->params = sim::law_params_of(s->scene.contact, s->dt());
     sim::walls_stage(*s, false);
     sim::insertion_stage(*s, false);
     sim::threads_stage(*s, 1, s->store.size());

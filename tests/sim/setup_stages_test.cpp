@@ -69,8 +69,7 @@ std::unique_ptr<sim::SimState> state_before_build(const std::string& text) {
     sim::import_stage(*s);
     sim::radii_stage(*s, nullptr);
     s->scales = sim::time_step_stage(s->scene, s->table, s->setup_min_radius, -1);
-    s->dt = s->scales.dt;
-    s->params = sim::law_params_of(s->scene.contact, s->dt);
+    s->params = sim::law_params_of(s->scene.contact, s->dt());
     sim::walls_stage(*s, false);
     sim::insertion_stage(*s, false);
     sim::threads_stage(*s, 1, s->store.size());
@@ -221,7 +220,7 @@ TEST(SetupStages, InsertionStageFillsWithoutOverlapAndRefusesAnUnreachableLevel)
 TEST(SetupStages, ThreadsStageSetsTheInsertionCadenceAndTheOutlets) {
     auto s = state_of(import_case({{{0.01, 0.01, 0.01, 0.002}}}, "dt = 3e-6\n") +
                       "[[outlet]]\nname = \"hole\"\nregion = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.01, 0.01, 0.005] }\n");
-    s->dt = 3e-6;
+    s->scales.dt = 3e-6;
     sim::threads_stage(*s, 0, 1);
     EXPECT_EQ(s->insert_every, 333u);  // every ~1 ms: floor(1e-3 / 3e-6)
     EXPECT_EQ(s->threads, 1);          // a single particle runs serially
