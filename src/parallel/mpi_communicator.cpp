@@ -62,20 +62,8 @@ public:
             // ranks that have something for each other — the neighbouring boxes — so the cost
             // does not grow with the rank count as an all-to-all's does. Same bytes as below.
             requests_.clear();
-            for (int r = 0; r < p; ++r) {
-                if (r == rank_ || received[r].empty()) continue;
-                requests_.emplace_back();
-                check(MPI_Irecv(received[r].data(), static_cast<int>(received[r].size()), MPI_DOUBLE, r, exchange_tag,
-                                MPI_COMM_WORLD, &requests_.back()),
-                      "MPI_Irecv");
-            }
-            for (int r = 0; r < p; ++r) {
-                if (r == rank_ || send[r].empty()) continue;
-                requests_.emplace_back();
-                check(MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_DOUBLE, r, exchange_tag,
-                                MPI_COMM_WORLD, &requests_.back()),
-                      "MPI_Isend");
-            }
+            start_each(received, MPI_Irecv, "MPI_Irecv");
+            start_each(send, MPI_Isend, "MPI_Isend");
             received[rank_] = send[rank_];
             check(MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
             return;
@@ -119,6 +107,19 @@ public:
     }
 
 private:
+    /// Starts `start` (MPI_Irecv or MPI_Isend) of buffers[r] with every other rank r whose buffer
+    /// is not empty, adding its request to requests_.
+    template <class Buffers, class Start>
+    void start_each(Buffers& buffers, Start start, const char* what) {
+        for (int r = 0; r < size_; ++r) {
+            if (r == rank_ || buffers[r].empty()) continue;
+            requests_.emplace_back();
+            check(start(buffers[r].data(), static_cast<int>(buffers[r].size()), MPI_DOUBLE, r, exchange_tag,
+                        MPI_COMM_WORLD, &requests_.back()),
+                  what);
+        }
+    }
+
     void ordered_reduce(std::span<double> values, bool take_max) {
         const int n = static_cast<int>(values.size());
         std::vector<double> all(rank_ == 0 ? static_cast<std::size_t>(n) * static_cast<std::size_t>(size_) : 0);
