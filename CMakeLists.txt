@@ -234,6 +234,7 @@ if(SCREWDEM_BUILD_TESTS)
   endfunction()
   screwdem_include_rule(theory_not_scene theory theory_includes_scene.cpp REFUSES screwdem/scene/scene.hpp)
   screwdem_include_rule(walls_not_sim walls walls_includes_sim.cpp REFUSES screwdem/sim/simulation.hpp)
+  screwdem_include_rule(contact_not_scene contact contact_includes_scene.cpp REFUSES screwdem/scene/scene.hpp)
   screwdem_include_rule(walls_dependencies walls walls_includes_dependencies.cpp)
   # Command-line checks: the Chung & Ooi cases through the real binary, and the plotting tools.
   add_test(NAME verify_chung_ooi_cli
