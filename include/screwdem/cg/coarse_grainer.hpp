@@ -24,6 +24,7 @@
 #include <span>
 #include <vector>
 
+#include "screwdem/core/running_sums.hpp"
 #include "screwdem/cg/fields.hpp"
 #include "screwdem/cg/grid.hpp"
 #include "screwdem/cg/kernel.hpp"
@@ -69,11 +70,7 @@ public:
     /// Puts sums saved from a grainer of the same grid and fields back; false (nothing changed)
     /// when their sizes do not fit this grainer.
     bool restore_sums(std::uint64_t samples, const std::vector<double>& particle, const std::vector<double>& contact) {
-        if (particle.size() != particle_acc_.size() || contact.size() != contact_acc_.size()) return false;
-        particle_acc_ = particle;
-        contact_acc_ = contact;
-        samples_ = samples;
-        return true;
+        return core::restore_sums_if_sized(samples_, samples, particle_acc_, particle, contact_acc_, contact);
     }
     /// The grid (e.g. to set the helix phase of a rotating screw before a sample).
     Grid& grid() { return grid_; }

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "screwdem/core/running_sums.hpp"
 #include "screwdem/core/vec3.hpp"
 
 namespace screwdem::walls {
@@ -63,11 +64,7 @@ public:
     /// Continues the averages of a checkpointed run; false (nothing changed) when the number of
     /// bins differs from this binning's.
     bool restore_sums(std::uint64_t samples, const std::vector<double>& normal, const std::vector<double>& shear) {
-        if (normal.size() != normal_sum_.size() || shear.size() != shear_sum_.size()) return false;
-        samples_ = samples;
-        normal_sum_ = normal;
-        shear_sum_ = shear;
-        return true;
+        return core::restore_sums_if_sized(samples_, samples, normal_sum_, normal, shear_sum_, shear);
     }
 
 private:
