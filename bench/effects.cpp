@@ -84,8 +84,8 @@ void run(benchmark::State& state, double mu, double mu_r, double k_c) {
         benchmark::DoNotOptimize(store.force.data());
         benchmark::ClobberMemory();
     }
-    state.counters["ns_per_contact"] =
-        benchmark::Counter(static_cast<double>(contacts) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["ns_per_contact"] = benchmark::Counter(static_cast<double>(contacts) * 1e-9,
+                                                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 using Frictionless = ContactLaw<HertzTsuji, contact::Frictionless, NoRolling, NoCohesion>;

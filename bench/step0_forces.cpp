@@ -89,8 +89,9 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < p.size(); ++i) {
             const std::uint64_t sid = p.id[i];
             if (sid < 1 || sid > file.particles.size())
-                throw InputError({scene.source_file}, "import", "particle id " + std::to_string(sid) +
-                                 " is not an imported particle", "use a case without insertions");
+                throw InputError({scene.source_file}, "import",
+                                 "particle id " + std::to_string(sid) + " is not an imported particle",
+                                 "use a case without insertions");
             file_id[i] = file.particles[sid - 1].id;
         }
         std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return file_id[a] < file_id[b]; });

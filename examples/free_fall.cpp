@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
     try {
         const screwdem::scene::Scene scene = screwdem::scene::load_case(argv[1], overrides);
         screwdem::sim::Simulation sim(scene, 1);
-        const double g = -scene.gravity.z;  // [m/s^2]
-        std::map<std::uint64_t, double> z0;        // start height by stable id [m]
+        const double g = -scene.gravity.z;   // [m/s^2]
+        std::map<std::uint64_t, double> z0;  // start height by stable id [m]
         for (std::size_t i = 0; i < sim.particle_count(); ++i)
             z0[sim.particles().id[i]] = sim.particles().position[i].z;
 
@@ -39,8 +39,8 @@ int main(int argc, char** argv) {
             const double expected = z0.at(p.id[i]) - 0.5 * g * t * t;
             worst = std::max(worst, std::abs(p.position[i].z - expected) / std::abs(expected));
             ke_expected += 0.5 * p.mass[i] * g * g * t * t;
-            std::printf("particle %llu: z = %.9f m, z0 - g t^2/2 = %.9f m\n",
-                        static_cast<unsigned long long>(p.id[i]), p.position[i].z, expected);
+            std::printf("particle %llu: z = %.9f m, z0 - g t^2/2 = %.9f m\n", static_cast<unsigned long long>(p.id[i]),
+                        p.position[i].z, expected);
         }
         const screwdem::sim::Diagnostics d = sim.diagnostics();
         worst = std::max(worst, std::abs(d.kinetic_energy - ke_expected) / ke_expected);

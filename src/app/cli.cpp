@@ -52,7 +52,8 @@ std::string command_line(int argc, char** argv) {
     for (int i = 0; i < argc; ++i) {
         const std::string a = argv[i];
         if (i) line += ' ';
-        if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./,:@%") == std::string::npos) {
+        if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./,:@%") ==
+                              std::string::npos) {
             line += a;
         } else {
             line += '\'';
@@ -79,8 +80,8 @@ std::optional<double> parse_target_error(const std::string& text) {
         throw InputError({"command line"}, "--target-error", "'" + text + "' is not a number", "write e.g. 5% or 0.05");
     if (pct) v /= 100.0;
     if (!(v > 0.0 && v < 1.0))
-        throw InputError({"command line"}, "--target-error", "'" + text + "' is not a relative error between 0 and 100 %",
-                         "write e.g. 5% or 0.05");
+        throw InputError({"command line"}, "--target-error",
+                         "'" + text + "' is not a relative error between 0 and 100 %", "write e.g. 5% or 0.05");
     return v;
 }
 
@@ -115,7 +116,8 @@ CLI::App* add_run(CLI::App& cli, Arguments& a) {
     run->add_option("case", a.case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     run->add_option("--set", a.sets, "override a case key: --set time.end_time=0.5 (repeatable)");
     run->add_option("--out", a.out_dir, "output folder (default runs/<case name>)");
-    run->add_option("--threads", a.threads, "OpenMP threads (default: 1 below 5000 particles, else all cores)")->check(CLI::NonNegativeNumber);
+    run->add_option("--threads", a.threads, "OpenMP threads (default: 1 below 5000 particles, else all cores)")
+        ->check(CLI::NonNegativeNumber);
     run->add_option("--restart", a.restart_dir, "continue from the newest checkpoint in this output folder")
         ->check(CLI::ExistingDirectory);
     run->add_option("--max-wall-seconds", a.max_wall,
@@ -133,15 +135,17 @@ CLI::App* add_run(CLI::App& cli, Arguments& a) {
 }
 
 CLI::App* add_check(CLI::App& cli, Arguments& a) {
-    auto* check = cli.add_subcommand("check", "Validate a case, print derived quantities and estimate the wall time of its run (short timed trial)");
+    auto* check = cli.add_subcommand(
+        "check", "Validate a case, print derived quantities and estimate the wall time of its run (short timed trial)");
     check->add_option("case", a.case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     check->add_option("--set", a.sets, "override a case key (repeatable)");
     check->add_option("--threads", a.threads, "threads the run would use, for the wall-time estimate (default as run)")
         ->check(CLI::NonNegativeNumber);
     check->add_flag("--force", a.force, "set the case up even when the memory estimate exceeds the available memory");
     check->add_flag("--no-estimate", a.no_estimate, "skip the wall-time estimate (its calibration takes a few seconds)");
-    check->add_option("--max-trial-seconds", a.max_trial_seconds,
-                      "most CPU seconds of the estimate's trial (it stops once the case has developed; default 60)")
+    check
+        ->add_option("--max-trial-seconds", a.max_trial_seconds,
+                     "most CPU seconds of the estimate's trial (it stops once the case has developed; default 60)")
         ->check(CLI::PositiveNumber);
     check->add_option("--target-error", a.target_error_text,
                       "relative error to stay within, e.g. 5% or 0.05: names the cheapest measured setting of each knob "
@@ -151,21 +155,30 @@ CLI::App* add_check(CLI::App& cli, Arguments& a) {
 
 /// mesh, summarize and theory: the subcommands that need no case file.
 void add_tools(CLI::App& cli, Arguments& a, Subcommands& sub) {
-    auto* mesh = cli.add_subcommand("mesh", "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
-    mesh->add_option("part", a.part, "screw, barrel or hopper")->required()->check(CLI::IsMember({"screw", "barrel", "hopper"}));
+    auto* mesh = cli.add_subcommand("mesh",
+                                    "Generate a wall mesh: screwdem mesh screw|barrel|hopper [--set k=v]... --out FILE");
+    mesh->add_option("part", a.part, "screw, barrel or hopper")
+        ->required()
+        ->check(CLI::IsMember({"screw", "barrel", "hopper"}));
     mesh->add_option("--set", a.sets, "generator parameter key=value in SI units (repeatable)");
     mesh->add_option("--out", a.out_file, "output file (.stl, .off, .obj, .ply)")->required();
     mesh->footer("`screwdem mesh screw|barrel|hopper --help` lists that part's parameters with unit and default.");
     sub.mesh = mesh;
 
     auto* summarize = cli.add_subcommand(
-        "summarize", "Recompute the feed-rate statistics of a finished run from its folder: screwdem summarize RUN_DIR [--json FILE]");
-    summarize->add_option("run_dir", a.run_dir, "output folder of a run (run.h5, case.toml)")->required()->check(CLI::ExistingDirectory);
+        "summarize",
+        "Recompute the feed-rate statistics of a finished run from its folder: screwdem summarize RUN_DIR [--json FILE]");
+    summarize->add_option("run_dir", a.run_dir, "output folder of a run (run.h5, case.toml)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
     summarize->add_option("--json", a.json_out, "also write the feed_rate group (as in summary.json) to this file");
     sub.summarize = summarize;
 
-    auto* theory = cli.add_subcommand("theory", "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit|screw [--set k=v]... [--out FILE.csv]");
-    theory->add_option("model", a.which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")->required();
+    auto* theory = cli.add_subcommand(
+        "theory",
+        "Continuum theory: screwdem theory plug-flow|couette|couette-unsteady|plane-shear|janssen-fit|screw [--set k=v]... [--out FILE.csv]");
+    theory->add_option("model", a.which, "plug-flow, couette, couette-unsteady, plane-shear, janssen-fit or screw")
+        ->required();
     theory->add_option("--set", a.sets, "model parameter key=value in SI units (repeatable)");
     theory->add_option("--out", a.out_file, "write the profiles as CSV");
     sub.theory = theory;
@@ -203,9 +216,11 @@ int run_run(const scene::Scene& sc, const Arguments& a, int argc, char** argv) {
     opt.force = a.force;
     // mpirun -np N with a build without MPI would run N copies of the whole case into one folder.
     if (!parallel::mpi_built() && parallel::launched_size() > 1)
-        throw InputError({}, "mpirun", "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
-                                           std::to_string(parallel::launched_size()) + " copies of the whole run",
-                         "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
+        throw InputError(
+            {}, "mpirun",
+            "this screwdem was built without MPI (SCREWDEM_MPI=OFF), so mpirun would start " +
+                std::to_string(parallel::launched_size()) + " copies of the whole run",
+            "run it without mpirun, or rebuild with libopenmpi-dev installed (tools/setup; cmake -DSCREWDEM_MPI=ON)");
     // Started by mpirun with several ranks: the decomposed run (docs/parallel.md).
     if (parallel::Communicator& comm = parallel::world(); comm.size() > 1)
         return sim::run_case_distributed(sc, opt, comm, std::cout, std::cerr);
@@ -225,7 +240,8 @@ int run_run(const scene::Scene& sc, const Arguments& a, int argc, char** argv) {
 int dispatch(const Subcommands& sub, const Arguments& a, int argc, char** argv) {
     try {
         if (*sub.mesh) return geometry::run_mesh_command(a.part, split_sets(a.sets), a.out_file, std::cout, std::cerr);
-        if (*sub.theory) return theory::run_theory_command(a.which, split_sets(a.sets), a.out_file, std::cout, std::cerr);
+        if (*sub.theory)
+            return theory::run_theory_command(a.which, split_sets(a.sets), a.out_file, std::cout, std::cerr);
         if (*sub.summarize) return sim::run_summarize_command(a.run_dir, a.json_out, std::cout);
         const scene::Scene sc = scene::load_case(a.case_path, a.sets);
         if (*sub.check) return run_check(sc, a);
@@ -251,12 +267,14 @@ int dispatch(const Subcommands& sub, const Arguments& a, int argc, char** argv) 
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App cli{"screwdem — discrete element simulation of hopper-coupled screw feeders.\n"
-                 "All quantities in SI units. Documentation: docs/ (case-format.md, output.md, physics.md)."};
+    CLI::App cli{
+        "screwdem — discrete element simulation of hopper-coupled screw feeders.\n"
+        "All quantities in SI units. Documentation: docs/ (case-format.md, output.md, physics.md)."};
     cli.require_subcommand(1);
-    cli.footer("Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
-               "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
-               "143 has written a checkpoint (continue with --restart). See docs/output.md.");
+    cli.footer(
+        "Exit codes: 0 done, 1 the simulation failed (NaN, runaway overlap, disk full), 2 input error, "
+        "75 stopped by --max-wall-seconds, 130 SIGINT (Ctrl-C), 143 SIGTERM; a run stopped by 75, 130 or "
+        "143 has written a checkpoint (continue with --restart). See docs/output.md.");
     const sim::BuildInfo& build = sim::build_info();
     cli.set_version_flag("--version", "screwdem " + build.version + " (commit " + build.commit +
                                           (build.dirty == "yes" ? ", modified" : "") + ", " + build.build_type + ")");

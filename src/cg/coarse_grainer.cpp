@@ -59,7 +59,7 @@ CoarseGrainer::CoarseGrainer(const GridSpec& spec, KernelType kernel, double wid
     : grid_(spec), kernel_{kernel, width}, options_(options) {
     if (!(width > 0.0) || !std::isfinite(width))
         detail::throw_input_error("cg.width", "the kernel width must be positive and finite",
-                         "set the width in metres, e.g. half a particle diameter");
+                                  "set the width in metres, e.g. half a particle diameter");
     stride_ = options_.fabric ? 19 : 12;
     particle_acc_.assign(grid_.size() * stride_, 0.0);
     contact_acc_.assign(grid_.size() * 9, 0.0);
@@ -98,9 +98,9 @@ void CoarseGrainer::update_periods(const domain::Box& box) {
                 const double turns = period_[a] / std::abs(s.pitch);
                 if (std::abs(turns - std::round(turns)) > 1e-9 * std::max(1.0, turns))
                     detail::throw_input_error("cg.grid.pitch",
-                                     "the periodic length along the screw axis is not a whole "
-                                     "number of pitches",
-                                     "choose a box length that is a multiple of the pitch");
+                                              "the periodic length along the screw axis is not a whole "
+                                              "number of pitches",
+                                              "choose a box length that is a multiple of the pitch");
             }
         }
     }
@@ -159,8 +159,7 @@ void CoarseGrainer::axis_weights(int a, double q, double r, WeightList& out) con
     if (grid_.is_radial(a) && q < c) add_centred(-q);
 }
 
-void CoarseGrainer::line_weights(int a, double q, double beta, double s0, double s1,
-                                 WeightList& out) const {
+void CoarseGrainer::line_weights(int a, double q, double beta, double s0, double s1, WeightList& out) const {
     out.clear();
     const GridAxis& ax = grid_.spec().axes[a];
     const double P = period_[a];
@@ -238,15 +237,19 @@ void CoarseGrainer::deposit(const std::array<WeightList, 3>& w, const double* va
         }
 }
 
-void CoarseGrainer::count_contacts(const particles::ParticleStore& particles,
-                                   std::span<const ContactSample> contacts, const domain::Box& box) {
+void CoarseGrainer::count_contacts(const particles::ParticleStore& particles, std::span<const ContactSample> contacts,
+                                   const domain::Box& box) {
     contact_count_.assign(particles.size(), 0.0);
     contact_fabric_.assign(particles.size() * 6, 0.0);
     auto add = [&](std::size_t i, const Vec3& n) {
         contact_count_[i] += 1.0;
         double* f = &contact_fabric_[i * 6];
-        f[0] += n.x * n.x; f[1] += n.x * n.y; f[2] += n.x * n.z;
-        f[3] += n.y * n.y; f[4] += n.y * n.z; f[5] += n.z * n.z;
+        f[0] += n.x * n.x;
+        f[1] += n.x * n.y;
+        f[2] += n.x * n.z;
+        f[3] += n.y * n.y;
+        f[4] += n.y * n.z;
+        f[5] += n.z * n.z;
     };
     for (const ContactSample& c : contacts) {
         const Vec3& xi = particles.position[c.i];
@@ -281,9 +284,15 @@ void CoarseGrainer::add_particles(const particles::ParticleStore& ps) {
         v[0] = 1.0;
         v[1] = volume;
         v[2] = m;
-        v[3] = m * u.x; v[4] = m * u.y; v[5] = m * u.z;
-        v[6] = m * u.x * u.x; v[7] = m * u.x * u.y; v[8] = m * u.x * u.z;
-        v[9] = m * u.y * u.y; v[10] = m * u.y * u.z; v[11] = m * u.z * u.z;
+        v[3] = m * u.x;
+        v[4] = m * u.y;
+        v[5] = m * u.z;
+        v[6] = m * u.x * u.x;
+        v[7] = m * u.x * u.y;
+        v[8] = m * u.x * u.z;
+        v[9] = m * u.y * u.y;
+        v[10] = m * u.y * u.z;
+        v[11] = m * u.z * u.z;
         if (options_.fabric) {
             const double* f = &contact_fabric_[i * 6];
             const double F[3][3] = {{f[0], f[1], f[2]}, {f[1], f[3], f[4]}, {f[2], f[4], f[5]}};
@@ -296,8 +305,12 @@ void CoarseGrainer::add_particles(const particles::ParticleStore& ps) {
                     L[p][q] = s;
                 }
             v[12] = contact_count_[i];
-            v[13] = volume * L[0][0]; v[14] = volume * L[0][1]; v[15] = volume * L[0][2];
-            v[16] = volume * L[1][1]; v[17] = volume * L[1][2]; v[18] = volume * L[2][2];
+            v[13] = volume * L[0][0];
+            v[14] = volume * L[0][1];
+            v[15] = volume * L[0][2];
+            v[16] = volume * L[1][1];
+            v[17] = volume * L[1][2];
+            v[18] = volume * L[2][2];
         }
         deposit(scratch_, v, stride_, particle_acc_, stride_);
     }
@@ -327,8 +340,7 @@ void CoarseGrainer::add_contact(const Vec3& x, const Vec3& b, const Vec3& f) {
     // (ColumnKernels.BranchQuadratureAgreesWithTheExactLineIntegral).
     const bool curvilinear = grid_.spec().system != CoordinateSystem::cartesian;
     const double len = norm(b);
-    const std::size_t nq =
-        std::min(max_quadrature, std::size_t(1 + std::ceil(2.0 * len / (kernel_.cutoff() / 3.0))));
+    const std::size_t nq = std::min(max_quadrature, std::size_t(1 + std::ceil(2.0 * len / (kernel_.cutoff() / 3.0))));
     const GaussLegendre& gl = gauss_legendre()[nq];
     for (int p = 0; p < 3; ++p)
         for (int q = 0; q < 3; ++q) t[3 * p + q] = -f[p] * b[q];
@@ -364,8 +376,8 @@ void CoarseGrainer::add_contact(const Vec3& x, const Vec3& b, const Vec3& f) {
     touched_.clear();
 }
 
-void CoarseGrainer::accumulate(const particles::ParticleStore& particles,
-                               std::span<const ContactSample> contacts, const domain::Box& box) {
+void CoarseGrainer::accumulate(const particles::ParticleStore& particles, std::span<const ContactSample> contacts,
+                               const domain::Box& box) {
     update_periods(box);
     const std::size_t n = particles.size();
     for (const ContactSample& c : contacts)

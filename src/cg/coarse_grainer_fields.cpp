@@ -32,10 +32,9 @@ Fields CoarseGrainer::fields() const {
         return Field{name, unit, comps, std::vector<double>(n * comps, 0.0)};
     };
     Field nd = make("number_density", "1/m^3", 1), phi = make("volume_fraction", "1", 1),
-          rho = make("density", "kg/m^3", 1), vel = make("velocity", "m/s", 3),
-          kin = make("kinetic_stress", "Pa", 9), con = make("contact_stress", "Pa", 9),
-          tot = make("stress", "Pa", 9), coord = make("coordination_number", "1", 1),
-          fab = make("fabric", "1", 9);
+          rho = make("density", "kg/m^3", 1), vel = make("velocity", "m/s", 3), kin = make("kinetic_stress", "Pa", 9),
+          con = make("contact_stress", "Pa", 9), tot = make("stress", "Pa", 9),
+          coord = make("coordination_number", "1", 1), fab = make("fabric", "1", 9);
     out.cell_volume.resize(n);
     const double samples = samples_ > 0 ? double(samples_) : 1.0;
     for (std::size_t i0 = 0; i0 < out.shape[0]; ++i0)
@@ -73,7 +72,7 @@ Fields CoarseGrainer::fields() const {
                         for (int q = 0; q < 3; ++q) fab.values[9 * c + 3 * p + q] = f[p][q] * inv;
                 }
             }
-    out.fields = {std::move(nd), std::move(phi), std::move(rho), std::move(vel),
+    out.fields = {std::move(nd),  std::move(phi), std::move(rho), std::move(vel),
                   std::move(kin), std::move(con), std::move(tot)};
     if (options_.fabric) {
         out.fields.push_back(std::move(coord));

@@ -22,8 +22,8 @@ GridSpec GridSpec::cartesian(const Vec3& lo, const Vec3& hi, std::array<std::siz
     return s;
 }
 
-GridSpec GridSpec::cylindrical(const Vec3& origin, const Vec3& axis, const Vec3& reference,
-                               GridAxis r, GridAxis theta, GridAxis z) {
+GridSpec GridSpec::cylindrical(const Vec3& origin, const Vec3& axis, const Vec3& reference, GridAxis r, GridAxis theta,
+                               GridAxis z) {
     GridSpec s;
     s.system = CoordinateSystem::cylindrical;
     s.origin = origin;
@@ -33,8 +33,8 @@ GridSpec GridSpec::cylindrical(const Vec3& origin, const Vec3& axis, const Vec3&
     return s;
 }
 
-GridSpec GridSpec::helical(const Vec3& origin, const Vec3& axis, const Vec3& reference, double pitch,
-                           GridAxis r, GridAxis zeta, GridAxis phi) {
+GridSpec GridSpec::helical(const Vec3& origin, const Vec3& axis, const Vec3& reference, double pitch, GridAxis r,
+                           GridAxis zeta, GridAxis phi) {
     GridSpec s = cylindrical(origin, axis, reference, r, zeta, phi);
     s.system = CoordinateSystem::helical;
     s.pitch = pitch;

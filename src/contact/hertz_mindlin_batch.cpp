@@ -25,8 +25,8 @@ void evaluate_hertz_mindlin_batch(HertzMindlinBatch& b, int n, const HertzMindli
         // Each lane is the composed law's evaluation of one contact (the same inline code as the
         // scalar pair loop); the select form of its Coulomb cap lets the loop vectorise.
         ContactState cs;
-        const double inv_min_radius =
-            set_pair_geometry(cs, Vec3{b.dx[k], b.dy[k], b.dz[k]}, b.dist2[k], b.ri[k], b.rj[k], b.inv_mass_sum[k]);
+        const double inv_min_radius = set_pair_geometry(cs, Vec3{b.dx[k], b.dy[k], b.dz[k]}, b.dist2[k], b.ri[k],
+                                                        b.rj[k], b.inv_mass_sum[k]);
         cs.relative_velocity = Vec3{b.vx[k], b.vy[k], b.vz[k]};
         cs.omega_i = Vec3{b.wix[k], b.wiy[k], b.wiz[k]};
         cs.omega_j = Vec3{b.wjx[k], b.wjy[k], b.wjz[k]};

@@ -3,8 +3,14 @@
 namespace screwdem::contact {
 
 void ContactHistory::prepare(std::size_t entries, bool need_tangential, bool need_rolling) {
-    if (need_tangential) tangential.resize(entries); else std::vector<Vec3>().swap(tangential);
-    if (need_rolling) rolling.resize(entries); else std::vector<Vec3>().swap(rolling);
+    if (need_tangential)
+        tangential.resize(entries);
+    else
+        std::vector<Vec3>().swap(tangential);
+    if (need_rolling)
+        rolling.resize(entries);
+    else
+        std::vector<Vec3>().swap(rolling);
 }
 
 void ContactHistory::transfer(const neighbour::HistoryRemap& remap) {
@@ -41,7 +47,8 @@ ContactHistory ContactHistory::of_records(const std::vector<double>& values, std
     for (std::size_t k = 0; k < records; ++k) {
         const double* v = &values[per * k];
         if (need_tangential) h.tangential[k] = {v[0], v[1], v[2]};
-        if (need_rolling) h.rolling[k] = {v[3 * need_tangential], v[3 * need_tangential + 1], v[3 * need_tangential + 2]};
+        if (need_rolling)
+            h.rolling[k] = {v[3 * need_tangential], v[3 * need_tangential + 1], v[3 * need_tangential + 2]};
     }
     return h;
 }

@@ -35,15 +35,15 @@ std::string join_names(const std::vector<Material>& m) {
 InteractionTable::InteractionTable(const std::vector<Material>& materials, const std::vector<Interaction>& interactions,
                                    const std::vector<std::string>& particle_materials,
                                    const std::vector<std::string>& wall_materials, const std::string& source_file)
-    : n_(static_cast<std::uint32_t>(materials.size())), table_(materials.size() * materials.size()),
+    : n_(static_cast<std::uint32_t>(materials.size())),
+      table_(materials.size() * materials.size()),
       materials_(materials) {
     for (const auto& in : interactions) {
         const std::uint32_t a = index_of(in.a, in.where);
         const std::uint32_t b = index_of(in.b, in.where);
         PairCoefficients& c = table_[a * n_ + b];
         if (c.defined)
-            throw InputError(in.where, "interactions",
-                             "the pair ('" + in.a + "', '" + in.b + "') is defined twice",
+            throw InputError(in.where, "interactions", "the pair ('" + in.a + "', '" + in.b + "') is defined twice",
                              "keep one [[interactions]] block per material pair (order of a, b is irrelevant)");
         const auto& ma = materials[a];
         const auto& mb = materials[b];
@@ -73,8 +73,7 @@ InteractionTable::InteractionTable(const std::vector<Material>& materials, const
     const bool all = particle_materials.empty() && wall_materials.empty();
     for (std::uint32_t a = 0; a < n_; ++a)
         for (std::uint32_t b = a; b < n_; ++b) {
-            const bool meet = all || (is_particle[a] && (is_particle[b] || is_wall[b])) ||
-                              (is_particle[b] && is_wall[a]);
+            const bool meet = all || (is_particle[a] && (is_particle[b] || is_wall[b])) || (is_particle[b] && is_wall[a]);
             if (!meet || table_[a * n_ + b].defined) continue;
             SourceLocation where = materials[b].where;
             if (where.file.empty()) where.file = source_file;
@@ -121,11 +120,9 @@ double rayleigh_time(const Material& m, double radius) {
     return pi * radius * std::sqrt(m.density / G) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
-double hertz_contact_time(double effective_mass, double effective_radius, double youngs_eff,
-                          double impact_speed) {
-    return 2.868266 * std::pow(effective_mass * effective_mass /
-                                (effective_radius * youngs_eff * youngs_eff * impact_speed),
-                            0.2);
+double hertz_contact_time(double effective_mass, double effective_radius, double youngs_eff, double impact_speed) {
+    return 2.868266 *
+           std::pow(effective_mass * effective_mass / (effective_radius * youngs_eff * youngs_eff * impact_speed), 0.2);
 }
 
 double linear_contact_time(double effective_mass, double normal_stiffness, double restitution) {
@@ -133,8 +130,7 @@ double linear_contact_time(double effective_mass, double normal_stiffness, doubl
     return std::sqrt(effective_mass / normal_stiffness) * std::sqrt(l * l + pi * pi);
 }
 
-double hertz_max_overlap(double effective_mass, double effective_radius, double youngs_eff,
-                         double impact_speed) {
+double hertz_max_overlap(double effective_mass, double effective_radius, double youngs_eff, double impact_speed) {
     return std::pow(15.0 * effective_mass * impact_speed * impact_speed /
                         (16.0 * youngs_eff * std::sqrt(effective_radius)),
                     0.4);

@@ -4,8 +4,7 @@
 
 namespace screwdem::contact {
 
-std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box,
-                                           double reach) {
+std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box, double reach) {
     std::vector<std::uint32_t> out;
     const std::size_t n = store.size();
     for (std::size_t i = 0; i < n; ++i) {
@@ -13,8 +12,7 @@ std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store
         const Vec3& x = store.position[i];
         bool near = false;
         for (int a = 0; a < 3 && !near; ++a)
-            if (box.boundary[a] == domain::Boundary::walls)
-                near = x[a] - box.lo[a] < r || box.hi[a] - x[a] < r;
+            if (box.boundary[a] == domain::Boundary::walls) near = x[a] - box.lo[a] < r || box.hi[a] - x[a] < r;
         if (near) out.push_back(static_cast<std::uint32_t>(i));
     }
     return out;

@@ -17,8 +17,7 @@
 namespace screwdem::geometry {
 namespace {
 
-[[noreturn]] void bad(const std::string& part, const std::string& key, const std::string& what,
-                      const std::string& fix) {
+[[noreturn]] void bad(const std::string& part, const std::string& key, const std::string& what, const std::string& fix) {
     throw InputError(SourceLocation{part}, key, what, fix);
 }
 
@@ -71,7 +70,7 @@ void add_quad(TriangleMesh& m, const Quad& q) {
 std::vector<std::array<double, 2>> opening_loop(const HopperParams& h) {
     std::vector<std::array<double, 2>> loop;
     if (h.shape == HopperShape::conical) {
-        for (int k = 0; k < h.segments; ++k) {  // half-segment offset: no vertex on the y = 0 line,
+        for (int k = 0; k < h.segments; ++k) {                   // half-segment offset: no vertex on the y = 0 line,
             const double a = 2.0 * pi * (k + 0.5) / h.segments;  // where the barrel has its top vertices
             loop.push_back({h.x_center + h.bottom_radius * std::cos(a), h.bottom_radius * std::sin(a)});
         }
@@ -104,8 +103,7 @@ void check_hopper(const HopperParams& h) {
     if (h.shape == HopperShape::wedge && !(h.bottom_width > 0 && h.bottom_width < 2.0 * R && h.bottom_length > 0))
         bad(P, "bottom_width", "wedge opening needs 0 < bottom_width < 2 barrel_radius and bottom_length > 0",
             "give the opening's axial length and width in m");
-    if (!(h.neck_height > 0 && h.height > 0))
-        bad(P, "height", "height and neck_height must be > 0", "give them in m");
+    if (!(h.neck_height > 0 && h.height > 0)) bad(P, "height", "height and neck_height must be > 0", "give them in m");
     if (!(h.wall_angle >= 0 && h.wall_angle < 0.5 * pi))
         bad(P, "wall_angle", "must be in [0, π/2) rad", "inclination of the walls from the vertical, in rad");
     if (h.segments < 4 || h.height_segments < 1)
@@ -176,7 +174,7 @@ GeneratedMesh generate_barrel(const BarrelParams& b) {
         m.vertices.emplace_back(b.x0, 0.0, 0.0);
         m.vertices.emplace_back(x1, 0.0, 0.0);
         for (int k = 0; k < nphi; ++k) {
-            if (b.closed_start) m.triangles.push_back({c, id(0, k), id(0, k + 1)});                // +x
+            if (b.closed_start) m.triangles.push_back({c, id(0, k), id(0, k + 1)});              // +x
             if (b.closed_end) m.triangles.push_back({c + 1, id(na - 1, k + 1), id(na - 1, k)});  // -x
         }
     }
@@ -226,8 +224,9 @@ GeneratedMesh generate_hopper(const HopperParams& h) {
     g.mesh_volume = signed_volume(m);
     g.exact_volume = 0.0;
     const double top = half_w + h.height * std::tan(h.wall_angle);
-    g.chord_sagitta = h.shape == HopperShape::conical ? top * (1.0 - std::cos(pi / h.segments))
-                                                      : R * (1.0 - std::cos(0.5 * (pi - 2.0 * std::acos(half_w / R)) / h.segments));
+    g.chord_sagitta = h.shape == HopperShape::conical
+                          ? top * (1.0 - std::cos(pi / h.segments))
+                          : R * (1.0 - std::cos(0.5 * (pi - 2.0 * std::acos(half_w / R)) / h.segments));
     g.max_deviation = g.chord_sagitta;  // no exact-surface SDF for the hopper: analytic sagitta
     return g;
 }

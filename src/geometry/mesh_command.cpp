@@ -38,7 +38,8 @@ int parse_int(const std::string& s) {
         throw BadValue{"expected an integer, got '" + s + "'"};
     // Checked before narrowing: an int would wrap (segments = 4294967344 became 48).
     if (r.ec == std::errc::result_out_of_range || v < 0 || v > max_integer_parameter)
-        throw BadValue{"integer " + s + " is out of range: valid values are 0 to " + std::to_string(max_integer_parameter)};
+        throw BadValue{"integer " + s + " is out of range: valid values are 0 to " +
+                       std::to_string(max_integer_parameter)};
     return static_cast<int>(v);
 }
 bool parse_bool(const std::string& s) {
@@ -55,10 +56,12 @@ E parse_enum(const std::string& s, const std::vector<std::pair<std::string, E>>&
     }
     throw BadValue{"expected one of " + valid + ", got '" + s + "'"};
 }
-const std::vector<std::pair<std::string, HopperShape>> shapes{
-    {"none", HopperShape::none}, {"conical", HopperShape::conical}, {"wedge", HopperShape::wedge}};
-const std::vector<std::pair<std::string, SlotSide>> sides{
-    {"none", SlotSide::none}, {"top", SlotSide::top}, {"bottom", SlotSide::bottom}};
+const std::vector<std::pair<std::string, HopperShape>> shapes{{"none", HopperShape::none},
+                                                              {"conical", HopperShape::conical},
+                                                              {"wedge", HopperShape::wedge}};
+const std::vector<std::pair<std::string, SlotSide>> sides{{"none", SlotSide::none},
+                                                          {"top", SlotSide::top},
+                                                          {"bottom", SlotSide::bottom}};
 
 /// One settable key: its name, SI unit, default as text, meaning, and how to apply a value. The
 /// table of a part is the only list of its parameters: --help prints it, apply_settings checks
@@ -174,8 +177,8 @@ std::string mesh_parameter_help(const std::string& part) {
         wd = std::max(wd, k.default_value.size());
     }
     auto row = [&](const std::string& a, const std::string& b, const std::string& c, const std::string& d) {
-        std::string line = "  " + a + std::string(wn - a.size() + 2, ' ') + b + std::string(wu - b.size() + 2, ' ') + c +
-                           std::string(wd - c.size() + 2, ' ') + d + "\n";
+        std::string line = "  " + a + std::string(wn - a.size() + 2, ' ') + b + std::string(wu - b.size() + 2, ' ') +
+                           c + std::string(wd - c.size() + 2, ' ') + d + "\n";
         return line;
     };
     std::string out = "Parameters of `screwdem mesh " + part + "` (--set key=value, SI units):\n";
@@ -187,8 +190,8 @@ std::string mesh_parameter_help(const std::string& part) {
 namespace {
 
 /// Applies key=value settings to s; throws InputError (at `where`) naming the key and the fix.
-void apply_settings(Settings& s, const std::string& part,
-                    const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where) {
+void apply_settings(Settings& s, const std::string& part, const std::vector<std::pair<std::string, std::string>>& sets,
+                    const SourceLocation& where) {
     if (s.keys.empty())
         throw InputError(where, "part", "unknown mesh part '" + part + "'", "use one of screw, barrel, hopper");
     for (const auto& kv : sets) {

@@ -99,7 +99,8 @@ void check_stl_before_cgal(const std::string& path, const std::string& data) {
         std::memcpy(xyz, data.data() + 84 + 50 * f + 12, sizeof xyz);  // skip the stored normal
         for (float c : xyz)
             if (!std::isfinite(c))
-                fail(path, 0, "triangle " + std::to_string(f) + " of the binary STL has a non-finite coordinate (NaN or infinity)",
+                fail(path, 0,
+                     "triangle " + std::to_string(f) + " of the binary STL has a non-finite coordinate (NaN or infinity)",
                      "repair or export the mesh again");
     }
 }
@@ -118,22 +119,27 @@ TriangleMesh scan_ascii_stl(const std::string& path, const std::string& name) {
         std::istringstream ls(line);
         std::string word;
         if (!(ls >> word)) continue;
-        if (word == "solid") seen_solid = true;
-        else if (word == "endsolid") seen_end = true;
+        if (word == "solid")
+            seen_solid = true;
+        else if (word == "endsolid")
+            seen_end = true;
         else if (word == "facet") {
-            if (in_facet) fail(path, lineno, "STL facet opened inside the facet of line " + std::to_string(facet_line),
-                               "each facet must end with 'endfacet'");
+            if (in_facet)
+                fail(path, lineno, "STL facet opened inside the facet of line " + std::to_string(facet_line),
+                     "each facet must end with 'endfacet'");
             in_facet = true;
             facet_line = lineno;
-        } else if (word == "endfacet") in_facet = false;
+        } else if (word == "endfacet")
+            in_facet = false;
         else if (word == "vertex") {
             double x, y, z;
             if (!(ls >> x >> y >> z)) fail(path, lineno, "malformed STL vertex line", "expected 'vertex x y z'");
             corners.emplace_back(x, y, z);
             ++in_loop;
         } else if (word == "endloop") {
-            if (in_loop != 3) fail(path, lineno, "STL facet with " + std::to_string(in_loop) + " vertices",
-                                   "each facet's outer loop must have exactly 3 vertices");
+            if (in_loop != 3)
+                fail(path, lineno, "STL facet with " + std::to_string(in_loop) + " vertices",
+                     "each facet's outer loop must have exactly 3 vertices");
             in_loop = 0;
         } else if (!seen_solid) {
             fail(path, lineno, "not an STL file (neither binary nor starting with 'solid')");
@@ -141,10 +147,12 @@ TriangleMesh scan_ascii_stl(const std::string& path, const std::string& name) {
     }
     if (!seen_solid) fail(path, 0, "empty or truncated STL file");
     if (in_facet || in_loop != 0)
-        fail(path, lineno, "truncated ASCII STL: the file ends inside the facet that begins at line " + std::to_string(facet_line),
+        fail(path, lineno,
+             "truncated ASCII STL: the file ends inside the facet that begins at line " + std::to_string(facet_line),
              "copy or export the mesh file again");
     if (!seen_end)
-        fail(path, lineno, "truncated ASCII STL: no 'endsolid' line after the last facet", "copy or export the mesh file again");
+        fail(path, lineno, "truncated ASCII STL: no 'endsolid' line after the last facet",
+             "copy or export the mesh file again");
     return from_soup(corners, name);
 }
 
@@ -226,7 +234,7 @@ TriangleMesh scan_obj(const std::string& path, const std::string& name) {
         } else if (tok[0] == "f") {
             std::vector<std::uint32_t> poly;
             for (std::size_t j = 1; j < tok.size(); ++j) {
-                long i = to_long(tok[j], path, lineno);  // "i", "i/t", "i//n", "i/t/n"
+                long i = to_long(tok[j], path, lineno);                    // "i", "i/t", "i//n", "i/t/n"
                 if (i < 0) i += static_cast<long>(m.vertices.size()) + 1;  // negative = relative
                 if (i <= 0) fail(path, lineno, "invalid OBJ vertex index '" + tok[j] + "'");
                 poly.push_back(static_cast<std::uint32_t>(i - 1));
@@ -266,12 +274,14 @@ TriangleMesh triangulate(const PolygonSoup& soup, const std::string& name) {
 /// A wall needs at least one triangle and finite corners.
 void require_usable(const TriangleMesh& m, const std::string& path) {
     if (m.triangles.empty())
-        fail(path, 0, "the mesh file holds no triangles", "export the wall surface again (a wall needs at least one triangle)");
+        fail(path, 0, "the mesh file holds no triangles",
+             "export the wall surface again (a wall needs at least one triangle)");
     for (const auto& t : m.triangles)
         for (std::uint32_t i : t)
-            if (i < m.vertices.size() && !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) &&
-                                           std::isfinite(m.vertices[i].z)))
-                fail(path, 0, "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
+            if (i < m.vertices.size() &&
+                !(std::isfinite(m.vertices[i].x) && std::isfinite(m.vertices[i].y) && std::isfinite(m.vertices[i].z)))
+                fail(path, 0,
+                     "vertex " + std::to_string(i) + " of the mesh has a non-finite coordinate (NaN or infinity)",
                      "repair or export the mesh again");
 }
 
@@ -335,9 +345,11 @@ TriangleMesh read_mesh(const std::string& path) {
         }
         if (!fault.empty()) fail(path, 0, fault, "fix the exporter's output or export the mesh again");
         fail(path, 0, "not a readable mesh file (" + cgal_reader_name(format) + " refused it)",
-             format == MeshFormat::ply ? "write the mesh as PLY with 'vertex' x, y, z and 'face' vertex_indices, or as STL, OFF or OBJ"
-             : format == MeshFormat::obj ? "keep only v, vt, vn, f, o, g, s, usemtl and mtllib lines, or export as STL, OFF or PLY"
-                                         : "export the mesh again (or as PLY)");
+             format == MeshFormat::ply
+                 ? "write the mesh as PLY with 'vertex' x, y, z and 'face' vertex_indices, or as STL, OFF or OBJ"
+             : format == MeshFormat::obj
+                 ? "keep only v, vt, vn, f, o, g, s, usemtl and mtllib lines, or export as STL, OFF or PLY"
+                 : "export the mesh again (or as PLY)");
     }
     // STL vertex copies: CGAL's reader merged them (a std::map on the exact point, -0 = +0).
     TriangleMesh m = triangulate(soup, name);

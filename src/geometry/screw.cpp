@@ -48,8 +48,8 @@ TriangleMesh shaft_mesh(const ScrewParams& p) {
     m.vertices.emplace_back(p.x0, 0.0, 0.0);
     m.vertices.emplace_back(p.x0 + p.shaft_length, 0.0, 0.0);
     for (int k = 0; k < ns; ++k) {
-        m.triangles.push_back({c0, id(0, k + 1), id(0, k)});           // normal -x
-        m.triangles.push_back({c0 + 1, id(na, k), id(na, k + 1)});     // normal +x
+        m.triangles.push_back({c0, id(0, k + 1), id(0, k)});        // normal -x
+        m.triangles.push_back({c0 + 1, id(na, k), id(na, k + 1)});  // normal +x
     }
     return m;
 }
@@ -102,23 +102,27 @@ void check_screw(const ScrewParams& p) {
     if (!(p.flight_radius > p.shaft_radius))
         bad("flight_radius", "must exceed shaft_radius", "the flight reaches from the shaft to R_f > R_s");
     if (!(p.shaft_length > 0)) bad("shaft_length", "must be > 0", "give the shaft length in m");
-    if (!(p.pitch > 0) || p.pitch_end < 0) bad("pitch", "pitch and pitch_end must be > 0", "pitch_end = 0 means constant");
+    if (!(p.pitch > 0) || p.pitch_end < 0)
+        bad("pitch", "pitch and pitch_end must be > 0", "pitch_end = 0 means constant");
     if (!(p.turns > 0)) bad("turns", "must be > 0", "flight length in turns, e.g. 3");
     if (p.starts != 1 && p.starts != 2) bad("starts", "must be 1 or 2", "single or double start flight");
     const double p_min = std::min(p.pitch, end_pitch(p));
     if (!(p.flight_thickness > 0 && p.flight_thickness < p_min / p.starts))
-        bad("flight_thickness", "must be > 0 and below the smallest pitch / starts (" +
-                std::to_string(p_min / p.starts) + " m), or neighbouring flight turns overlap",
+        bad("flight_thickness",
+            "must be > 0 and below the smallest pitch / starts (" + std::to_string(p_min / p.starts) +
+                " m), or neighbouring flight turns overlap",
             "reduce flight_thickness (measured along the axis) or increase the pitch");
     const double x_lo = flight_centre_x(p, 0.0) - 0.5 * p.flight_thickness;
     const double x_hi = flight_centre_x(p, 2.0 * pi * p.turns) + 0.5 * p.flight_thickness;
     if (!(x_lo > p.x0 && x_hi < p.x0 + p.shaft_length))
-        bad("flight_start", "the flight spans x = [" + std::to_string(x_lo) + ", " + std::to_string(x_hi) +
+        bad("flight_start",
+            "the flight spans x = [" + std::to_string(x_lo) + ", " + std::to_string(x_hi) +
                 "] m, not strictly inside the shaft [" + std::to_string(p.x0) + ", " +
                 std::to_string(p.x0 + p.shaft_length) + "] m",
             "increase shaft_length or flight_start, or reduce turns/pitch");
     if (p.segments_per_turn < 8 || p.radial_segments < 1 || p.shaft_segments < 8 || p.shaft_axial_segments < 1)
-        bad("segments_per_turn", "resolution too low", "use segments_per_turn >= 8, radial_segments >= 1, "
+        bad("segments_per_turn", "resolution too low",
+            "use segments_per_turn >= 8, radial_segments >= 1, "
             "shaft_segments >= 8, shaft_axial_segments >= 1");
 }
 

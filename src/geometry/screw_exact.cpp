@@ -74,11 +74,17 @@ double min_d2(const ScrewParams& p, int s, const Cyl& c, double a_lo, double a_h
         double f1 = d2_rect(p, s, c, m1, a_lo, a_hi), f2 = d2_rect(p, s, c, m2, a_lo, a_hi);
         for (int it = 0; it < 45; ++it) {
             if (f1 < f2) {
-                gb = m2; m2 = m1; f2 = f1;
-                m1 = gb - gr * (gb - ga); f1 = d2_rect(p, s, c, m1, a_lo, a_hi);
+                gb = m2;
+                m2 = m1;
+                f2 = f1;
+                m1 = gb - gr * (gb - ga);
+                f1 = d2_rect(p, s, c, m1, a_lo, a_hi);
             } else {
-                ga = m1; m1 = m2; f1 = f2;
-                m2 = ga + gr * (gb - ga); f2 = d2_rect(p, s, c, m2, a_lo, a_hi);
+                ga = m1;
+                m1 = m2;
+                f1 = f2;
+                m2 = ga + gr * (gb - ga);
+                f2 = d2_rect(p, s, c, m2, a_lo, a_hi);
             }
         }
         best2 = std::min({best2, f1, f2});

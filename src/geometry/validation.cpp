@@ -36,8 +36,7 @@ struct DisjointSets {
 double signed_volume(const TriangleMesh& m) {
     // Divergence theorem: V = Σ_f (v0 · (v1 × v2)) / 6 over outward-oriented faces.
     double v = 0.0;
-    for (const auto& t : m.triangles)
-        v += dot(m.vertices[t[0]], cross(m.vertices[t[1]], m.vertices[t[2]]));
+    for (const auto& t : m.triangles) v += dot(m.vertices[t[0]], cross(m.vertices[t[1]], m.vertices[t[2]]));
     return v / 6.0;
 }
 
@@ -57,7 +56,11 @@ bool repeats_vertex(const std::array<std::uint32_t, 3>& t) { return t[0] == t[1]
 DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOptions& opt, ValidationReport& r) {
     const std::size_t nv = m.vertices.size();
     // Per undirected edge: number of uses and the net direction (+1 for a→b with a<b, -1 reverse).
-    struct EdgeUse { std::uint32_t count = 0; int net = 0; std::uint32_t first_face = 0; };
+    struct EdgeUse {
+        std::uint32_t count = 0;
+        int net = 0;
+        std::uint32_t first_face = 0;
+    };
     std::unordered_map<std::uint64_t, EdgeUse> edges;
     edges.reserve(3 * m.triangles.size());
     std::vector<std::array<std::uint32_t, 3>> sorted_faces;
@@ -81,8 +84,10 @@ DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOption
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t u = t[k], w = t[(k + 1) % 3];
             EdgeUse& e = edges[edge_key(u, w)];
-            if (e.count == 0) e.first_face = f;
-            else sets.unite(f, e.first_face);
+            if (e.count == 0)
+                e.first_face = f;
+            else
+                sets.unite(f, e.first_face);
             ++e.count;
             e.net += u < w ? 1 : -1;
         }
@@ -91,9 +96,12 @@ DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOption
         sorted_faces.push_back(s);
     }
     for (const auto& [key, e] : edges) {
-        if (e.count == 1) ++r.boundary_edges;
-        else if (e.count > 2) ++r.non_manifold_edges;
-        else if (e.net != 0) ++r.inconsistent_edges;  // both faces run the edge the same way
+        if (e.count == 1)
+            ++r.boundary_edges;
+        else if (e.count > 2)
+            ++r.non_manifold_edges;
+        else if (e.net != 0)
+            ++r.inconsistent_edges;  // both faces run the edge the same way
     }
     std::sort(sorted_faces.begin(), sorted_faces.end());
     for (std::size_t i = 1; i < sorted_faces.size(); ++i)
@@ -162,23 +170,27 @@ ValidationReport require_valid_mesh(const TriangleMesh& mesh, const std::string&
     std::string fix;
     if (closed_kind && !r.closed()) {
         what = "mesh is not closed: ";
-        fix = "close the surface (cap open ends, fill holes, e.g. in MeshLab: Filters > Remeshing > Close Holes) "
-              "or declare this wall an open surface in the case file";
-    } else if (r.inconsistent_edges > 0 || r.degenerate_faces > 0 || r.duplicate_faces > 0 ||
-               r.invalid_indices > 0 || (closed_kind && r.self_intersecting_pairs > 0)) {
+        fix =
+            "close the surface (cap open ends, fill holes, e.g. in MeshLab: Filters > Remeshing > Close Holes) "
+            "or declare this wall an open surface in the case file";
+    } else if (r.inconsistent_edges > 0 || r.degenerate_faces > 0 || r.duplicate_faces > 0 || r.invalid_indices > 0 ||
+               (closed_kind && r.self_intersecting_pairs > 0)) {
         what = "mesh is invalid: ";
-        fix = "re-export the mesh from CAD, or repair it (MeshLab: Filters > Cleaning and Repairing: remove "
-              "duplicate/zero-area faces, re-orient all faces coherently; separate or unite intersecting bodies)";
+        fix =
+            "re-export the mesh from CAD, or repair it (MeshLab: Filters > Cleaning and Repairing: remove "
+            "duplicate/zero-area faces, re-orient all faces coherently; separate or unite intersecting bodies)";
     } else if (kind == MeshKind::solid && r.signed_volume <= 0.0) {
         what = "closed solid has inward-pointing normals (signed volume " + std::to_string(r.signed_volume) + " m^3): ";
-        fix = "flip all faces (MeshLab: Filters > Normals > Invert Faces Orientation), or declare the wall a "
-              "container if the particles are inside it";
+        fix =
+            "flip all faces (MeshLab: Filters > Normals > Invert Faces Orientation), or declare the wall a "
+            "container if the particles are inside it";
         r.problems.push_back("normals point into the solid");
     } else if (kind == MeshKind::container && r.signed_volume >= 0.0) {
         what = "closed container has outward-pointing normals (signed volume " + std::to_string(r.signed_volume) +
                " m^3): ";
-        fix = "flip all faces so they point into the particle space (MeshLab: Filters > Normals > Invert Faces "
-              "Orientation), or declare the wall a solid if the particles are outside it";
+        fix =
+            "flip all faces so they point into the particle space (MeshLab: Filters > Normals > Invert Faces "
+            "Orientation), or declare the wall a solid if the particles are outside it";
         r.problems.push_back("normals point away from the particles inside");
     } else {
         return r;

@@ -15,7 +15,8 @@ namespace {
 /// body(i) for every slot i < n, split over the threads from parallel_min_integration_particles on.
 template <class Body>
 void for_each_particle(std::ptrdiff_t n, Body body) {
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles))
+#pragma omp parallel for schedule(static) if (n >= \
+                                              static_cast <std::ptrdiff_t>(core::parallel_min_integration_particles))
     for (std::ptrdiff_t i = 0; i < n; ++i) body(i);
 }
 
@@ -68,10 +69,16 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
     const Vec3 dv_g = gravity * half_dt;
     double max_v2 = 0.0;  // max is independent of the order: same for every thread count
     int not_finite = 0;
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::ptrdiff_t>(core::parallel_min_integration_particles)) reduction(max : max_v2) reduction(| : not_finite)
+#pragma omp parallel for schedule(static) if (n >=                                                                    \
+                                              static_cast <std::ptrdiff_t>(core::parallel_min_integration_particles)) \
+    reduction(max                                                                                                     \
+              : max_v2) reduction(|                                                                                   \
+                                  : not_finite)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-        if constexpr (Gravity) v[i] += f[i] * (im[i] * half_dt) + dv_g;
-        else v[i] += f[i] * (im[i] * half_dt);
+        if constexpr (Gravity)
+            v[i] += f[i] * (im[i] * half_dt) + dv_g;
+        else
+            v[i] += f[i] * (im[i] * half_dt);
         if constexpr (Rotation) w[i] += t[i] * (ii[i] * half_dt);
         if constexpr (Clear) {  // used: the next force evaluation starts from zero
             f[i] = Vec3{};
@@ -91,8 +98,9 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
 template <bool Drift, bool Clear = false>
 double fused_dispatch(particles::ParticleStore& p, double half_dt, double dt, const Vec3& g, bool with_gravity,
                       bool with_rotation) {
-    if (with_gravity) return with_rotation ? fused<true, true, Drift, Clear>(p, half_dt, dt, g)
-                                           : fused<true, false, Drift, Clear>(p, half_dt, dt, g);
+    if (with_gravity)
+        return with_rotation ? fused<true, true, Drift, Clear>(p, half_dt, dt, g)
+                             : fused<true, false, Drift, Clear>(p, half_dt, dt, g);
     return with_rotation ? fused<false, true, Drift, Clear>(p, half_dt, dt, g)
                          : fused<false, false, Drift, Clear>(p, half_dt, dt, g);
 }

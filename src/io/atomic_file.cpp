@@ -19,7 +19,8 @@ namespace {
 /// "<what> '<path>': no space left on device" (strerror with a lower-case first letter).
 [[noreturn]] void fail(const std::string& what, const std::string& path) {
     std::string e = std::strerror(errno);
-    if (!e.empty() && e[0] >= 'A' && e[0] <= 'Z' && !(e.size() > 1 && e[1] >= 'A' && e[1] <= 'Z')) e[0] = static_cast<char>(e[0] - 'A' + 'a');
+    if (!e.empty() && e[0] >= 'A' && e[0] <= 'Z' && !(e.size() > 1 && e[1] >= 'A' && e[1] <= 'Z'))
+        e[0] = static_cast<char>(e[0] - 'A' + 'a');
     throw OutputError(what + " '" + path + "': " + e);
 }
 
@@ -94,7 +95,8 @@ std::string read_whole_file(const std::string& path) {
         bytes.resize(static_cast<std::size_t>(size));
         in.seekg(0);
         in.read(bytes.data(), size);
-        if (in.gcount() != size) throw InputError({path, 0, 0}, "", "read error (file shorter than its size)", "check the file system");
+        if (in.gcount() != size)
+            throw InputError({path, 0, 0}, "", "read error (file shorter than its size)", "check the file system");
     } else {
         std::ostringstream ss;  // size unknown (a pipe or special file): read to the end
         in.clear();

@@ -81,10 +81,13 @@ XdmfGrid contact_grid(const std::string& group, std::size_t n) {
     grid.name = "contacts";
     grid.points = n;
     grid.geometry_path = c + "/point";
-    grid.arrays = {{"force", c + "/force", 3, "Float", 8, false},     {"branch", c + "/branch", 3, "Float", 8, false},
+    grid.arrays = {{"force", c + "/force", 3, "Float", 8, false},
+                   {"branch", c + "/branch", 3, "Float", 8, false},
                    {"branch_j", c + "/branch_j", 3, "Float", 8, false},
-                   {"overlap", c + "/overlap", 1, "Float", 8, false}, {"id_i", c + "/id_i", 1, "UInt", 8, false},
-                   {"id_j", c + "/id_j", 1, "Int", 8, false},         {"wall", c + "/wall", 1, "Int", 8, false}};
+                   {"overlap", c + "/overlap", 1, "Float", 8, false},
+                   {"id_i", c + "/id_i", 1, "UInt", 8, false},
+                   {"id_j", c + "/id_j", 1, "Int", 8, false},
+                   {"wall", c + "/wall", 1, "Int", 8, false}};
     return grid;
 }
 

@@ -42,8 +42,8 @@ bool blank_or_comment(const std::string& line) {
 }
 
 enum Column { x, y, z, radius, diameter, vx, vy, vz, wx, wy, wz, density, material, id, n_columns };
-constexpr const char* column_names[n_columns] = {"x",  "y",  "z",  "radius",  "diameter", "vx",       "vy",
-                                                 "vz", "wx", "wy", "wz", "density", "material", "id"};
+constexpr const char* column_names[n_columns] = {"x",  "y",  "z",  "radius", "diameter", "vx",       "vy",
+                                                 "vz", "wx", "wy", "wz",     "density",  "material", "id"};
 
 std::string known_columns() {
     std::string s;
@@ -85,7 +85,8 @@ Header read_header(LineReader& in, const std::string& path) {
         break;
     }
     h.line = in.line_number();
-    if (h.slot.empty()) throw InputError({path, h.line, 0}, "", "CSV file has no header line", "first line: x,y,z,radius,...");
+    if (h.slot.empty())
+        throw InputError({path, h.line, 0}, "", "CSV file has no header line", "first line: x,y,z,radius,...");
     for (int k : {x, y, z})
         if (h.where[k] < 0)
             throw InputError({path, h.line, 0}, "", std::string("CSV header lacks column '") + column_names[k] + "'",
@@ -96,8 +97,8 @@ Header read_header(LineReader& in, const std::string& path) {
 }
 
 /// The values of one data line into `value` (by column) and the integer columns into `p`.
-void read_fields(const std::vector<Field>& fields, const Header& h, const SourceLocation& at, std::vector<double>& value,
-                 ImportedParticle& p) {
+void read_fields(const std::vector<Field>& fields, const Header& h, const SourceLocation& at,
+                 std::vector<double>& value, ImportedParticle& p) {
     for (std::size_t i = 0; i < fields.size(); ++i) {
         const Field& f = fields[i];
         const int k = h.slot[i];
@@ -109,8 +110,10 @@ void read_fields(const std::vector<Field>& fields, const Header& h, const Source
             if (r.ec != std::errc() || r.ptr != e || (k == material && u > 0xffffffffu))
                 throw InputError({at.file, at.line, f.column}, column_names[k],
                                  "'" + f.text + "' is not a non-negative integer");
-            if (k == id) p.id = u;
-            else p.type = static_cast<std::uint32_t>(u);
+            if (k == id)
+                p.id = u;
+            else
+                p.type = static_cast<std::uint32_t>(u);
             continue;
         }
         double v = 0;
@@ -154,7 +157,8 @@ ImportedParticles read_particle_csv(const std::string& path) {
         }
         p.radius = where[radius] >= 0 ? value[radius] : 0.5 * value[diameter];
         if (!(p.radius > 0))
-            throw InputError({path, in.line_number(), fields[static_cast<std::size_t>(std::max(where[radius], where[diameter]))].column},
+            throw InputError({path, in.line_number(),
+                              fields[static_cast<std::size_t>(std::max(where[radius], where[diameter]))].column},
                              "", "radius must be positive");
         if (out.has_density) {
             p.density = value[density];

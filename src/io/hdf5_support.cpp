@@ -14,7 +14,6 @@ void write_simple(hid_t obj, const std::string& name, hid_t type, hid_t space, c
     check(H5Awrite(attr.get(), type, data), "write attribute " + name);
 }
 
-
 /// Overwrites an existing scalar attribute of the same type class in place (no delete/create, so
 /// the object header keeps its layout: commit counters are rewritten by a single header write).
 bool overwrite_scalar(hid_t obj, const std::string& name, hid_t type, const void* value) {

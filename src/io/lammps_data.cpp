@@ -57,13 +57,18 @@ public:
             if (tok.empty()) continue;
             if (is_section_line(tok)) {
                 section = tok[0];
-                if (section == "Atoms") start_atoms(line);
-                else if (section == "Velocities") start_velocities();
+                if (section == "Atoms")
+                    start_atoms(line);
+                else if (section == "Velocities")
+                    start_velocities();
                 continue;
             }
-            if (section.empty()) header_line(tok);
-            else if (section == "Atoms") atom_line(tok);
-            else if (section == "Velocities") velocity_line(tok);
+            if (section.empty())
+                header_line(tok);
+            else if (section == "Atoms")
+                atom_line(tok);
+            else if (section == "Velocities")
+                velocity_line(tok);
             // Lines of other sections (Masses, Bonds, ...) are skipped.
         }
         finish();
@@ -138,7 +143,8 @@ private:
             if (!parse_number(t[4 + a], p.position[a])) fail("bad coordinate '" + t[4 + a] + "'");
         if (t.size() == 10)
             for (int a = 0; a < 3; ++a)
-                if (!parse_number(t[7 + a], p.image[static_cast<std::size_t>(a)])) fail("bad image flag '" + t[7 + a] + "'");
+                if (!parse_number(t[7 + a], p.image[static_cast<std::size_t>(a)]))
+                    fail("bad image flag '" + t[7 + a] + "'");
         p.radius = 0.5 * d;
         out_.particles.push_back(p);
     }

@@ -28,7 +28,7 @@ h5::Handle make_fapl(bool kill_safe) {
     cfg.version = H5AC__CURR_CACHE_CONFIG_VERSION;
     h5::check(H5Pget_mdc_config(fapl.get(), &cfg), "get mdc config");
     cfg.evictions_enabled = false;
-    cfg.incr_mode = H5C_incr__off;         // required by the library when evictions are disabled
+    cfg.incr_mode = H5C_incr__off;  // required by the library when evictions are disabled
     cfg.flash_incr_mode = H5C_flash_incr__off;
     cfg.decr_mode = H5C_decr__off;
     h5::check(H5Pset_mdc_config(fapl.get(), &cfg), "set mdc config");
@@ -123,7 +123,8 @@ RunFile::RunFile(const std::string& folder, RunFileOptions options) : impl_(std:
     h5::write_attribute(m.file.get(), "format", std::string("screwdem run file"));
     h5::write_attribute(m.file.get(), "format_version", std::int64_t{1});
     m.snapshots_group = h5::Handle(H5Gcreate2(m.file.get(), "/snapshots", H5P_DEFAULT,
-                                              growing_group_gcpl(kill_safe).get(), H5P_DEFAULT), "create /snapshots");
+                                              growing_group_gcpl(kill_safe).get(), H5P_DEFAULT),
+                                   "create /snapshots");
     h5::write_attribute(m.snapshots_group.get(), "count", std::int64_t{0});
     m.series_group = h5::open_or_create_group(m.file.get(), "/timeseries");
     h5::write_attribute(m.series_group.get(), "rows", std::int64_t{0});
@@ -138,7 +139,8 @@ RunFile::RunFile(const std::string& folder, RunFileOptions options) : impl_(std:
     }
     for (const SeriesColumn& c : m.options.extra_series) {
         for (const Std& s : standard)
-            if (c.name == s.name) throw std::invalid_argument("RunFile: extra series '" + c.name + "' is a standard one");
+            if (c.name == s.name)
+                throw std::invalid_argument("RunFile: extra series '" + c.name + "' is a standard one");
         if (h5::exists(ts.get(), c.name)) throw std::invalid_argument("RunFile: extra series '" + c.name + "' twice");
         auto d = h5::AppendableDataset::create<double>(ts.get(), c.name, 0, chunk);
         h5::write_attribute(d.id(), "units", c.units);
@@ -205,14 +207,14 @@ void RunFile::append_sample(const TimeSample& s, std::span<const double> extras)
     Impl& m = *impl_;
     m.require_open();
     if (extras.size() != m.extra.size())
-        throw std::invalid_argument("RunFile::append_sample: " + std::to_string(extras.size()) +
-                                    " extra values for " + std::to_string(m.extra.size()) + " registered columns");
+        throw std::invalid_argument("RunFile::append_sample: " + std::to_string(extras.size()) + " extra values for " +
+                                    std::to_string(m.extra.size()) + " registered columns");
     m.ensure_space(0.0);
     const std::int64_t step = static_cast<std::int64_t>(s.step);
     const std::int64_t contacts = static_cast<std::int64_t>(s.contact_count);
     const std::int64_t present = static_cast<std::int64_t>(s.particles_present);
-    const void* row[] = {&s.time, &step, &s.kinetic_energy, &s.rotational_energy, &s.elastic_energy,
-                         &contacts, &s.max_overlap_ratio, &present};
+    const void* row[] = {&s.time,           &step,     &s.kinetic_energy,    &s.rotational_energy,
+                         &s.elastic_energy, &contacts, &s.max_overlap_ratio, &present};
     for (std::size_t i = 0; i < 8; ++i) m.series[i].append(row[i], 1);
     for (std::size_t i = 0; i < extras.size(); ++i) m.series[8 + i].append(&extras[i], 1);
     ++m.samples;
@@ -258,8 +260,8 @@ void RunFile::append_table_rows(const std::string& path, const std::vector<Serie
     m.commit(table.id(), "rows", static_cast<std::int64_t>(table.rows()));
 }
 
-void RunFile::write_dataset(const std::string& path, const std::vector<std::size_t>& dims,
-                            std::span<const double> data, const std::vector<Attribute>& attributes) {
+void RunFile::write_dataset(const std::string& path, const std::vector<std::size_t>& dims, std::span<const double> data,
+                            const std::vector<Attribute>& attributes) {
     Impl& m = *impl_;
     m.require_open();
     std::size_t n = 1;
@@ -312,7 +314,8 @@ void RunFile::add_mesh_frame(const std::string& name, double time, const std::ve
     h5::write_attribute(g.get(), "time", time);
     h5::Handle v = h5::write_dataset(g.get(), "vertices", {vertices.size(), 3}, as_doubles(vertices));
     h5::write_attribute(v.get(), "units", std::string("m"));
-    h5::write_dataset(g.get(), "triangles", {triangles.size(), 3}, reinterpret_cast<const std::uint32_t*>(triangles.data()));
+    h5::write_dataset(g.get(), "triangles", {triangles.size(), 3},
+                      reinterpret_cast<const std::uint32_t*>(triangles.data()));
     g.reset();
     v.reset();
     ++k;

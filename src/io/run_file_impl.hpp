@@ -41,10 +41,14 @@ struct Std {
     const char* units;
     bool integer;
 };
-inline constexpr Std standard[] = {
-    {"time", "s", false},           {"step", "1", true},           {"kinetic_energy", "J", false},
-    {"rotational_energy", "J", false}, {"elastic_energy", "J", false}, {"contact_count", "1", true},
-    {"max_overlap_ratio", "1", false}, {"particles_present", "1", true}};
+inline constexpr Std standard[] = {{"time", "s", false},
+                                   {"step", "1", true},
+                                   {"kinetic_energy", "J", false},
+                                   {"rotational_energy", "J", false},
+                                   {"elastic_energy", "J", false},
+                                   {"contact_count", "1", true},
+                                   {"max_overlap_ratio", "1", false},
+                                   {"particles_present", "1", true}};
 
 }  // namespace detail
 
@@ -77,7 +81,8 @@ struct RunFile::Impl {
         file = h5::Handle(H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, fapl.get()), "reopen " + h5_path);
         snapshots_group = h5::Handle(H5Gopen2(file.get(), "/snapshots", H5P_DEFAULT), "open /snapshots");
         series_group = h5::Handle(H5Gopen2(file.get(), "/timeseries", H5P_DEFAULT), "open /timeseries");
-        for (const detail::Std& s : detail::standard) series.push_back(h5::AppendableDataset::open(series_group.get(), s.name));
+        for (const detail::Std& s : detail::standard)
+            series.push_back(h5::AppendableDataset::open(series_group.get(), s.name));
         for (const SeriesColumn& c : extra) series.push_back(h5::AppendableDataset::open(series_group.get(), c.name));
         for (auto& [path, t] : tables) t.first = h5::AppendableDataset::open(file.get(), path);
         objects_since_open = 0;
@@ -120,8 +125,9 @@ struct RunFile::Impl {
             break;
         }
         throw InputError({h5_path}, "--restart",
-                         "run.h5 cannot be continued: " + path + " was left incomplete by a write that failed (disk full) "
-                         "or was killed, and can be neither opened nor removed",
+                         "run.h5 cannot be continued: " + path +
+                             " was left incomplete by a write that failed (disk full) "
+                             "or was killed, and can be neither opened nor removed",
                          "continue into another folder (--restart DIR --out NEW_DIR): the new run.h5 starts at the "
                          "checkpoint, the old one keeps everything before it");
     }
@@ -138,10 +144,12 @@ struct RunFile::Impl {
         struct statvfs fs_info;
         if (::statvfs(folder.c_str(), &fs_info) != 0) return;  // unknown: let the write report it
         const double free_bytes = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
-        const double margin = 65536.0 + 8.0 * static_cast<double>(options.chunk_rows) * static_cast<double>(series.size());
+        const double margin = 65536.0 +
+                              8.0 * static_cast<double>(options.chunk_rows) * static_cast<double>(series.size());
         if (free_bytes >= bytes + margin) return;
         char what[200];
-        std::snprintf(what, sizeof what, " (%.0f bytes free, the next write needs about %.0f)", free_bytes, bytes + margin);
+        std::snprintf(what, sizeof what, " (%.0f bytes free, the next write needs about %.0f)", free_bytes,
+                      bytes + margin);
         throw OutputError("cannot write '" + h5_path + "': no space left on device" + what);
     }
     void write_xdmf() {

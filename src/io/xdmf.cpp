@@ -54,12 +54,12 @@ std::string num(double d) {
     return buf;
 }
 
-void data_item(std::string& out, const std::string& indent, std::size_t rows, std::size_t cols,
-               const std::string& type, int precision, const std::string& h5_file, const std::string& path) {
-    out += indent + "<DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"" +
-           std::to_string(precision) + "\" Dimensions=\"" + std::to_string(rows) +
-           (cols > 1 ? std::string(" ").append(std::to_string(cols)) : std::string()) + "\">" + xml_escape(h5_file) + ":" +
-           xml_escape(path) + "</DataItem>\n";
+void data_item(std::string& out, const std::string& indent, std::size_t rows, std::size_t cols, const std::string& type,
+               int precision, const std::string& h5_file, const std::string& path) {
+    out += indent + "<DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"" + std::to_string(precision) +
+           "\" Dimensions=\"" + std::to_string(rows) +
+           (cols > 1 ? std::string(" ").append(std::to_string(cols)) : std::string()) + "\">" + xml_escape(h5_file) +
+           ":" + xml_escape(path) + "</DataItem>\n";
 }
 
 void grid_xml(std::string& out, const XdmfGrid& g, const std::string& h5_file) {
@@ -81,8 +81,7 @@ void grid_xml(std::string& out, const XdmfGrid& g, const std::string& h5_file) {
     for (const XdmfArray& a : g.arrays) {
         const std::size_t rows = a.on_cells ? g.cells : g.points;
         out += i4 + "<Attribute Name=\"" + xml_escape(a.name) + "\" AttributeType=\"" +
-               (a.components == 3 ? "Vector" : "Scalar") + "\" Center=\"" + (a.on_cells ? "Cell" : "Node") +
-               "\">\n";
+               (a.components == 3 ? "Vector" : "Scalar") + "\" Center=\"" + (a.on_cells ? "Cell" : "Node") + "\">\n";
         data_item(out, i5 + "", rows, a.components, a.number_type, a.precision, h5_file, a.h5_path);
         out += i4 + "</Attribute>\n";
     }

@@ -123,7 +123,9 @@ AccuracyTable parse_accuracy_table(const std::string& csv_text, const std::strin
                              "rewrite the table with tools/accuracy_cost --table");
         t.rows.push_back(r);
     }
-    if (col.empty()) throw InputError({source, 0, 0}, "", "the accuracy table is empty", "rewrite it with tools/accuracy_cost --table");
+    if (col.empty())
+        throw InputError({source, 0, 0}, "", "the accuracy table is empty",
+                         "rewrite it with tools/accuracy_cost --table");
     return t;
 }
 
@@ -169,8 +171,7 @@ std::optional<double> cost_ratio(const AccuracyTable& t, const std::string& knob
     return std::exp(log_sum / n);
 }
 
-std::optional<Suggestion> cheapest_within(const AccuracyTable& t, const std::string& knob, double target,
-                                          double current) {
+std::optional<Suggestion> cheapest_within(const AccuracyTable& t, const std::string& knob, double target, double current) {
     std::optional<Suggestion> best;
     const auto obs = t.observables(knob);
     for (double s : t.settings(knob)) {

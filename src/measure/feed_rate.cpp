@@ -16,9 +16,7 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 /// Index of the half-open bin (t0 + iΔ, t0 + (i+1)Δ] holding t, so that an event exactly at a bin
 /// edge belongs to the bin it closes — the same convention as the (t0, t1] of the mean.
-long bin_index(double t, double t0, double width) {
-    return static_cast<long>(std::ceil((t - t0) / width)) - 1;
-}
+long bin_index(double t, double t0, double width) { return static_cast<long>(std::ceil((t - t0) / width)) - 1; }
 
 std::string number_label(double v, const char* unit) {
     char buffer[64];
@@ -54,8 +52,8 @@ void fft(std::vector<std::complex<double>>& a) {
 }  // namespace
 
 /// Rates M_j / W of the n = ⌊(t1 − t0)/W⌋ windows tiling (t0, t1].
-std::vector<double> window_rates(std::span<const double> times, std::span<const double> masses,
-                                 double start_time, double end_time, double window) {
+std::vector<double> window_rates(std::span<const double> times, std::span<const double> masses, double start_time,
+                                 double end_time, double window) {
     if (!(window > 0.0) || !(end_time > start_time)) return {};
     // A tiny tolerance so that (t1 - t0) / W = 4 - 1e-15 from rounding still gives 4 windows.
     const long n = static_cast<long>(std::floor((end_time - start_time) / window * (1.0 + 1e-12)));
@@ -68,8 +66,8 @@ std::vector<double> window_rates(std::span<const double> times, std::span<const 
     return rate;
 }
 
-WindowStatistics window_statistics(std::span<const double> times, std::span<const double> masses,
-                                   double start_time, double end_time, double window) {
+WindowStatistics window_statistics(std::span<const double> times, std::span<const double> masses, double start_time,
+                                   double end_time, double window) {
     WindowStatistics s;
     s.window = window;
     s.std_dev = s.cv = nan;
@@ -213,14 +211,17 @@ void window_and_series_statistics(FeedRateSummary& s, std::span<const double> ti
         w = window_statistics(times, masses, t0, t1, w.window);
         w.label = label;
         // Blocks of whole batches (whole revolutions), at least one window each.
-        const auto per_block = static_cast<std::size_t>(std::max(1.0, std::floor(s.batch_length / w.window * (1.0 + 1e-12))));
-        w.cv_interval = cv_jackknife_interval(window_rates(times, masses, t0, t1, w.window), per_block, options.confidence);
+        const auto per_block = static_cast<std::size_t>(
+            std::max(1.0, std::floor(s.batch_length / w.window * (1.0 + 1e-12))));
+        w.cv_interval = cv_jackknife_interval(window_rates(times, masses, t0, t1, w.window), per_block,
+                                              options.confidence);
     }
     double width = options.bin_width;
     if (!(width > 0.0)) width = tau > 0.0 ? tau / 32.0 : span / 512.0;
     s.series.bin_width = width;
     s.series.rate = window_rates(times, masses, t0, t1, width);
-    for (std::size_t i = 0; i < s.series.rate.size(); ++i) s.series.bin_centre.push_back(t0 + (static_cast<double>(i) + 0.5) * width);
+    for (std::size_t i = 0; i < s.series.rate.size(); ++i)
+        s.series.bin_centre.push_back(t0 + (static_cast<double>(i) + 0.5) * width);
     if (s.valid) s.peak = dominant_frequency(s.series.rate, width, tau);
     if (!(s.peak.frequency_hz > 0.0)) s.peak.frequency_hz = s.peak.per_rotation = nan;
 }
@@ -271,21 +272,28 @@ void judge_steadiness(FeedRateSummary& s) {
     const double t0 = s.start_time;
     s.steady = true;
     if (!s.valid) not_steady(s, s.note);
-    if (!s.detection.rate_steady) not_steady(s, "the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
-    if (!s.detection.holdup_steady) not_steady(s, "the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.rate_steady)
+        not_steady(
+            s,
+            "the discharge rate has no stationary part (MSER-5 truncation in the second half of the record): run longer");
+    if (!s.detection.holdup_steady)
+        not_steady(s,
+                   "the hold-up has no stationary part (MSER-5 truncation in the second half of the record): run longer");
     if (!s.detection.feeder_steady)
-        not_steady(s, "the feeder's hold-up (hopper + barrel) has no stationary part (MSER-5 truncation in the second half "
-                      "of the record): the supply does not match the discharge (a level-controlled insertion holds it), "
-                      "or run longer");
+        not_steady(s,
+                   "the feeder's hold-up (hopper + barrel) has no stationary part (MSER-5 truncation in the second half "
+                   "of the record): the supply does not match the discharge (a level-controlled insertion holds it), "
+                   "or run longer");
     if (t0 < s.detection.start_time - 1e-12) {
         char b[160];
-        std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s", t0,
-                      s.detection.start_time);
+        std::snprintf(b, sizeof b, "the given start-up time %.4g s is before the detected steady-state start %.4g s",
+                      t0, s.detection.start_time);
         not_steady(s, b);
     }
     if (s.mean_interval.samples < 2) not_steady(s, "fewer than 2 batches after the start-up: no interval for the mean");
     judge_balances(s);
-    if (s.mean_interval.samples >= 2 && !s.trend.tested) not_steady(s, "fewer than 3 batches: the trend of the feed rate cannot be tested");
+    if (s.mean_interval.samples >= 2 && !s.trend.tested)
+        not_steady(s, "fewer than 3 batches: the trend of the feed rate cannot be tested");
     else if (s.trend.tested && !s.trend.agrees) {
         char b[240];
         std::snprintf(b, sizeof b,
@@ -428,8 +436,7 @@ std::vector<std::pair<std::string, std::string>> FeedRateSummary::text_values(co
     return kv;
 }
 
-std::vector<FeedRateSummary> summarize_plane_crossings(const PlaneCrossingSeries& series,
-                                                       const FeedRateOptions& options) {
+std::vector<FeedRateSummary> summarize_plane_crossings(const PlaneCrossingSeries& series, const FeedRateOptions& options) {
     const std::size_t planes = series.planes();
     if (series.net_mass.size() != series.times.size() * planes)
         throw std::invalid_argument("summarize_plane_crossings: net_mass must hold times.size() x planes values");

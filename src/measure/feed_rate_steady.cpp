@@ -69,9 +69,8 @@ std::pair<bool, double> holdup_start(const HoldUpSeries& h, double origin, doubl
 
 }  // namespace
 
-SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
-                                const HoldUpSeries& holdup, double origin, double end_time,
-                                double rotation_period, const HoldUpSeries& feeder) {
+SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses, const HoldUpSeries& holdup,
+                                double origin, double end_time, double rotation_period, const HoldUpSeries& feeder) {
     SteadyStart s;
     s.start_time = s.rate_start = origin;
     s.holdup_start = std::numeric_limits<double>::quiet_NaN();

@@ -20,8 +20,7 @@ CellGrid::CellGrid(const domain::Box& box, double range, int reach, std::size_t 
     // Enlarge cells uniformly until the grid fits the memory bound; a coarser grid stays correct.
     while (size() > max_cells) {
         const double f = std::cbrt(static_cast<double>(size()) / static_cast<double>(max_cells));
-        for (int a = 0; a < 3; ++a)
-            n_[a] = std::max(1, static_cast<int>(std::floor(n_[a] / std::max(f, 1.01))));
+        for (int a = 0; a < 3; ++a) n_[a] = std::max(1, static_cast<int>(std::floor(n_[a] / std::max(f, 1.01))));
     }
     for (int a = 0; a < 3; ++a) {
         h_[a] = length_[a] / n_[a];
@@ -36,8 +35,14 @@ CellGrid::CellGrid(const domain::Box& box, double range, int reach, std::size_t 
                     // Images below lo sit at x - L, above hi at x + L. With few cells several
                     // offsets reach the same cell through different images: each image is a
                     // different cell of the infinite lattice and is scanned once.
-                    while (cn < 0) { cn += n_[a]; shift -= length_[a]; }
-                    while (cn >= n_[a]) { cn -= n_[a]; shift += length_[a]; }
+                    while (cn < 0) {
+                        cn += n_[a];
+                        shift -= length_[a];
+                    }
+                    while (cn >= n_[a]) {
+                        cn -= n_[a];
+                        shift += length_[a];
+                    }
                 } else if (cn < 0 || cn >= n_[a]) {
                     continue;
                 }

@@ -74,7 +74,9 @@ std::size_t rows_of(const NeighbourList& list) { return list.offset.empty() ? 0 
 bool ascending_rows(const NeighbourList& list) {
     const std::int64_t n = static_cast<std::int64_t>(rows_of(list));
     int descending = 0;  // a pass over the list at every rebuild: in parallel
-#pragma omp parallel for schedule(static) reduction(| : descending) if (n >= static_cast<std::int64_t>(core::parallel_min_list_particles))
+#pragma omp parallel for schedule(static) \
+    reduction(|                           \
+              : descending) if (n >= static_cast <std::int64_t>(core::parallel_min_list_particles))
     for (std::int64_t i = 0; i < n; ++i)
         for (std::uint32_t k = list.offset[i] + 1; k < list.offset[i + 1]; ++k)
             descending |= list.partner[k] <= list.partner[k - 1];
@@ -86,7 +88,7 @@ bool ascending_rows(const NeighbourList& list) {
 template <class Row>
 void by_rows(const NeighbourList& new_list, Row&& row) {
     const std::int64_t n = static_cast<std::int64_t>(rows_of(new_list));
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::int64_t>(core::parallel_min_list_particles))
+#pragma omp parallel for schedule(static) if (n >= static_cast <std::int64_t>(core::parallel_min_list_particles))
     for (std::int64_t i = 0; i < n; ++i) row(static_cast<std::uint32_t>(i));
 }
 
@@ -134,9 +136,8 @@ void follow_permutation(const NeighbourList& old_list, const NeighbourList& new_
 /// Any other change (insertion, removal, followed slots): the old slot of each particle by id,
 /// then each new pair (a, b) is looked for as (a, b) in the old row of a, else as (b, a) in the
 /// old row of b (reversed).
-void look_up_by_ids(const NeighbourList& old_list, std::span<const std::uint64_t> old_ids,
-                    const NeighbourList& new_list, std::span<const std::uint64_t> new_ids,
-                    std::vector<std::uint32_t>& src) {
+void look_up_by_ids(const NeighbourList& old_list, std::span<const std::uint64_t> old_ids, const NeighbourList& new_list,
+                    std::span<const std::uint64_t> new_ids, std::vector<std::uint32_t>& src) {
     const IdToSlot lookup(old_ids);
     std::vector<std::uint32_t> old_slot(new_ids.size());
     for (std::size_t s = 0; s < new_ids.size(); ++s) old_slot[s] = lookup.find(new_ids[s]);

@@ -53,8 +53,8 @@ void VerletNeighbours::make_grid() {
     const double rc = cutoff();
     for (int a = 0; a < 3; ++a) {
         if (!(box_.length(a) > 0.0))
-            fail("domain.box", "the box has non-positive length " + std::to_string(box_.length(a)) + " m on axis " +
-                                   std::to_string(a),
+            fail("domain.box",
+                 "the box has non-positive length " + std::to_string(box_.length(a)) + " m on axis " + std::to_string(a),
                  "make hi greater than lo on every axis");
         // With L < 2 r_c two images of one partner can both be within range (or a particle with
         // its own image); a half list with one minimum-image separation per pair cannot hold that.
@@ -89,7 +89,8 @@ CellGrid VerletNeighbours::grid_for(std::span<const Vec3> position) const {
         lo = std::max(lo, box_.lo[a]);
         hi = std::min(hi, box_.hi[a]);
         if (!(hi - lo >= min_length)) {  // also: no finite position, or all outside on one side
-            const double mid = lo <= hi ? 0.5 * (lo + hi) : (hi < box_.lo[a] ? box_.lo[a] : (lo > box_.hi[a] ? box_.hi[a] : box_.lo[a]));
+            const double mid = lo <= hi ? 0.5 * (lo + hi)
+                                        : (hi < box_.lo[a] ? box_.lo[a] : (lo > box_.hi[a] ? box_.hi[a] : box_.lo[a]));
             lo = mid - 0.5 * min_length;
             hi = mid + 0.5 * min_length;
         }
@@ -136,8 +137,10 @@ void VerletNeighbours::build(const particles::ParticleStore& store, NeighbourLis
         max_radius_ = r_max;
         make_grid();
     }
-    if (allowance.size() == n) allowance_.assign(allowance.begin(), allowance.end());
-    else choose_allowances(store);
+    if (allowance.size() == n)
+        allowance_.assign(allowance.begin(), allowance.end());
+    else
+        choose_allowances(store);
     collect_movers();
 
     grid_ = grid_for(store.position);
@@ -201,8 +204,7 @@ void VerletNeighbours::build_rows(const particles::ParticleStore& store, std::si
         const Vec3 w = grid_.wrap(store.position[i]);
         const double ri = store.radius[i] + allowance_[i];
         const std::uint32_t c = cell_of_[i];
-        const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny),
-                  cz = static_cast<int>(c / nx / ny);
+        const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny), cz = static_cast<int>(c / nx / ny);
         const CellSegments& xs = grid_.x_segments(cx);
         const std::size_t row_begin = partners.size();
         const int m = grid_.reach();

@@ -27,8 +27,10 @@ void merge_pairs(NeighbourList& list, std::vector<SlotPair>& extra) {
         auto p = list.partner.begin() + list.offset[i], pe = list.partner.begin() + list.offset[i + 1];
         // Both runs ascending and disjoint: a plain merge keeps the row ascending.
         while (p != pe || (e < extra.size() && extra[e].first == i)) {
-            if (e < extra.size() && extra[e].first == i && (p == pe || extra[e].second < *p)) partner.push_back(extra[e++].second);
-            else partner.push_back(*p++);
+            if (e < extra.size() && extra[e].first == i && (p == pe || extra[e].second < *p))
+                partner.push_back(extra[e++].second);
+            else
+                partner.push_back(*p++);
         }
         offset[i + 1] = static_cast<std::uint32_t>(partner.size());
     }
@@ -40,9 +42,9 @@ void merge_pairs(NeighbourList& list, std::vector<SlotPair>& extra) {
 /// particle j within (R_k + a_k) + (R_j + a_j) of it, x and a the reference positions and
 /// allowances by slot (minimum image): the build's criterion, so the list stays what a build
 /// at the reference positions gives. A pair of two added particles (`is_added`) is taken once.
-void pairs_with_all(std::span<const std::uint32_t> added, std::span<const char> is_added, std::span<const double> radius,
-                    std::span<const Vec3> x, std::span<const double> a, const domain::Box& box,
-                    std::vector<SlotPair>& out) {
+void pairs_with_all(std::span<const std::uint32_t> added, std::span<const char> is_added,
+                    std::span<const double> radius, std::span<const Vec3> x, std::span<const double> a,
+                    const domain::Box& box, std::vector<SlotPair>& out) {
     const std::size_t n = radius.size();
     for (const std::uint32_t k : added) {
         const double rk = radius[k] + a[k];

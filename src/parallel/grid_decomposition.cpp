@@ -42,7 +42,8 @@ std::array<int, 3> grid_dims(int ranks, const Vec3& extent, int only_axis) {
 
 Grid equal_grid(const domain::Box& box, const std::array<int, 3>& dims) {
     Grid g;
-    for (int a = 0; a < 3; ++a) g.axis[static_cast<std::size_t>(a)] = equal_slabs(box, a, dims[static_cast<std::size_t>(a)]);
+    for (int a = 0; a < 3; ++a)
+        g.axis[static_cast<std::size_t>(a)] = equal_slabs(box, a, dims[static_cast<std::size_t>(a)]);
     return g;
 }
 

@@ -139,7 +139,7 @@ private:
     int rank_ = 0, size_ = 1;
     bool owns_ = false;
     std::vector<double> sbuf_, rbuf_;
-    std::vector<MPI_Request> requests_;    ///< the point-to-point exchange's requests (kept between calls)
+    std::vector<MPI_Request> requests_;     ///< the point-to-point exchange's requests (kept between calls)
     static constexpr int exchange_tag = 7;  ///< tag of the point-to-point exchange's messages
 };
 

@@ -69,7 +69,8 @@ Slabs balanced_slabs(const domain::Box& box, int axis, int ranks, std::span<cons
         while (bin + 1 < work.size() && static_cast<double>(before + work[bin]) < target) before += work[bin++];
         const double in_bin = static_cast<double>(work[bin]);
         const double f = in_bin > 0 ? std::clamp((target - static_cast<double>(before)) / in_bin, 0.0, 1.0) : 0.0;
-        s.cut[static_cast<std::size_t>(r)] = std::max(s.cut[static_cast<std::size_t>(r) - 1], s.lo + width * (static_cast<double>(bin) + f));
+        s.cut[static_cast<std::size_t>(r)] = std::max(s.cut[static_cast<std::size_t>(r) - 1],
+                                                      s.lo + width * (static_cast<double>(bin) + f));
     }
     return s;
 }

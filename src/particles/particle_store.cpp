@@ -4,12 +4,10 @@
 
 namespace screwdem::particles {
 
-double sphere_mass(double radius, double density) {
-    return 4.0 / 3.0 * pi * radius * radius * radius * density;
-}
+double sphere_mass(double radius, double density) { return 4.0 / 3.0 * pi * radius * radius * radius * density; }
 
-std::size_t ParticleStore::add(std::uint64_t stable_id, const Vec3& x, const Vec3& v, const Vec3& w,
-                               double r, double density, std::uint32_t material_index) {
+std::size_t ParticleStore::add(std::uint64_t stable_id, const Vec3& x, const Vec3& v, const Vec3& w, double r,
+                               double density, std::uint32_t material_index) {
     const double m = sphere_mass(r, density);
     const double I = 0.4 * m * r * r;  // solid sphere
     position.push_back(x);

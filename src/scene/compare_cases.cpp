@@ -16,7 +16,8 @@ namespace {
 /// values and inline tables compared as a whole through their text).
 void flatten(const toml::node& n, const std::string& path, std::map<std::string, std::string>& out) {
     if (const toml::table* t = n.as_table()) {
-        for (auto&& [k, v] : *t) flatten(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), out);
+        for (auto&& [k, v] : *t)
+            flatten(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), out);
         return;
     }
     if (const toml::array* a = n.as_array(); a && !a->empty() && a->is_array_of_tables()) {
@@ -55,14 +56,21 @@ std::optional<std::string> first_case_difference(const std::string& first, const
     auto ia = a.begin(), ib = b.begin();
     // Both maps are sorted by key: walk them together, so the first difference in key order wins.
     while (ia != a.end() || ib != b.end()) {
-        if (ia != a.end() && may_differ(ia->first)) { ++ia; continue; }
-        if (ib != b.end() && may_differ(ib->first)) { ++ib; continue; }
+        if (ia != a.end() && may_differ(ia->first)) {
+            ++ia;
+            continue;
+        }
+        if (ib != b.end() && may_differ(ib->first)) {
+            ++ib;
+            continue;
+        }
         if (ib == b.end() || (ia != a.end() && ia->first < ib->first))
             return "key '" + ia->first + "' (= " + ia->second + ") is only in " + first_name;
         if (ia == a.end() || ib->first < ia->first)
             return "key '" + ib->first + "' (= " + ib->second + ") is only in " + second_name;
         if (ia->second != ib->second)
-            return "key '" + ia->first + "' is " + ia->second + " in " + first_name + " and " + ib->second + " in " + second_name;
+            return "key '" + ia->first + "' is " + ia->second + " in " + first_name + " and " + ib->second + " in " +
+                   second_name;
         ++ia;
         ++ib;
     }

@@ -28,8 +28,9 @@ void cross_checks(const TableReader& root, const Scene& scene) {
         const std::vector<double>& t = scene.output.snapshot_times;
         std::size_t k = 0;
         while (t[k] <= scene.time.end_time) ++k;
-        output->fail("snapshot_times", "element " + std::to_string(k) + " of 'snapshot_times' (" + format_number(t[k]) +
-                                           " s) lies after time.end_time = " + format_number(scene.time.end_time) + " s",
+        output->fail("snapshot_times",
+                     "element " + std::to_string(k) + " of 'snapshot_times' (" + format_number(t[k]) +
+                         " s) lies after time.end_time = " + format_number(scene.time.end_time) + " s",
                      "list times from 0 to time.end_time, or run longer (time.end_time)");
     }
 
@@ -41,7 +42,8 @@ void cross_checks(const TableReader& root, const Scene& scene) {
     };
     std::vector<Source> particles, walls;
     for (std::size_t i = 0; i < scene.insertions.size(); ++i)
-        particles.push_back({scene.insertions[i].material, "[[insertion]] " + std::to_string(i), scene.insertions[i].where});
+        particles.push_back(
+            {scene.insertions[i].material, "[[insertion]] " + std::to_string(i), scene.insertions[i].where});
     for (std::size_t i = 0; i < scene.imports.size(); ++i)
         particles.push_back({scene.imports[i].material, "[[import]] " + std::to_string(i), scene.imports[i].where});
     bool any_walls = false;
@@ -55,15 +57,16 @@ void cross_checks(const TableReader& root, const Scene& scene) {
             const Source& q = particles[j];
             if (!has_pair(scene, p.material, q.material))
                 throw InputError(p.where, "interactions",
-                                 "no [[interactions]] entry for the material pair ('" + q.material + "', '" + p.material +
-                                     "'): particles of " + (i == j ? p.what + " touch each other" : q.what + " and " + p.what + " can touch"),
+                                 "no [[interactions]] entry for the material pair ('" + q.material + "', '" +
+                                     p.material + "'): particles of " +
+                                     (i == j ? p.what + " touch each other" : q.what + " and " + p.what + " can touch"),
                                  pair_fix(q.material, p.material));
         }
         for (const Source& w : walls)
             if (!has_pair(scene, p.material, w.material))
                 throw InputError(w.where.file.empty() ? p.where : w.where, "interactions",
-                                 "no [[interactions]] entry for the material pair ('" + p.material + "', '" + w.material +
-                                     "'): particles of " + p.what + " touch " + w.what,
+                                 "no [[interactions]] entry for the material pair ('" + p.material + "', '" +
+                                     w.material + "'): particles of " + p.what + " touch " + w.what,
                                  pair_fix(p.material, w.material));
     }
 }
@@ -74,8 +77,8 @@ namespace screwdem::scene {
 
 void check_output_intervals(const OutputSpec& output, double dt, const std::string& dt_key) {
     const std::pair<const char*, double> intervals[] = {{"output.snapshot_interval", output.snapshot_interval},
-                                                         {"output.timeseries_interval", output.timeseries_interval},
-                                                         {"output.checkpoint_interval", output.checkpoint_interval}};
+                                                        {"output.timeseries_interval", output.timeseries_interval},
+                                                        {"output.checkpoint_interval", output.checkpoint_interval}};
     for (const auto& [key, value] : intervals) {
         if (!(value > 0.0) || value >= dt) continue;
         SourceLocation where = output.where;

@@ -22,8 +22,10 @@ void store_resolved_paths(toml::table& root, const Scene& s) {
             if (t && t->contains("file") && !file_of(i).empty()) t->insert_or_assign("file", file_of(i));
         }
     };
-    set_files("import", [&](std::size_t i) { return s.imports[i].file; }, s.imports.size());
-    set_files("mesh", [&](std::size_t i) { return s.meshes[i].file; }, s.meshes.size());
+    set_files(
+        "import", [&](std::size_t i) { return s.imports[i].file; }, s.imports.size());
+    set_files(
+        "mesh", [&](std::size_t i) { return s.meshes[i].file; }, s.meshes.size());
 }
 
 Scene build_scene(toml::table& root, const detail::LoadContext& ctx, const std::filesystem::path& base_dir) {

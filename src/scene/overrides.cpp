@@ -15,7 +15,8 @@ std::string trim(std::string s) {
 }
 
 bool is_index(const std::string& s) {
-    return !s.empty() && s.size() < 10 && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+    return !s.empty() && s.size() < 10 &&
+           std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
 }
 
 /// The value as a TOML node: parsed as a TOML value if it is one, else taken as a bare string.
@@ -76,8 +77,7 @@ void apply_overrides(toml::table& root, const std::vector<std::string>& override
                 cur = t->get(seg);
             } else if (toml::array* a = cur->as_array()) {
                 if (!is_index(seg))
-                    throw InputError(where, key,
-                                     "'" + path + "' is an array; '" + seg + "' is not an index into it",
+                    throw InputError(where, key, "'" + path + "' is an array; '" + seg + "' is not an index into it",
                                      "address an entry by its 0-based index, e.g. " + path + ".0" +
                                          (a->empty() || a->get(0)->is_table() ? ".<key>" : ""));
                 const std::size_t index = std::stoul(seg);
@@ -89,7 +89,8 @@ void apply_overrides(toml::table& root, const std::vector<std::string>& override
                                                 : "use an index from 0 to " + std::to_string(a->size() - 1));
                 child_path = path + "." + std::to_string(index);
                 if (last) {
-                    parsed.get("v")->visit([&](auto&& n) { a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(index), std::move(n)); });
+                    parsed.get("v")->visit(
+                        [&](auto&& n) { a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(index), std::move(n)); });
                     path = child_path;
                     break;
                 }

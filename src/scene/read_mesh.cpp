@@ -50,8 +50,8 @@ void read_source(const TableReader& r, MeshWallSpec& m, const std::filesystem::p
         r.reject("parameters", "applies only to generated meshes", "remove it, or use generator = ... instead of file");
         m.file = resolve_file(r, "file", base_dir);
     } else {
-        m.generator = r.choice<std::string>(
-            "generator", {{"screw", "screw"}, {"barrel", "barrel"}, {"hopper", "hopper"}}, "");
+        m.generator = r.choice<std::string>("generator",
+                                            {{"screw", "screw"}, {"barrel", "barrel"}, {"hopper", "hopper"}}, "");
         m.generator_parameters = read_parameters(r);
     }
 }
@@ -59,8 +59,9 @@ void read_source(const TableReader& r, MeshWallSpec& m, const std::filesystem::p
 /// The motion (fixed, rotate, translate), its keys checked against it, and the start time.
 void read_motion(const TableReader& r, MeshWallSpec& m) {
     using Motion = MeshWallSpec::Motion;
-    m.motion = r.choice<Motion>(
-        "motion", {{"fixed", Motion::fixed}, {"rotate", Motion::rotate}, {"translate", Motion::translate}}, Motion::fixed);
+    m.motion = r.choice<Motion>("motion",
+                                {{"fixed", Motion::fixed}, {"rotate", Motion::rotate}, {"translate", Motion::translate}},
+                                Motion::fixed);
     if (m.motion != Motion::rotate) {
         const std::string fix = "remove it, or set motion = \"rotate\"";
         for (const char* k : {"axis_point", "axis_direction", "angular_velocity", "rpm", "spin_up_time"})
@@ -89,8 +90,7 @@ void read_motion(const TableReader& r, MeshWallSpec& m) {
         r.check(std::isfinite(m.spin_up_time) && m.spin_up_time >= 0.0, "spin_up_time",
                 "spin_up_time must be >= 0 s" + got(m.spin_up_time), "e.g. spin_up_time = 0.1 (0: full speed at once)");
     }
-    if (m.motion == Motion::translate)
-        m.velocity = r.required_vec3("velocity", "velocity = [vx, vy, vz] (m/s)");
+    if (m.motion == Motion::translate) m.velocity = r.required_vec3("velocity", "velocity = [vx, vy, vz] (m/s)");
     m.start_time = r.number("start_time", m.start_time);
     r.check(m.start_time >= 0.0, "start_time", "start_time must be >= 0 s" + got(m.start_time), "e.g. start_time = 0");
 }
@@ -111,8 +111,8 @@ void read_stress_bins(const TableReader& r, MeshWallSpec& m) {
         m.stress_angular_bins = static_cast<std::uint32_t>(angular);
         m.stress_axial_min = r.required_number("stress_axial_min", "stress_axial_min = <m along the axis>");
         m.stress_axial_max = r.required_number("stress_axial_max", "stress_axial_max = <m along the axis>");
-        r.check(m.stress_axial_max > m.stress_axial_min, "stress_axial_max", "needs stress_axial_max > stress_axial_min",
-                "give the axial range in m");
+        r.check(m.stress_axial_max > m.stress_axial_min, "stress_axial_max",
+                "needs stress_axial_max > stress_axial_min", "give the axial range in m");
         m.stress_axis_point = r.vec3("stress_axis_point").value_or(m.motion == Motion::rotate ? m.axis_point : Vec3{});
         m.stress_axis_direction =
             r.vec3("stress_axis_direction").value_or(m.motion == Motion::rotate ? m.axis_direction : Vec3{1, 0, 0});

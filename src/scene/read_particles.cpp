@@ -38,10 +38,14 @@ SizeDistribution read_size(const TableReader& r) {
     SizeDistribution d;
     d.where = r.where();
     d.kind = r.choice<K>("kind",
-                         {{"monodisperse", K::monodisperse}, {"bidisperse", K::bidisperse}, {"uniform", K::uniform},
-                          {"normal", K::normal}, {"lognormal", K::lognormal}},
+                         {{"monodisperse", K::monodisperse},
+                          {"bidisperse", K::bidisperse},
+                          {"uniform", K::uniform},
+                          {"normal", K::normal},
+                          {"lognormal", K::lognormal}},
                          K::monodisperse);
-    const std::vector<std::string> all{"radius", "radius2", "fraction2", "min_radius", "max_radius", "mean_radius", "sigma"};
+    const std::vector<std::string> all{"radius",     "radius2",     "fraction2", "min_radius",
+                                       "max_radius", "mean_radius", "sigma"};
     auto positive = [&](const char* key, const char* example) {
         const double v = r.required_number(key, std::string(key) + " = " + example + " (m)");
         r.check(v > 0.0, key, std::string(key) + " must be > 0 m" + got(v), std::string("e.g. ") + key + " = " + example);
@@ -59,7 +63,8 @@ SizeDistribution read_size(const TableReader& r) {
             d.radius2 = positive("radius2", "0.003");
             d.fraction2 = r.required_number("fraction2", "fraction2 = 0.5 (number fraction of radius2 particles)");
             r.check(d.fraction2 >= 0.0 && d.fraction2 <= 1.0, "fraction2",
-                    "the number fraction of radius2 particles must lie in [0, 1]" + got(d.fraction2), "e.g. fraction2 = 0.5");
+                    "the number fraction of radius2 particles must lie in [0, 1]" + got(d.fraction2),
+                    "e.g. fraction2 = 0.5");
             break;
         case K::uniform:
             reject_all_but(r, all, {"min_radius", "max_radius"}, "size kind \"uniform\"",
@@ -82,8 +87,10 @@ SizeDistribution read_size(const TableReader& r) {
             r.check(d.sigma > 0.0, "sigma", "sigma must be > 0" + got(d.sigma),
                     "give a positive spread, or use kind = \"monodisperse\"");
             // Default truncation at ±3σ (of r, or of ln r for lognormal: mean_radius is the median).
-            d.min_radius = r.number("min_radius", normal ? d.mean_radius - 3.0 * d.sigma : d.mean_radius * std::exp(-3.0 * d.sigma));
-            d.max_radius = r.number("max_radius", normal ? d.mean_radius + 3.0 * d.sigma : d.mean_radius * std::exp(3.0 * d.sigma));
+            d.min_radius = r.number("min_radius",
+                                    normal ? d.mean_radius - 3.0 * d.sigma : d.mean_radius * std::exp(-3.0 * d.sigma));
+            d.max_radius = r.number("max_radius",
+                                    normal ? d.mean_radius + 3.0 * d.sigma : d.mean_radius * std::exp(3.0 * d.sigma));
             r.check(d.min_radius > 0.0, "min_radius",
                     "the lower truncation radius must be > 0 m" + got(d.min_radius) +
                         (r.has("min_radius") ? "" : "; the default mean_radius - 3 sigma is not positive"),
@@ -165,8 +172,7 @@ void read_fill_target(const TableReader& r, InsertionSpec& s) {
         r.fail_here("a fill insertion needs a target: 'count' or 'volume_fraction'",
                     "add count = <number of particles> or volume_fraction = <solid fraction of the region>");
     if (has_count && has_fraction)
-        r.fail("volume_fraction", "give either 'count' or 'volume_fraction', not both",
-               "remove one of the two targets");
+        r.fail("volume_fraction", "give either 'count' or 'volume_fraction', not both", "remove one of the two targets");
     s.count = r.count("count").value_or(0);
     s.volume_fraction = r.number("volume_fraction", 0.0);
     if (has_count) r.check(s.count > 0, "count", "count must be > 0", "e.g. count = 2000");
@@ -192,7 +198,7 @@ void read_fill_target(const TableReader& r, InsertionSpec& s) {
     // Solid fraction the target implies, against what the insertion method can reach.
     const double phi = has_fraction ? s.volume_fraction
                                     : static_cast<double>(s.count) * mean_particle_volume(s.size) / s.region.volume();
-    const double limit = s.method == M::random ? random_insertion_limit
+    const double limit = s.method == M::random  ? random_insertion_limit
                          : s.method == M::dense ? random_close_packing
                                                 : densest_packing;
     const std::string key = has_fraction ? "volume_fraction" : "count";
@@ -230,8 +236,9 @@ void read_rate_supply(const TableReader& r, InsertionSpec& s) {
                 "e.g. level_mass = 0.05 (kg), or remove it for a constant mass_rate");
         if (auto level = r.table("level_region", "insertion.level_region")) s.level_region = read_region(*level);
     } else if (r.has("level_region")) {
-        r.fail("level_region", "level_region is where a level-controlled supply measures its fill, but no "
-                               "level_mass (the target) is given",
+        r.fail("level_region",
+               "level_region is where a level-controlled supply measures its fill, but no "
+               "level_mass (the target) is given",
                "add level_mass = <kg to keep inside level_region>, or remove level_region");
     }
 }
@@ -262,8 +269,8 @@ void check_region_fits(const TableReader& r, const TableReader& region, const In
     else
         thinnest = std::min(s.region.radius - s.region.inner_radius, s.region.length);
     r.check(thinnest >= 2.0 * rmax, "region",
-            "particles of radius " + format_number(rmax) + " m cannot fit: the region is only " + format_number(thinnest) +
-                " m thick",
+            "particles of radius " + format_number(rmax) + " m cannot fit: the region is only " +
+                format_number(thinnest) + " m thick",
             "make the region at least one particle diameter (" + format_number(2 * rmax) + " m) thick in every direction");
 }
 
@@ -278,7 +285,8 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
         InsertionSpec s;
         s.where = r.where();
         s.kind = r.choice<K>("kind", {{"fill", K::fill}, {"rate", K::rate}}, K::fill);
-        s.method = r.choice<M>("method", {{"random", M::random}, {"lattice", M::lattice}, {"dense", M::dense}}, M::random);
+        s.method = r.choice<M>("method", {{"random", M::random}, {"lattice", M::lattice}, {"dense", M::dense}},
+                               M::random);
         s.material = read_material_name(r, "material", materials);
         auto size = r.table("size", "insertion.size");
         if (!size) r.missing("size", "size = { kind = \"monodisperse\", radius = 0.002 } (m)");
@@ -306,7 +314,8 @@ std::vector<ImportSpec> read_imports(const TableReader& root, const MaterialName
         ImportSpec s;
         s.where = r.where();
         s.file = resolve_file(r, "file", base_dir);
-        s.format = r.choice<std::string>("format", {{"auto", "auto"}, {"lammps-data", "lammps-data"}, {"csv", "csv"}}, s.format);
+        s.format = r.choice<std::string>("format", {{"auto", "auto"}, {"lammps-data", "lammps-data"}, {"csv", "csv"}},
+                                         s.format);
         s.material = read_material_name(r, "material", materials);
         s.density = r.number("density", s.density);
         r.check(s.density >= 0.0, "density", "density must be >= 0 kg/m^3" + got(s.density),
@@ -324,7 +333,8 @@ std::vector<OutletSpec> read_outlets(const TableReader& root) {
         s.name = r.string("name").value_or(out.empty() ? "outlet" : "outlet" + std::to_string(out.size()));
         r.check(!s.name.empty(), "name", "the outlet name is empty", "e.g. name = \"bottom\"");
         for (const auto& p : out)
-            r.check(p.name != s.name, "name", "outlet name '" + s.name + "' is used twice (first at " + p.where.str() + ")",
+            r.check(p.name != s.name, "name",
+                    "outlet name '" + s.name + "' is used twice (first at " + p.where.str() + ")",
                     "give each [[outlet]] a unique name");
         auto region = r.table("region", "outlet.region");
         if (!region) r.missing("region", "region = { kind = \"box\", lo = [x, y, z], hi = [x, y, z] } (m)");
@@ -341,7 +351,8 @@ std::string resolve_file(const TableReader& r, std::string_view key, const std::
     if (p.is_relative()) p = base_dir / p;
     p = std::filesystem::absolute(p).lexically_normal();
     std::error_code ec;
-    r.check(std::filesystem::is_regular_file(p, ec), key, "file '" + given + "' not found (looked for " + p.string() + ")",
+    r.check(std::filesystem::is_regular_file(p, ec), key,
+            "file '" + given + "' not found (looked for " + p.string() + ")",
             "paths are relative to the directory of the case file; check the name");
     return p.string();
 }

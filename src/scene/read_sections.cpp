@@ -44,8 +44,9 @@ std::vector<MaterialSpec> read_materials(const TableReader& root) {
         out.push_back(m);
     }
     if (out.empty())
-        root.missing("materials", "add at least one\n  [[materials]]\n  name = \"glass\"\n  youngs_modulus = 5e6\n"
-                                  "  poisson_ratio = 0.3\n  density = 2500");
+        root.missing("materials",
+                     "add at least one\n  [[materials]]\n  name = \"glass\"\n  youngs_modulus = 5e6\n"
+                     "  poisson_ratio = 0.3\n  density = 2500");
     return out;
 }
 
@@ -57,8 +58,8 @@ void read_domain(const TableReader& root, const MaterialNames& materials, Scene&
     scene.box.hi = d->required_vec3("hi", "hi = [0.1, 0.1, 0.1] (upper corner, m)");
     for (int k = 0; k < 3; ++k)
         d->check(scene.box.hi[k] > scene.box.lo[k], "hi",
-                 std::string("domain.hi must exceed domain.lo along ") + axis_name(k) + " (lo = " +
-                     format_number(scene.box.lo[k]) + ", hi = " + format_number(scene.box.hi[k]) + ")",
+                 std::string("domain.hi must exceed domain.lo along ") + axis_name(k) +
+                     " (lo = " + format_number(scene.box.lo[k]) + ", hi = " + format_number(scene.box.hi[k]) + ")",
                  "make every component of hi larger than the one of lo");
 
     const std::vector<std::string> kinds{"periodic", "walls", "open"};
@@ -89,8 +90,9 @@ void read_domain(const TableReader& root, const MaterialNames& materials, Scene&
     else if (any_walls && materials.size() == 1)
         scene.wall_material = materials.front();
     else if (any_walls)
-        d->missing("wall_material", "the box has plane walls and there are several materials: write "
-                                    "wall_material = \"<name>\"");
+        d->missing("wall_material",
+                   "the box has plane walls and there are several materials: write "
+                   "wall_material = \"<name>\"");
     scene.gravity = d->vec3("gravity").value_or(scene.gravity);
     // Standard gravity g0 = 9.80665 m/s^2 (CGPM 1901). Beyond 10^4 g0 (ultracentrifuges reach more,
     // granular flows never do) the value is almost certainly a unit slip, e.g. mm/s^2.
@@ -106,13 +108,16 @@ ContactSpec read_contact(const TableReader& root) {
     auto r = root.table("contact", "contact");
     if (!r) return c;
     c.where = r->where();
-    c.normal = r->choice<NormalModel>("normal", {{"hertz", NormalModel::hertz}, {"linear", NormalModel::linear}}, c.normal);
-    c.tangential_spring = r->choice<TangentialSpring>(
-        "tangential_spring", {{"incremental", TangentialSpring::incremental}, {"rescaled", TangentialSpring::rescaled}},
-        c.tangential_spring);
-    c.lever_arm = r->choice<LeverArm>(
-        "lever_arm", {{"radius", LeverArm::radius}, {"radius_minus_half_overlap", LeverArm::radius_minus_half_overlap}},
-        c.lever_arm);
+    c.normal = r->choice<NormalModel>("normal", {{"hertz", NormalModel::hertz}, {"linear", NormalModel::linear}},
+                                      c.normal);
+    c.tangential_spring = r->choice<TangentialSpring>("tangential_spring",
+                                                      {{"incremental", TangentialSpring::incremental},
+                                                       {"rescaled", TangentialSpring::rescaled}},
+                                                      c.tangential_spring);
+    c.lever_arm = r->choice<LeverArm>("lever_arm",
+                                      {{"radius", LeverArm::radius},
+                                       {"radius_minus_half_overlap", LeverArm::radius_minus_half_overlap}},
+                                      c.lever_arm);
     c.clamp_normal_force = r->boolean("clamp_normal_force").value_or(c.clamp_normal_force);
     c.tangential_damping = r->boolean("tangential_damping").value_or(c.tangential_damping);
     c.rolling = r->choice<RollingModel>("rolling",
@@ -120,10 +125,11 @@ ContactSpec read_contact(const TableReader& root) {
                                          {"constant_torque", RollingModel::constant_torque},
                                          {"epsd", RollingModel::elastic_plastic_spring_dashpot}},
                                         c.rolling);
-    c.cohesion = r->choice<CohesionModel>(
-        "cohesion",
-        {{"none", CohesionModel::none}, {"sjkr", CohesionModel::simplified_jkr}, {"jkr", CohesionModel::jkr}},
-        c.cohesion);
+    c.cohesion = r->choice<CohesionModel>("cohesion",
+                                          {{"none", CohesionModel::none},
+                                           {"sjkr", CohesionModel::simplified_jkr},
+                                           {"jkr", CohesionModel::jkr}},
+                                          c.cohesion);
     return c;
 }
 
@@ -149,12 +155,13 @@ std::vector<InteractionSpec> read_interactions(const TableReader& root, const Co
         r.check(s.friction >= 0.0, "friction", "the friction coefficient must be >= 0" + got(s.friction),
                 "e.g. friction = 0.5 (0 = frictionless)");
 
-        const std::string rolling_fix = "remove it, or choose a rolling model in [contact]: rolling = \"constant_torque\" or \"epsd\"";
+        const std::string rolling_fix =
+            "remove it, or choose a rolling model in [contact]: rolling = \"constant_torque\" or \"epsd\"";
         if (contact.rolling == RollingModel::none)
             r.reject("rolling_friction", "has no effect while contact.rolling = \"none\"", rolling_fix);
         s.rolling_friction = r.number("rolling_friction", s.rolling_friction);
-        r.check(s.rolling_friction >= 0.0, "rolling_friction", "rolling friction must be >= 0" + got(s.rolling_friction),
-                "e.g. rolling_friction = 0.1");
+        r.check(s.rolling_friction >= 0.0, "rolling_friction",
+                "rolling friction must be >= 0" + got(s.rolling_friction), "e.g. rolling_friction = 0.1");
         if (contact.rolling != RollingModel::elastic_plastic_spring_dashpot)
             r.reject("rolling_damping", "applies only to contact.rolling = \"epsd\"",
                      "remove it, or set rolling = \"epsd\" in [contact]");
@@ -173,21 +180,23 @@ std::vector<InteractionSpec> read_interactions(const TableReader& root, const Co
             r.reject("surface_energy", "applies only to contact.cohesion = \"jkr\"",
                      "remove it, or set cohesion = \"jkr\" in [contact]");
         s.surface_energy = r.number("surface_energy", s.surface_energy);
-        r.check(s.surface_energy >= 0.0, "surface_energy", "the surface energy must be >= 0 J/m^2" + got(s.surface_energy),
-                "e.g. surface_energy = 0.05");
+        r.check(s.surface_energy >= 0.0, "surface_energy",
+                "the surface energy must be >= 0 J/m^2" + got(s.surface_energy), "e.g. surface_energy = 0.05");
 
         if (!linear) {
-            const std::string fix = "remove it (Hertz stiffness follows from the materials), or set normal = \"linear\" in [contact]";
+            const std::string fix =
+                "remove it (Hertz stiffness follows from the materials), or set normal = \"linear\" in [contact]";
             r.reject("normal_stiffness", "applies only to contact.normal = \"linear\"", fix);
             r.reject("tangential_stiffness_ratio", "applies only to contact.normal = \"linear\"", fix);
         } else {
-            s.normal_stiffness = r.required_number("normal_stiffness",
-                                                   "contact.normal = \"linear\" needs normal_stiffness = <k_n in N/m>, e.g. 1e4");
-            r.check(s.normal_stiffness > 0.0, "normal_stiffness", "the normal stiffness must be > 0 N/m" + got(s.normal_stiffness),
-                    "e.g. normal_stiffness = 1e4");
+            s.normal_stiffness = r.required_number(
+                "normal_stiffness", "contact.normal = \"linear\" needs normal_stiffness = <k_n in N/m>, e.g. 1e4");
+            r.check(s.normal_stiffness > 0.0, "normal_stiffness",
+                    "the normal stiffness must be > 0 N/m" + got(s.normal_stiffness), "e.g. normal_stiffness = 1e4");
             s.tangential_stiffness_ratio = r.number("tangential_stiffness_ratio", s.tangential_stiffness_ratio);
             r.check(s.tangential_stiffness_ratio > 0.0, "tangential_stiffness_ratio",
-                    "k_t / k_n must be > 0" + got(s.tangential_stiffness_ratio), "e.g. tangential_stiffness_ratio = 0.2857 (2/7)");
+                    "k_t / k_n must be > 0" + got(s.tangential_stiffness_ratio),
+                    "e.g. tangential_stiffness_ratio = 0.2857 (2/7)");
         }
         out.push_back(s);
     }
@@ -226,7 +235,8 @@ NeighbourSpec read_neighbour(const TableReader& root) {
     r->check(n.skin >= 0.0, "skin", "the Verlet skin must be >= 0 m" + got(n.skin),
              "e.g. skin = 0.0004, or 0 for 0.1 x the mean diameter");
     const std::uint64_t every = r->count("sort_every").value_or(n.sort_every);
-    r->check(every <= 0xFFFFFFFFull, "sort_every", "sort_every is too large", "use a step count below 4294967296, or 0 for never");
+    r->check(every <= 0xFFFFFFFFull, "sort_every", "sort_every is too large",
+             "use a step count below 4294967296, or 0 for never");
     n.sort_every = static_cast<std::uint32_t>(every);
     return n;
 }
@@ -249,13 +259,12 @@ void read_snapshot_options(const TableReader& r, OutputSpec& o) {
     o.snapshot_times = r.numbers("snapshot_times").value_or(std::vector<double>{});
     for (std::size_t k = 0; k < o.snapshot_times.size(); ++k) {
         const double t = o.snapshot_times[k];
-        r.check(t >= 0.0, "snapshot_times",
-                "element " + std::to_string(k) + " of 'snapshot_times' is negative" + got(t),
+        r.check(t >= 0.0, "snapshot_times", "element " + std::to_string(k) + " of 'snapshot_times' is negative" + got(t),
                 "give simulated times in s from 0 to time.end_time");
         if (k > 0)
             r.check(t > o.snapshot_times[k - 1], "snapshot_times",
-                    "snapshot_times must be strictly increasing: element " + std::to_string(k) + " (" + format_number(t) +
-                        " s) does not follow element " + std::to_string(k - 1) + " (" +
+                    "snapshot_times must be strictly increasing: element " + std::to_string(k) + " (" +
+                        format_number(t) + " s) does not follow element " + std::to_string(k - 1) + " (" +
                         format_number(o.snapshot_times[k - 1]) + " s)",
                     t == o.snapshot_times[k - 1] ? "remove the repeated time" : "sort the times in increasing order");
     }
@@ -265,8 +274,9 @@ void read_snapshot_options(const TableReader& r, OutputSpec& o) {
         const std::vector<std::string> fields{"force", "torque"};
         const std::string example = "snapshot_fields = [\"force\", \"torque\"]";
         const toml::array* a = n->as_array();
-        if (!a) r.fail("snapshot_fields", "'snapshot_fields' must be an array of strings, not " + describe_type(*n),
-                       "write " + example);
+        if (!a)
+            r.fail("snapshot_fields", "'snapshot_fields' must be an array of strings, not " + describe_type(*n),
+                   "write " + example);
         for (std::size_t k = 0; k < a->size(); ++k) {
             const toml::node& e = *a->get(k);
             const std::string path = r.key_path("snapshot_fields");

@@ -25,7 +25,8 @@ double mean_particle_volume(const SizeDistribution& d) {
     const double c = 4.0 / 3.0 * pi;
     switch (d.kind) {
         case K::monodisperse: return c * std::pow(d.radius, 3);
-        case K::bidisperse: return c * ((1.0 - d.fraction2) * std::pow(d.radius, 3) + d.fraction2 * std::pow(d.radius2, 3));
+        case K::bidisperse:
+            return c * ((1.0 - d.fraction2) * std::pow(d.radius, 3) + d.fraction2 * std::pow(d.radius2, 3));
         case K::uniform: {
             // <r^3> of r ~ U(a, b) = (b^4 - a^4) / (4 (b - a)).
             const double a = d.min_radius, b = d.max_radius;
@@ -34,7 +35,10 @@ double mean_particle_volume(const SizeDistribution& d) {
         case K::normal: {
             if (d.sigma <= 0.0) return c * std::pow(d.mean_radius, 3);
             // Truncated Gaussian: <r^3> = ∫ r^3 φ dr / ∫ φ dr over [min, max].
-            auto w = [&](double r) { const double z = (r - d.mean_radius) / d.sigma; return std::exp(-0.5 * z * z); };
+            auto w = [&](double r) {
+                const double z = (r - d.mean_radius) / d.sigma;
+                return std::exp(-0.5 * z * z);
+            };
             const double num = simpson([&](double r) { return r * r * r * w(r); }, d.min_radius, d.max_radius);
             const double den = simpson(w, d.min_radius, d.max_radius);
             return c * num / den;

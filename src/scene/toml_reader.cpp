@@ -140,19 +140,22 @@ std::optional<double> as_double(const toml::node& n) {
 }
 
 std::string integer_range_fix(std::string_view what) {
-    return std::string(what) + " beyond +-2^53 = +-9007199254740992 is not exactly representable: write it as a float "
-                               "(e.g. 1e16) or give a value in range";
+    return std::string(what) +
+           " beyond +-2^53 = +-9007199254740992 is not exactly representable: write it as a float "
+           "(e.g. 1e16) or give a value in range";
 }
 }  // namespace
 
 std::optional<double> TableReader::number(std::string_view key) const {
     const toml::node* n = node(key);
     if (!n) return std::nullopt;
-    if (!n->is_number()) wrong_type(key, "a number", std::string(key) + " = <number> (plain SI value: no quotes, no unit)");
+    if (!n->is_number())
+        wrong_type(key, "a number", std::string(key) + " = <number> (plain SI value: no quotes, no unit)");
     const std::optional<double> v = as_double(*n);
     if (!v)
-        fail(key, quoted_key(key) + " = " + std::to_string(*n->value_exact<std::int64_t>()) +
-                      " is an integer outside the range of a number key (-2^53 to 2^53)",
+        fail(key,
+             quoted_key(key) + " = " + std::to_string(*n->value_exact<std::int64_t>()) +
+                 " is an integer outside the range of a number key (-2^53 to 2^53)",
              integer_range_fix("an integer"));
     check(std::isfinite(*v), key, quoted_key(key) + " must be finite", "give a finite number");
     return v;
@@ -212,15 +215,18 @@ std::optional<Vec3> TableReader::vec3(std::string_view key) const {
     for (int i = 0; i < 3; ++i) {
         const toml::node& e = *a->get(static_cast<std::size_t>(i));
         if (!e.is_number())
-            fail(key, "component " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " + describe_type(e),
+            fail(key,
+                 "component " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " +
+                     describe_type(e),
                  "write " + example);
         const std::optional<double> x = as_double(e);
         if (!x)
-            fail(key, "component " + std::to_string(i) + " of '" + std::string(key) +
-                          "' is an integer outside -2^53 to 2^53", integer_range_fix("an integer"));
+            fail(key,
+                 "component " + std::to_string(i) + " of '" + std::string(key) + "' is an integer outside -2^53 to 2^53",
+                 integer_range_fix("an integer"));
         v[i] = *x;
-        check(std::isfinite(v[i]), key, "component " + std::to_string(i) + " of '" + std::string(key) + "' must be finite",
-              "write " + example);
+        check(std::isfinite(v[i]), key,
+              "component " + std::to_string(i) + " of '" + std::string(key) + "' must be finite", "write " + example);
     }
     return v;
 }
@@ -235,11 +241,14 @@ std::optional<std::vector<double>> TableReader::numbers(std::string_view key) co
     for (std::size_t i = 0; i < a->size(); ++i) {
         const toml::node& e = *a->get(i);
         if (!e.is_number())
-            fail(key, "element " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " + describe_type(e),
+            fail(key,
+                 "element " + std::to_string(i) + " of '" + std::string(key) + "' must be a number, not " +
+                     describe_type(e),
                  "write " + example);
         const std::optional<double> x = as_double(e);
         if (!x)
-            fail(key, "element " + std::to_string(i) + " of '" + std::string(key) + "' is an integer outside -2^53 to 2^53",
+            fail(key,
+                 "element " + std::to_string(i) + " of '" + std::string(key) + "' is an integer outside -2^53 to 2^53",
                  integer_range_fix("an integer"));
         out.push_back(*x);
         check(std::isfinite(out.back()), key, "element " + std::to_string(i) + " must be finite", "write " + example);
@@ -266,7 +275,8 @@ std::optional<TableReader> TableReader::table(std::string_view key, const std::s
     const toml::node* n = node(key);
     if (!n) return std::nullopt;
     const toml::table* t = n->as_table();
-    if (!t) wrong_type(key, "a table", "[" + key_path(key) + "] with its keys below, or " + std::string(key) + " = { ... }");
+    if (!t)
+        wrong_type(key, "a table", "[" + key_path(key) + "] with its keys below, or " + std::string(key) + " = { ... }");
     return TableReader(*ctx_, *t, key_path(key), section_id);
 }
 

@@ -22,7 +22,7 @@ namespace screwdem::scene::detail {
 
 /// What all readers of one load share: the file name and the applied overrides.
 struct LoadContext {
-    std::string file;  ///< case file name as given (used in messages)
+    std::string file;                                            ///< case file name as given (used in messages)
     std::vector<std::pair<std::string, std::string>> overrides;  ///< (key path, original "--set" text)
 
     /// Location of the node at key path `path`: the `--set` that wrote it (or a parent of it),

@@ -19,9 +19,12 @@ std::string percent(double e) {
 
 std::string value_text(const std::string& knob, double v) {
     char b[48];
-    if (knob == "E") std::snprintf(b, sizeof b, "%.3g Pa", v);
-    else if (knob == "dt") std::snprintf(b, sizeof b, "%.3g t_R", v);
-    else std::snprintf(b, sizeof b, "%.3g d", v);
+    if (knob == "E")
+        std::snprintf(b, sizeof b, "%.3g Pa", v);
+    else if (knob == "dt")
+        std::snprintf(b, sizeof b, "%.3g t_R", v);
+    else
+        std::snprintf(b, sizeof b, "%.3g d", v);
     return b;
 }
 
@@ -35,10 +38,14 @@ const char* knob_title(const std::string& knob) {
 /// The case key that sets a knob to `v` (in the table's unit), for the suggestion line.
 std::string key_for(const std::string& knob, double v) {
     char b[160];
-    if (knob == "dt") std::snprintf(b, sizeof b, "time.rayleigh_fraction = %g", v);
-    else if (knob == "E") std::snprintf(b, sizeof b, "youngs_modulus = %g of the materials", v);
-    else if (knob == "skin") std::snprintf(b, sizeof b, "neighbour.skin = %g x the mean diameter", v);
-    else std::snprintf(b, sizeof b, "[[cg]] width = %g x the mean diameter", v);
+    if (knob == "dt")
+        std::snprintf(b, sizeof b, "time.rayleigh_fraction = %g", v);
+    else if (knob == "E")
+        std::snprintf(b, sizeof b, "youngs_modulus = %g of the materials", v);
+    else if (knob == "skin")
+        std::snprintf(b, sizeof b, "neighbour.skin = %g x the mean diameter", v);
+    else
+        std::snprintf(b, sizeof b, "[[cg]] width = %g x the mean diameter", v);
     return b;
 }
 
@@ -163,7 +170,8 @@ void print_accuracy_advice(const measure::AccuracyTable& table, const std::vecto
                 out << "no measured setting keeps every observable within it";
             } else {
                 out << "cheapest measured " << value_text(knob, s->setting) << " (" << key_for(knob, s->setting) << "; "
-                    << (s->worst_error > 0 ? "worst error " + percent(s->worst_error) : std::string("errors within noise"))
+                    << (s->worst_error > 0 ? "worst error " + percent(s->worst_error)
+                                           : std::string("errors within noise"))
                     << ")";
                 if (s->cost_known) {
                     char b[64];

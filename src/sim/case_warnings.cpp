@@ -57,13 +57,16 @@ std::vector<std::string> opening_pinch_warnings(const scene::Scene& sc, double d
             if (pinches.empty()) continue;
             const double c = pinches.front().clearance;
             std::ostringstream w;
-            w << "warning: " << s.where.str() << ": mesh '" << s.name << "' leaves a flight-barrel clearance c = R_b - R_f = "
-              << mm(barrel.radius) << " - " << mm(screw.flight_radius) << " = " << mm(c)
+            w << "warning: " << s.where.str() << ": mesh '" << s.name
+              << "' leaves a flight-barrel clearance c = R_b - R_f = " << mm(barrel.radius) << " - "
+              << mm(screw.flight_radius) << " = " << mm(c)
               << ", less than the largest particle diameter d_max = " << mm(d_max) << ", and its flight sweeps the ";
             for (std::size_t k = 0; k < pinches.size(); ++k)
-                w << (k == 0 ? "" : k + 1 == pinches.size() ? " and the " : ", the ") << pinches[k].opening << " (x = "
-                  << mm(pinches[k].x_lo) << (pinches[k].x_hi > pinches[k].x_lo ? " to " + mm(pinches[k].x_hi) : std::string())
-                  << ")";
+                w << (k == 0                    ? ""
+                      : k + 1 == pinches.size() ? " and the "
+                                                : ", the ")
+                  << pinches[k].opening << " (x = " << mm(pinches[k].x_lo)
+                  << (pinches[k].x_hi > pinches[k].x_lo ? " to " + mm(pinches[k].x_hi) : std::string()) << ")";
             w << " of mesh '" << b.name << "' (" << b.where.str() << ").\n"
               << "  what happens: a particle hanging out of the opening over the flight rim cannot pass under the rim "
                  "(c < d); the flight edge sweeps under it and pinches it against the rim of the opening. The screw's "

@@ -37,9 +37,11 @@ CoarseGrainingOutput::CoarseGrainingOutput(const scene::Scene& scene, const Simu
         Block b;
         b.spec = c;
         try {
-            b.grainer = std::make_unique<cg::CoarseGrainer>(
-                grid_of(c), c.kernel == scene::CoarseGrainingSpec::Kernel::lucy ? cg::KernelType::lucy : cg::KernelType::gaussian,
-                c.width, cg::FieldOptions{c.fabric});
+            b.grainer = std::make_unique<cg::CoarseGrainer>(grid_of(c),
+                                                            c.kernel == scene::CoarseGrainingSpec::Kernel::lucy
+                                                                ? cg::KernelType::lucy
+                                                                : cg::KernelType::gaussian,
+                                                            c.width, cg::FieldOptions{c.fabric});
         } catch (const InputError& e) {
             throw InputError(c.where, "cg", e.what(), "check the [[cg]] block");
         }
@@ -101,7 +103,8 @@ void CoarseGrainingOutput::load(const io::Checkpoint& c, std::ostream& warn) {
             !b.grainer->restore_sums(static_cast<std::uint64_t>(n->second), ps->second, cs->second))
             warn << "warning: [[cg]] '" << b.spec.name << "': the checkpoint holds no sums for this grid (written "
                  << "by an older screwdem, or the block changed): its averages cover only the samples after the "
-                    "restart, t >= " << c.time << " s\n";
+                    "restart, t >= "
+                 << c.time << " s\n";
     }
 }
 
@@ -113,21 +116,22 @@ void CoarseGrainingOutput::write(io::RunFile& file, const std::string& folder, d
     for (const auto& b : blocks_) {
         const cg::Fields f = b.grainer->fields();
         const std::string g = "/fields/" + b.spec.name + "/";
-        std::vector<io::Attribute> common = {
-            {"coordinate_system", std::string(cg::coordinate_system_name(f.system))},
-            {"kernel", std::string(f.kernel == cg::KernelType::lucy ? "lucy" : "gaussian")},
-            {"width", f.width},
-            {"cutoff", f.cutoff},
-            {"samples", static_cast<std::int64_t>(f.samples)},
-            {"window_start", b.spec.start},
-            {"window_end", b.spec.end},
-            {"window_every", static_cast<std::int64_t>(b.spec.every)},
-            {"stress_sign", std::string("compression positive")}};
+        std::vector<io::Attribute> common = {{"coordinate_system", std::string(cg::coordinate_system_name(f.system))},
+                                             {"kernel",
+                                              std::string(f.kernel == cg::KernelType::lucy ? "lucy" : "gaussian")},
+                                             {"width", f.width},
+                                             {"cutoff", f.cutoff},
+                                             {"samples", static_cast<std::int64_t>(f.samples)},
+                                             {"window_start", b.spec.start},
+                                             {"window_end", b.spec.end},
+                                             {"window_every", static_cast<std::int64_t>(b.spec.every)},
+                                             {"stress_sign", std::string("compression positive")}};
         if (f.system == cg::CoordinateSystem::helical) common.push_back({"pitch", f.pitch});
         const std::vector<std::size_t> shape = {f.shape[0], f.shape[1], f.shape[2]};
         for (int a = 0; a < 3; ++a) {
             file.write_dataset(g + f.axis_names[a], {f.centres[a].size()}, f.centres[a], {{"units", f.axis_units[a]}});
-            file.write_dataset(g + f.axis_names[a] + "_edges", {f.edges[a].size()}, f.edges[a], {{"units", f.axis_units[a]}});
+            file.write_dataset(g + f.axis_names[a] + "_edges", {f.edges[a].size()}, f.edges[a],
+                               {{"units", f.axis_units[a]}});
         }
         file.write_dataset(g + "cell_volume", shape, f.cell_volume, {{"units", std::string("m^3")}});
         file.write_dataset(g + "nodes", {f.shape[0] + 1, f.shape[1] + 1, f.shape[2] + 1, 3}, f.nodes,
@@ -142,10 +146,11 @@ void CoarseGrainingOutput::write(io::RunFile& file, const std::string& folder, d
         }
         const std::size_t p0 = f.shape[0] + 1, p1 = f.shape[1] + 1, p2 = f.shape[2] + 1;
         auto item = [&](const std::string& dims, const std::string& path) {
-            return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">run.h5:" +
-                   path + "</DataItem>";
+            return "<DataItem Dimensions=\"" + dims +
+                   "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">run.h5:" + path + "</DataItem>";
         };
-        const std::string n3 = std::to_string(f.shape[0]) + " " + std::to_string(f.shape[1]) + " " + std::to_string(f.shape[2]);
+        const std::string n3 = std::to_string(f.shape[0]) + " " + std::to_string(f.shape[1]) + " " +
+                               std::to_string(f.shape[2]);
         x << "    <Grid Name=\"" << io::xml_escape(b.spec.name) << "\" GridType=\"Uniform\">\n"
           << "      <Time Value=\"" << time << "\"/>\n"
           << "      <Topology TopologyType=\"3DSMesh\" Dimensions=\"" << p0 << " " << p1 << " " << p2 << "\"/>\n"

@@ -50,10 +50,11 @@ std::string indexed(const char* name, std::size_t k) { return std::string(name) 
 struct NeighbourScalars {
     bool closing_kick_pending = false;  ///< v and ω at the half step (leapfrog form, SimState)
     std::uint64_t build_count = 0, sort_count = 0, next_sort_step = 0;
-    double displacement_bound = 0.0;    ///< [m]
-    double reference_speed = 0.0;       ///< of the kinematic skins [m/s]
+    double displacement_bound = 0.0;  ///< [m]
+    double reference_speed = 0.0;     ///< of the kinematic skins [m/s]
 };
-template <class F> void fields(NeighbourScalars& n, const F& f) {
+template <class F>
+void fields(NeighbourScalars& n, const F& f) {
     f("integrator.closing_kick_pending", n.closing_kick_pending);
     f("neighbour.build_count", n.build_count);
     f("neighbour.sort_count", n.sort_count);
@@ -63,20 +64,23 @@ template <class F> void fields(NeighbourScalars& n, const F& f) {
 }
 
 /// The radii that set dt, skin and cell size (so that a restart needs no re-import).
-template <class F> void fields(SetupRadii& r, const F& f) {
+template <class F>
+void fields(SetupRadii& r, const F& f) {
     f("setup.min_radius", r.min);
     f("setup.max_radius", r.max);
     f("setup.mean_radius", r.mean);
 }
 
-template <class F> void fields(FillSummary& s, const F& f) {
+template <class F>
+void fields(FillSummary& s, const F& f) {
     f("particles", s.particles);
     f("volume_fraction", s.volume_fraction);
     f("max_overlap_ratio", s.max_overlap_ratio);
     f("free_volume", s.free_volume);
 }
 
-template <class F> void fields(RateInserter::State& r, const F& f) {
+template <class F>
+void fields(RateInserter::State& r, const F& f) {
     f("last_time", r.last_time);
     f("inserted_mass", r.inserted_mass);
     f("owed_mass", r.owed_mass);
@@ -89,7 +93,8 @@ void save_remover(const Remover::State& r, io::Checkpoint& c) {
     const Saver f{c, ""};
     f("removed", r.removed);
     f("lost", r.lost);
-    for (std::size_t k = 0; k < r.removed_mass.size(); ++k) f(("removed_mass." + std::to_string(k)).c_str(), r.removed_mass[k]);
+    for (std::size_t k = 0; k < r.removed_mass.size(); ++k)
+        f(("removed_mass." + std::to_string(k)).c_str(), r.removed_mass[k]);
 }
 Remover::State load_remover(const io::Checkpoint& c, std::size_t outlets) {
     const Loader f{c, ""};
@@ -139,7 +144,8 @@ void load_wall_stress(SimState& s, const io::Checkpoint& c) {
         if (!f.has("samples")) {
             std::cerr << "warning: the checkpoint has no wall stress sums for mesh " << k
                       << " (written without stress bins, or by an older screwdem): its stress averages "
-                         "cover only the time after the restart, t >= " << c.time << " s\n";
+                         "cover only the time after the restart, t >= "
+                      << c.time << " s\n";
             continue;
         }
         std::vector<double> normal(bins->size()), shear(bins->size());
@@ -245,12 +251,13 @@ std::optional<SetupRadii> recorded_setup_radii(const io::Checkpoint& c) {
 }
 
 void save_components(const SimState& s, io::Checkpoint& c) {
-    NeighbourScalars n{s.closing_kick_pending, s.neighbours->build_count(), s.sort_count, s.next_sort_step,
-                       s.displacement_bound, s.neighbours->reference_speed()};
+    NeighbourScalars n{s.closing_kick_pending, s.neighbours->build_count(), s.sort_count,
+                       s.next_sort_step,       s.displacement_bound,        s.neighbours->reference_speed()};
     fields(n, Saver{c, ""});
     // The body-frame centres the mesh candidate rows were built at: restore() rebuilds the very
     // rows (and allowances) from them.
-    for (std::size_t k = 0; k < s.meshes.size(); ++k) c.arrays[candidate_key(k)] = flatten(s.meshes[k].candidates.reference);
+    for (std::size_t k = 0; k < s.meshes.size(); ++k)
+        c.arrays[candidate_key(k)] = flatten(s.meshes[k].candidates.reference);
     c.arrays[positions_key] = flatten(s.neighbours->positions_at_build());
     c.arrays[allowance_key] = s.neighbours->allowances();
     s.dynamics->export_history(s, c);
@@ -272,8 +279,10 @@ void load_components(SimState& s, const io::Checkpoint& c) {
     s.last_stats = {};
     s.closing_kick_pending = n.closing_kick_pending;
     const auto x0 = c.arrays.find(positions_key);
-    if (x0 == c.arrays.end() || x0->second.size() != 3 * s.store.size()) rebuild_for_old_checkpoint(s, c);
-    else repeat_build(s, c, n);
+    if (x0 == c.arrays.end() || x0->second.size() != 3 * s.store.size())
+        rebuild_for_old_checkpoint(s, c);
+    else
+        repeat_build(s, c, n);
 }
 
 using MeshEntry = walls::WallContactHistory<walls::MeshContactHistory>::Entry;

@@ -19,14 +19,14 @@ contact::TangentialSpring spring_of(scene::TangentialSpring t) {
 
 contact::RollingModel rolling_of(scene::RollingModel r) {
     using R = contact::RollingModel;
-    return r == scene::RollingModel::none ? R::none
+    return r == scene::RollingModel::none              ? R::none
            : r == scene::RollingModel::constant_torque ? R::constant_torque
                                                        : R::elastic_plastic_spring_dashpot;
 }
 
 contact::CohesionModel cohesion_of(scene::CohesionModel c) {
     using C = contact::CohesionModel;
-    return c == scene::CohesionModel::none ? C::none
+    return c == scene::CohesionModel::none             ? C::none
            : c == scene::CohesionModel::simplified_jkr ? C::simplified_jkr
                                                        : C::jkr;
 }

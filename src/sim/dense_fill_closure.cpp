@@ -122,7 +122,8 @@ std::vector<FaceRays> face_rays(const RegionWalls& w) {
                     const double th = 2.0 * pi * (j + 0.5) / angles;
                     const double rad = std::sqrt(g.inner_radius * g.inner_radius +
                                                  (g.radius * g.radius - g.inner_radius * g.inner_radius) * (i + 0.5) / n);
-                    f.start.push_back(g.axis_point + w.a * (0.5 * g.length) + (w.e1 * std::cos(th) + w.e2 * std::sin(th)) * rad);
+                    f.start.push_back(g.axis_point + w.a * (0.5 * g.length) +
+                                      (w.e1 * std::cos(th) + w.e2 * std::sin(th)) * rad);
                     f.direction.push_back(w.a * static_cast<double>(side));
                 }
             faces.push_back(std::move(f));
@@ -150,8 +151,8 @@ void require_closed_region(const scene::InsertionSpec& spec, const RegionWalls& 
         }
         if (counted > 0 && 2 * escaped > counted)
             throw InputError(spec.region.where, "insertion.region",
-                             "the [[insertion]] region of method = \"dense\" is not closed: nothing bounds its " + f.name +
-                                 " (" + std::to_string(escaped) + " of " + std::to_string(counted) +
+                             "the [[insertion]] region of method = \"dense\" is not closed: nothing bounds its " +
+                                 f.name + " (" + std::to_string(escaped) + " of " + std::to_string(counted) +
                                  " rays from inside the region through that face leave the domain through an open "
                                  "boundary without meeting a mesh or a wall); the region's faces confine the "
                                  "particles only while they are packed, so at the start of the run the packing "

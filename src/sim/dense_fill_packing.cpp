@@ -54,7 +54,8 @@ RegionWalls region_walls(const scene::Region& g, const domain::Box& box) {
     const double eps = 1e-9 * std::max(1.0, norm(box.hi - box.lo));
     if (g.kind == scene::Region::Kind::box) {
         for (int k = 0; k < 3; ++k)
-            w.open_axis[k] = box.periodic(k) && std::abs(g.lo[k] - box.lo[k]) < eps && std::abs(g.hi[k] - box.hi[k]) < eps;
+            w.open_axis[k] = box.periodic(k) && std::abs(g.lo[k] - box.lo[k]) < eps &&
+                             std::abs(g.hi[k] - box.hi[k]) < eps;
     } else {
         w.a = normalized(g.axis_dir);
         detail::perpendicular_basis(w.a, w.e1, w.e2);
@@ -105,7 +106,8 @@ public:
                     for (int k = c0[2]; k <= c1[2]; ++k) bins[index(i, j, k)].push_back(static_cast<std::uint32_t>(t));
         }
         offset_.assign(bins.size() + 1, 0);
-        for (std::size_t c = 0; c < bins.size(); ++c) offset_[c + 1] = offset_[c] + static_cast<std::uint32_t>(bins[c].size());
+        for (std::size_t c = 0; c < bins.size(); ++c)
+            offset_[c + 1] = offset_[c] + static_cast<std::uint32_t>(bins[c].size());
         for (const auto& b : bins) item_.insert(item_.end(), b.begin(), b.end());
         stamp_.assign(tris.size(), 0);
     }
@@ -136,9 +138,7 @@ private:
     int clamp_cell(double v, int k) const {
         return std::clamp(static_cast<int>(std::floor((v - lo_[k]) / cell_)), 0, n_[k] - 1);
     }
-    std::size_t index(int i, int j, int k) const {
-        return (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
-    }
+    std::size_t index(int i, int j, int k) const { return (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i; }
     const std::vector<walls::TriangleGeometry>& tris_;
     Vec3 lo_;
     double cell_;
@@ -148,10 +148,18 @@ private:
     std::uint64_t visit_ = 0;
 };
 
-Packing::Packing(std::vector<Vec3> x, std::vector<double> a, std::size_t fixed, const domain::Box& box, RegionWalls walls,
-                 const std::vector<walls::TriangleGeometry>& tris, double a_max, double a_mean)
-    : x_(std::move(x)), a_(std::move(a)), fixed_(fixed), box_(box), walls_(std::move(walls)), tris_(tris),
-      skin_(0.3 * a_mean), a_max_(a_max), f_(x_.size()), v_(x_.size()) {
+Packing::Packing(std::vector<Vec3> x, std::vector<double> a, std::size_t fixed, const domain::Box& box,
+                 RegionWalls walls, const std::vector<walls::TriangleGeometry>& tris, double a_max, double a_mean)
+    : x_(std::move(x)),
+      a_(std::move(a)),
+      fixed_(fixed),
+      box_(box),
+      walls_(std::move(walls)),
+      tris_(tris),
+      skin_(0.3 * a_mean),
+      a_max_(a_max),
+      f_(x_.size()),
+      v_(x_.size()) {
     Vec3 lo, hi;
     bounds_of(walls_.g, lo, hi);
     const double m = 2.0 * a_max + skin_;
@@ -248,7 +256,8 @@ double Packing::forces(double s) {
 bool Packing::needs_build(double s) const {
     if (pair_offset_.empty()) return true;
     double disp = 0.0;
-    for (std::size_t i = fixed_; i < x_.size(); ++i) disp = std::max(disp, norm2(box_.minimum_image(x_[i], x_build_[i])));
+    for (std::size_t i = fixed_; i < x_.size(); ++i)
+        disp = std::max(disp, norm2(box_.minimum_image(x_[i], x_build_[i])));
     return 2.0 * std::sqrt(disp) + 2.0 * (s - s_build_) * a_max_ > skin_;
 }
 
@@ -295,8 +304,8 @@ void Packing::build_pairs(double s) {
     const std::size_t cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
     std::vector<std::uint32_t> start(cells + 1, 0), item(x_.size()), cell_id(x_.size());
     for (std::size_t i = 0; i < x_.size(); ++i) {
-        cell_id[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cell_of(x_[i], 2)) * n[1] + cell_of(x_[i], 1)) * n[0] +
-                                                cell_of(x_[i], 0));
+        cell_id[i] = static_cast<std::uint32_t>(
+            (static_cast<std::size_t>(cell_of(x_[i], 2)) * n[1] + cell_of(x_[i], 1)) * n[0] + cell_of(x_[i], 0));
         ++start[cell_id[i] + 1];
     }
     for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
@@ -317,8 +326,10 @@ void Packing::build_pairs(double s) {
                     for (int k = 0; k < 3; ++k) {
                         c[k] = ci[k] + off[k];
                         if (n[k] == 1 && off[k] != 0) skip = true;  // one cell spans the axis: visit it once
-                        if (wraps[k]) c[k] = (c[k] + n[k]) % n[k];
-                        else if (c[k] < 0 || c[k] >= n[k]) skip = true;
+                        if (wraps[k])
+                            c[k] = (c[k] + n[k]) % n[k];
+                        else if (c[k] < 0 || c[k] >= n[k])
+                            skip = true;
                     }
                     if (skip) continue;
                     const std::size_t cc = (static_cast<std::size_t>(c[2]) * n[1] + c[1]) * n[0] + c[0];

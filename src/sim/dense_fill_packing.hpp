@@ -19,8 +19,8 @@ namespace screwdem::sim::detail {
 struct RegionWalls {
     scene::Region g;
     std::array<bool, 3> open_axis{false, false, false};  ///< box region: no faces normal to axis k
-    bool open_ends = false;                               ///< cylinder: no end faces
-    Vec3 a, e1, e2;                                       ///< cylinder axis and a perpendicular basis
+    bool open_ends = false;                              ///< cylinder: no end faces
+    Vec3 a, e1, e2;                                      ///< cylinder axis and a perpendicular basis
 };
 
 /// The confining faces of region `g` in `box`.

@@ -123,8 +123,9 @@ void DistributedSimulation::check_health() const {
     for (std::size_t i = 0; i < d.owned; ++i) {
         if (is_finite(s.store.position[i]) && is_finite(s.store.velocity[i])) continue;
         std::ostringstream m;
-        m << "particle id " << s.store.id[i] << " (rank " << d.comm->rank() << ") has a non-finite position or velocity at step "
-          << s.step << " (t = " << s.time << " s). Likely cause: the time step " << s.dt()
+        m << "particle id " << s.store.id[i] << " (rank " << d.comm->rank()
+          << ") has a non-finite position or velocity at step " << s.step << " (t = " << s.time
+          << " s). Likely cause: the time step " << s.dt()
           << " s is too large for the contact stiffness (stability limit " << s.scales.stability_limit << " s).";
         throw SimulationError(m.str());
     }

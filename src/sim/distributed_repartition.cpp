@@ -95,7 +95,7 @@ using Owners = std::unordered_map<std::uint64_t, int>;
 /// The particles: kept (with their force: at set-up, the serial set-up's) or packed for their
 /// new owner; at set-up nothing travels, every rank keeps its own slab of the full set.
 void route_particles(const particles::ParticleStore& store, const std::vector<int>& dest, int me, bool initial,
-                    Kept& kept, std::vector<Outgoing>& out, std::uint64_t& migrated) {
+                     Kept& kept, std::vector<Outgoing>& out, std::uint64_t& migrated) {
     kept.store.reserve(dest.size());
     for (std::size_t i = 0; i < dest.size(); ++i) {
         if (dest[i] == me) {
@@ -112,7 +112,7 @@ void route_particles(const particles::ParticleStore& store, const std::vector<in
 /// Pair history goes with the particle of lower id (where the pair is evaluated); entries at
 /// the default (apart) are dropped. At set-up every rank keeps every entry it can place.
 void route_pair_history(const io::PairHistory& h, const Owners& owner, int me, bool initial, io::PairHistory& kept,
-                       std::vector<Outgoing>& out) {
+                        std::vector<Outgoing>& out) {
     const std::uint32_t per = h.values_per_record;
     for (std::size_t e = 0; e < h.id_a.size(); ++e) {
         const double* v = h.values.data() + per * e;
@@ -137,7 +137,7 @@ void route_pair_history(const io::PairHistory& h, const Owners& owner, int me, b
 
 /// Box-wall history goes with its particle; a ghost's entry is dropped (its owner has it).
 void route_wall_history(const io::WallHistory& h, const Owners& owner, int me, bool initial, io::WallHistory& kept,
-                       std::vector<Outgoing>& out) {
+                        std::vector<Outgoing>& out) {
     const std::uint32_t per = h.values_per_record;
     for (std::size_t e = 0; e < h.particle_id.size(); ++e) {
         const double* v = h.values.data() + per * e;
@@ -162,7 +162,7 @@ void route_wall_history(const io::WallHistory& h, const Owners& owner, int me, b
 /// Mesh-contact history (kept in the meshes, by id; the checkpoint's export): the entries of
 /// particles that leave go with them; at set-up every rank keeps those of its own particles.
 void route_mesh_history(const io::MeshHistory& h, const Owners& owner, int me, bool initial, io::MeshHistory& kept,
-                       std::vector<Outgoing>& out) {
+                        std::vector<Outgoing>& out) {
     kept.values_per_record = h.values_per_record;
     for (std::size_t e = 0; e < h.particle_id.size(); ++e) {
         const auto it = owner.find(h.particle_id[e]);

@@ -26,7 +26,8 @@ io::JsonObject diagnostics_json(const DistributedDiagnostics& g, const std::vect
     o.set("contacts", g.contacts);
     o.set("wall_contacts", g.wall_contacts);
     o.set("contacts_per_particle",
-          g.particles > 0 ? 2.0 * static_cast<double>(g.contacts - g.wall_contacts) / static_cast<double>(g.particles) : 0.0);
+          g.particles > 0 ? 2.0 * static_cast<double>(g.contacts - g.wall_contacts) / static_cast<double>(g.particles)
+                          : 0.0);
     o.set("max_overlap_ratio", g.max_overlap_ratio);
     o.set("momentum", std::vector<double>{g.momentum.x, g.momentum.y, g.momentum.z});
     if (!g.mesh_loads.empty()) {
@@ -51,7 +52,9 @@ void check_distributed_run(const scene::Scene& sc, const RunOptions& opt, const 
     if (!opt.restart_dir.empty())
         throw InputError({opt.restart_dir}, "--restart", "restarts are not supported with several MPI ranks yet", fix);
     if (opt.max_wall_seconds > 0)
-        throw InputError({}, "--max-wall-seconds", "a wall-time limit (it stops with a checkpoint) is not supported with several MPI ranks yet", fix);
+        throw InputError({}, "--max-wall-seconds",
+                         "a wall-time limit (it stops with a checkpoint) is not supported with several MPI ranks yet",
+                         fix);
     check_distributed_support(sc);
     if (fs::exists(summary_path) && !opt.overwrite)
         throw InputError({opt.out_dir}, "--out", "the output folder already holds a run (summary.json)",
@@ -65,11 +68,12 @@ void print_run_header(std::ostream& out, const scene::Scene& sc, const Distribut
     out << "screwdem: " << sc.source_file << " on " << comm.describe() << ", " << sim.threads()
         << " OpenMP thread(s) per rank\n"
         << "  " << first.particles << " particles, dt " << sim.dt() << " s, " << steps << " steps, law "
-        << sim.law_description() << "\n  rank grid " << sim.grid().dims()[0] << " x " << sim.grid().dims()[1]
-        << " x " << sim.grid().dims()[2];
+        << sim.law_description() << "\n  rank grid " << sim.grid().dims()[0] << " x " << sim.grid().dims()[1] << " x "
+        << sim.grid().dims()[2];
     for (int a = 0; a < 3; ++a) {
         if (sim.grid().axis[static_cast<std::size_t>(a)].count() < 2) continue;
-        out << ", cuts along " << "xyz"[a];
+        out << ", cuts along "
+            << "xyz"[a];
         for (const double c : sim.grid().axis[static_cast<std::size_t>(a)].cut) out << ' ' << c;
         out << " m";
     }
@@ -89,8 +93,9 @@ io::JsonObject traffic_json(const DistributedDiagnostics& last, int ranks) {
     tr.set("rebuild_bytes_per_step", static_cast<double>(t.rebuild_bytes) / n);
     tr.set("rebuild_messages_per_step", static_cast<double>(t.rebuild_messages) / n);
     tr.set("ghosts_per_rank", static_cast<double>(last.ghosts) / ranks);
-    tr.set("note", "bytes and messages sent to other ranks, summed over the ranks; the per-step rebuild vote is "
-                   "one collective (MPI reductions and count exchanges are not in the bytes)");
+    tr.set("note",
+           "bytes and messages sent to other ranks, summed over the ranks; the per-step rebuild vote is "
+           "one collective (MPI reductions and count exchanges are not in the bytes)");
     return tr;
 }
 
@@ -102,9 +107,9 @@ io::JsonObject parallel_json(const DistributedSimulation& sim, const parallel::C
     par.set("communicator", comm.describe());
     par.set("ranks", comm.size());
     par.set("threads_per_rank", sim.threads());
-    par.set("grid", std::vector<double>{static_cast<double>(sim.grid().dims()[0]),
-                                        static_cast<double>(sim.grid().dims()[1]),
-                                        static_cast<double>(sim.grid().dims()[2])});
+    par.set("grid",
+            std::vector<double>{static_cast<double>(sim.grid().dims()[0]), static_cast<double>(sim.grid().dims()[1]),
+                                static_cast<double>(sim.grid().dims()[2])});
     io::JsonObject cuts;  // the cut positions of each divided axis [m]
     for (int a = 0; a < 3; ++a)
         if (sim.grid().axis[static_cast<std::size_t>(a)].count() > 1)
@@ -120,7 +125,7 @@ io::JsonObject parallel_json(const DistributedSimulation& sim, const parallel::C
 
 /// Wall and CPU seconds of a distributed run [s].
 struct RunTimes {
-    double setup = 0.0, loop = 0.0;            ///< wall seconds of the set-up and of the loop
+    double setup = 0.0, loop = 0.0;                                    ///< wall seconds of the set-up and of the loop
     double loop_cpu_rank0 = 0.0, loop_cpu_all = 0.0, cpu_total = 0.0;  ///< CPU seconds
 };
 
@@ -155,8 +160,8 @@ io::JsonObject distributed_summary_json(const scene::Scene& sc, const RunOptions
 
 }  // namespace
 
-int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel::Communicator& comm,
-                         std::ostream& out, std::ostream& err) {
+int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel::Communicator& comm, std::ostream& out,
+                         std::ostream& err) {
     const fs::path summary_path = fs::path(opt.out_dir) / "summary.json";
     check_distributed_run(sc, opt, summary_path);
     const bool root = comm.rank() == 0;
@@ -177,7 +182,8 @@ int run_case_distributed(const scene::Scene& sc, const RunOptions& opt, parallel
             out << "  " << std::setw(10) << sim.step_count() << "  " << std::setw(11) << sim.time() << "  "
                 << std::setw(9) << g.particles << "  " << std::setw(12) << g.kinetic_energy << "  " << std::setw(8)
                 << g.contacts << "  " << std::setw(6) << g.ghosts << "  " << std::setw(5) << std::setprecision(3)
-                << g.imbalance << std::setprecision(6) << "\n" << std::flush;
+                << g.imbalance << std::setprecision(6) << "\n"
+                << std::flush;
         };
         thermo(first);
         const auto loop_start = std::chrono::steady_clock::now();

@@ -21,9 +21,9 @@ namespace screwdem::sim {
 
 using namespace distributed;
 
-
 void check_distributed_support(const scene::Scene& sc) {
-    const std::string fix = "run with 1 rank (without mpirun, or mpirun -np 1); docs/parallel.md lists what runs on several ranks";
+    const std::string fix =
+        "run with 1 rank (without mpirun, or mpirun -np 1); docs/parallel.md lists what runs on several ranks";
     auto refuse = [&](const SourceLocation& where, const std::string& key, const std::string& what) {
         throw InputError(where, key, what + " is not supported with several MPI ranks yet", fix);
     };

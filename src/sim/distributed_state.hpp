@@ -68,7 +68,7 @@ inline bool all_zero(const double* v, std::size_t n) {
 
 /// Keeps the pairs this rank evaluates: those whose particle of lower id is owned here (slot < owned).
 inline neighbour::NeighbourList owned_pairs(const neighbour::NeighbourList& list, const std::vector<std::uint64_t>& id,
-                                     std::size_t owned) {
+                                            std::size_t owned) {
     neighbour::NeighbourList out;
     out.offset.assign(list.offset.size(), 0);
     out.partner.reserve(list.partner.size());
@@ -89,9 +89,9 @@ inline constexpr std::size_t mesh_record_head = 8;
 
 /// Appends record k of `h` to a message.
 inline void pack_mesh_record(const io::MeshHistory& h, std::size_t k, std::vector<double>& out) {
-    out.insert(out.end(), {as_double(h.particle_id[k]), static_cast<double>(h.mesh[k]), static_cast<double>(h.triangle[k]),
-                           static_cast<double>(h.patch[k]), as_double(h.stamp[k]), h.normal[3 * k], h.normal[3 * k + 1],
-                           h.normal[3 * k + 2]});
+    out.insert(out.end(), {as_double(h.particle_id[k]), static_cast<double>(h.mesh[k]),
+                           static_cast<double>(h.triangle[k]), static_cast<double>(h.patch[k]), as_double(h.stamp[k]),
+                           h.normal[3 * k], h.normal[3 * k + 1], h.normal[3 * k + 2]});
     const double* v = h.values.data() + h.values_per_record * k;
     out.insert(out.end(), v, v + h.values_per_record);
 }
@@ -120,14 +120,14 @@ inline void unpack_mesh_record(const double* m, io::MeshHistory& h) {
 }
 
 /// Adds the point-to-point part of one exchange (what this rank sends to the others) to a tally.
-inline void count_traffic(const std::vector<std::vector<double>>& send, int me, std::uint64_t& bytes, std::uint64_t& messages) {
+inline void count_traffic(const std::vector<std::vector<double>>& send, int me, std::uint64_t& bytes,
+                          std::uint64_t& messages) {
     for (std::size_t r = 0; r < send.size(); ++r) {
         if (static_cast<int>(r) == me || send[r].empty()) continue;
         bytes += sizeof(double) * send[r].size();
         ++messages;
     }
 }
-
 
 }  // namespace distributed
 
@@ -136,19 +136,19 @@ struct DistributedSimulation::State {
     std::unique_ptr<Simulation> sim;  ///< the serial machinery; its state holds owned + ghosts
     SimState* s = nullptr;
     DistributedOptions options;
-    parallel::Grid grid;              ///< rank boxes
-    int fixed_axis = 0;               ///< the axis of DistributedOptions::fixed_cuts (or of `axis`)
-    double ghost_width = 0.0;         ///< 2 R_max + skin [m]
-    std::size_t owned = 0;            ///< slots [0, owned) are owned, [owned, size) ghosts
+    parallel::Grid grid;                                 ///< rank boxes
+    int fixed_axis = 0;                                  ///< the axis of DistributedOptions::fixed_cuts (or of `axis`)
+    double ghost_width = 0.0;                            ///< 2 R_max + skin [m]
+    std::size_t owned = 0;                               ///< slots [0, owned) are owned, [owned, size) ghosts
     std::vector<std::vector<std::uint32_t>> ghost_send;  ///< owned slots copied to rank r each step
-    std::vector<std::size_t> ghost_begin;                 ///< first ghost slot received from rank r
-    std::vector<std::size_t> ghost_count;                 ///< ghosts received from rank r
-    std::vector<std::vector<double>> send, received;      ///< message buffers (kept between steps)
+    std::vector<std::size_t> ghost_begin;                ///< first ghost slot received from rank r
+    std::vector<std::size_t> ghost_count;                ///< ghosts received from rank r
+    std::vector<std::vector<double>> send, received;     ///< message buffers (kept between steps)
     std::size_t rebuilds = 0;
-    std::uint64_t migrated = 0;       ///< particles this rank sent away
+    std::uint64_t migrated = 0;  ///< particles this rank sent away
     double imbalance = 1.0;
     bool rotation = false;
-    Traffic traffic;                  ///< this rank's messages and bytes so far
+    Traffic traffic;  ///< this rank's messages and bytes so far
 };
 
 }  // namespace screwdem::sim

@@ -37,7 +37,8 @@ public:
         if (with_box_walls) {
             box_wall_stats_.assign(static_cast<std::size_t>(max_ranges()), contact::ContactStats{});
             box_wall_records_.assign(record ? box_wall_stats_.size() : 0, {});
-            for (std::size_t c = 0; c < box_wall_records_.size(); ++c) box_wall_stats_[c].record = &box_wall_records_[c];
+            for (std::size_t c = 0; c < box_wall_records_.size(); ++c)
+                box_wall_stats_[c].record = &box_wall_records_[c];
         }
         auto rows_done = [&](int range, std::uint32_t b, std::uint32_t e) {
             if (with_box_walls) box_walls.add_slots(b, e, box_wall_stats_[static_cast<std::size_t>(range)]);
@@ -47,8 +48,9 @@ public:
         request.record = record;
         request.zero_first = !forces_cleared;
         if (with_box_walls) request.row_work = box_wall_work();
-        contact::ContactStats st = contact::compute_pair_forces<Law>(
-            {s.store, s.list, pair_history_, s.table, s.box, s.params}, scratch_, request, rows_done);
+        contact::ContactStats st = contact::compute_pair_forces<Law>({s.store, s.list, pair_history_, s.table, s.box,
+                                                                      s.params},
+                                                                     scratch_, request, rows_done);
         wall_stats = {};
         if (with_box_walls) {
             for (auto& ws : box_wall_stats_) {
@@ -114,8 +116,7 @@ public:
                                     : nullptr;
             pair_history_.transfer(neighbour::HistoryRemap::pairs(old_list, old_ids, s.list, s.store.id, order));
             if (s.has_box_walls)
-                wall_history_.transfer(
-                    neighbour::HistoryRemap::particles(contact::box_faces, old_ids, s.store.id, order));
+                wall_history_.transfer(neighbour::HistoryRemap::particles(contact::box_faces, old_ids, s.store.id, order));
         }
         prepare_histories(s);
     }
@@ -232,7 +233,7 @@ private:
     }
 
     std::vector<std::uint32_t> wall_candidates_;
-    std::vector<contact::ContactStats> box_wall_stats_;                ///< per range, this step
+    std::vector<contact::ContactStats> box_wall_stats_;                    ///< per range, this step
     std::vector<std::vector<contact::RecordedContact>> box_wall_records_;  ///< per range, sampling steps
     contact::PairHistory pair_history_;
     contact::WallHistory wall_history_;
@@ -243,9 +244,8 @@ private:
 
 std::unique_ptr<Dynamics> make_dynamics(const SimState& s) {
     std::unique_ptr<Dynamics> d;
-    contact::dispatch_contact_law(law_choice_of(s.scene.contact), s.effects, [&](auto law) {
-        d = std::make_unique<LawDynamics<decltype(law)>>();
-    });
+    contact::dispatch_contact_law(law_choice_of(s.scene.contact), s.effects,
+                                  [&](auto law) { d = std::make_unique<LawDynamics<decltype(law)>>(); });
     return d;
 }
 

@@ -19,9 +19,12 @@ std::optional<geometry::BarrelParams> holdup_barrel(const scene::Scene& sc) {
         if (m.generator != "barrel" || m.motion != scene::MeshWallSpec::Motion::fixed) continue;
         geometry::BarrelParams b;  // defaults as the generator's; the values were validated when it ran
         for (const auto& [k, v] : m.generator_parameters) {
-            if (k == "x0") b.x0 = std::stod(v);
-            else if (k == "radius") b.radius = std::stod(v);
-            else if (k == "length") b.length = std::stod(v);
+            if (k == "x0")
+                b.x0 = std::stod(v);
+            else if (k == "radius")
+                b.radius = std::stod(v);
+            else if (k == "length")
+                b.length = std::stod(v);
         }
         return b;
     }
@@ -66,7 +69,8 @@ void FeedRateObserver::on_row(const Simulation& sim, double mass_present, std::v
         double inside = 0;
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Vec3& x = p.position[i];
-            if (x.x >= b.x0 && x.x <= b.x0 + b.length && x.y * x.y + x.z * x.z <= b.radius * b.radius) inside += p.mass[i];
+            if (x.x >= b.x0 && x.x <= b.x0 + b.length && x.y * x.y + x.z * x.z <= b.radius * b.radius)
+                inside += p.mass[i];
         }
         row.push_back(inside);
         holdup_.times.push_back(sim.time());
@@ -101,8 +105,10 @@ void FeedRateObserver::count_crossings(const Simulation& sim) {
         const double x1 = x0 + d;
         for (std::size_t k = 0; k < planes.size(); ++k) {
             double n = 0;
-            if (periodic) n = std::floor((x1 - planes[k]) / L) - std::floor((x0 - planes[k]) / L);
-            else n = (x0 < planes[k] && x1 >= planes[k]) ? 1.0 : ((x0 >= planes[k] && x1 < planes[k]) ? -1.0 : 0.0);
+            if (periodic)
+                n = std::floor((x1 - planes[k]) / L) - std::floor((x0 - planes[k]) / L);
+            else
+                n = (x0 < planes[k] && x1 >= planes[k]) ? 1.0 : ((x0 >= planes[k] && x1 < planes[k]) ? -1.0 : 0.0);
             interval[k] += n * p.mass[i];
         }
     }
@@ -127,8 +133,17 @@ void FeedRateObserver::write_removed(RunContext& ctx) {
                                  r.position.z, r.velocity.x, r.velocity.y, r.velocity.z,
                                  r.outlet == lost_outlet ? -1.0 : static_cast<double>(r.outlet)});
     ctx.file.append_table_rows("/outlet/removed",
-                               {{"time", "s"}, {"id", "1"}, {"mass", "kg"}, {"radius", "m"}, {"x", "m"}, {"y", "m"},
-                                {"z", "m"}, {"vx", "m/s"}, {"vy", "m/s"}, {"vz", "m/s"}, {"outlet", "1"}},
+                               {{"time", "s"},
+                                {"id", "1"},
+                                {"mass", "kg"},
+                                {"radius", "m"},
+                                {"x", "m"},
+                                {"y", "m"},
+                                {"z", "m"},
+                                {"vx", "m/s"},
+                                {"vy", "m/s"},
+                                {"vz", "m/s"},
+                                {"outlet", "1"}},
                                rows);
 }
 
@@ -201,8 +216,9 @@ FeedRateFacts FeedRateObserver::summarize(const Simulation& sim, bool restarted,
         const auto& fr = ff.outlet;
         feed_start = fr.start_time;
         if (restarted && !restored_discharge_)
-            ff.restart_note = "restarted from a checkpoint without the discharge record (older screwdem): statistics "
-                              "cover the discharge after the restart only";
+            ff.restart_note =
+                "restarted from a checkpoint without the discharge record (older screwdem): statistics "
+                "cover the discharge after the restart only";
         line = feed_rate_line(fr);
         if (!(fr.end_time > fr.start_time) || fr.events == 0)
             err << "warning: the feed-rate statistics window (" << fr.start_time << ", " << fr.end_time

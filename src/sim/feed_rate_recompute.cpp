@@ -24,9 +24,7 @@ double rotation_period(const scene::Scene& sc) {
 
 namespace {
 
-bool has_dataset(hid_t file, const std::string& path) {
-    return H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0;
-}
+bool has_dataset(hid_t file, const std::string& path) { return H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0; }
 
 }  // namespace
 
@@ -53,8 +51,9 @@ RecomputedFeedRate recompute_feed_rate(const std::string& run_dir) {
         const io::h5::Handle set(H5Dopen2(file.get(), "outlet/removed", H5P_DEFAULT), "open outlet/removed");
         const std::size_t cols = dims.size() == 2 ? static_cast<std::size_t>(dims[1]) : 0;
         if (cols < 11)
-            throw InputError({h5.string()}, "", "/outlet/removed has " + std::to_string(cols) +
-                                                    " columns, not the 11 (time, id, mass, ..., outlet) screwdem writes",
+            throw InputError({h5.string()}, "",
+                             "/outlet/removed has " + std::to_string(cols) +
+                                 " columns, not the 11 (time, id, mass, ..., outlet) screwdem writes",
                              "give the run folder of a screwdem run");
         const auto committed = static_cast<std::size_t>(
             io::h5::read_int_attribute(set.get(), "rows", static_cast<std::int64_t>(dims[0])));

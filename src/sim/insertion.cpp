@@ -63,8 +63,8 @@ double SizeSampler::sample(std::mt19937_64& rng) const {
 
 namespace {
 
-using detail::OverlapGrid;
 using detail::inside_box;
+using detail::OverlapGrid;
 using detail::sample_centre;
 using detail::sphere_inside;
 
@@ -103,9 +103,11 @@ InsertionReport fill_region(particles::ParticleStore& store, const scene::Insert
     };
 
     if (spec.method == scene::InsertionSpec::Method::random) {
-        const std::uint64_t expected = target_count > 0 ? target_count
-                                                        : static_cast<std::uint64_t>(target_volume /
-                                                              (4.0 / 3.0 * pi * std::pow(sizes.mean_radius(), 3))) + 1;
+        const std::uint64_t expected = target_count > 0
+                                           ? target_count
+                                           : static_cast<std::uint64_t>(
+                                                 target_volume / (4.0 / 3.0 * pi * std::pow(sizes.mean_radius(), 3))) +
+                                                 1;
         const std::uint64_t max_attempts = 10000 + 1000 * expected;
         double r = sizes.sample(rng);
         while (!done() && rep.attempts < max_attempts) {
@@ -204,8 +206,7 @@ std::uint64_t RateInserter::step(particles::ParticleStore& store, double t, cons
     if (owed_mass_ < particles::sphere_mass(pending_radius_, density_)) return 0;
 
     OverlapGrid grid(2.0 * largest_radius(store, sizes_.max_radius()));
-    for (std::size_t i = 0; i < store.size(); ++i)
-        grid.add(store.position[i], store.radius[i]);
+    for (std::size_t i = 0; i < store.size(); ++i) grid.add(store.position[i], store.radius[i]);
     std::uint64_t inserted = 0;
     int failures = 0;
     while (failures < 200) {

@@ -65,11 +65,11 @@ private:
     void count_crossings(const Simulation& sim);
 
     const scene::Scene& scene_;
-    std::optional<geometry::BarrelParams> barrel_;  ///< the hold-up region (first fixed barrel mesh)
-    std::vector<double> removal_times_, removal_masses_;  ///< outlet discharge [s], [kg]
-    measure::HoldUpSeries holdup_, feeder_holdup_;        ///< mass in the barrel, in the feeder
+    std::optional<geometry::BarrelParams> barrel_;              ///< the hold-up region (first fixed barrel mesh)
+    std::vector<double> removal_times_, removal_masses_;        ///< outlet discharge [s], [kg]
+    measure::HoldUpSeries holdup_, feeder_holdup_;              ///< mass in the barrel, in the feeder
     std::unordered_map<std::uint64_t, double> previous_axial_;  ///< position at the last row, by id [m]
-    std::vector<double> plane_mass_;                      ///< net mass through each plane so far [kg]
+    std::vector<double> plane_mass_;                            ///< net mass through each plane so far [kg]
     measure::PlaneCrossingSeries crossings_;
     bool restored_discharge_ = false;  ///< the checkpoint carried the discharge before it
     double record_start_ = 0.0;        ///< the discharge record starts here [s]
@@ -100,7 +100,8 @@ private:
 /// Particle snapshots and the mesh frames with them.
 class SnapshotObserver final : public Observer {
 public:
-    SnapshotObserver(const scene::Scene& scene, const Simulation& sim, bool restarted) : snapshots_(scene, sim, restarted) {}
+    SnapshotObserver(const scene::Scene& scene, const Simulation& sim, bool restarted)
+        : snapshots_(scene, sim, restarted) {}
     void initialise(RunContext& ctx) override;
     void prepare(RunContext& ctx) override { snapshots_.prepare(ctx.sim, ctx.total_steps); }
     void sample(RunContext& ctx) override;

@@ -39,9 +39,12 @@ std::size_t Remover::apply(particles::ParticleStore& store, const domain::Box& b
     for (std::size_t s = n; s-- > 0;) {
         const std::uint32_t which = where_[s];
         if (which == stays) continue;
-        pending_.push_back({time, store.id[s], store.mass[s], store.radius[s], store.position[s], store.velocity[s], which});
-        if (which == lost_outlet) ++lost_;
-        else removed_mass_[which] += store.mass[s];
+        pending_.push_back(
+            {time, store.id[s], store.mass[s], store.radius[s], store.position[s], store.velocity[s], which});
+        if (which == lost_outlet)
+            ++lost_;
+        else
+            removed_mass_[which] += store.mass[s];
         ++removed_;
         store.swap_remove(s);
         ++n_removed;

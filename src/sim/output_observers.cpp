@@ -29,15 +29,19 @@ TimeSeriesObserver::TimeSeriesObserver(const scene::Scene& scene, const Simulati
                 sim.time(), sim.dt(), sim.step_count() > 0) {}
 
 std::vector<io::SeriesColumn> TimeSeriesObserver::columns(const Simulation& sim) const {
-    std::vector<io::SeriesColumn> c = {
-        {"wall_contacts", "1"},    {"momentum_x", "kg m/s"}, {"momentum_y", "kg m/s"},   {"momentum_z", "kg m/s"},
-        {"removed_count", "1"},    {"inserted_count", "1"},  {"removed_mass", "kg"},     {"neighbour_rebuilds", "1"},
-        {"box_walls_force_x", "N"}, {"box_walls_force_y", "N"}, {"box_walls_force_z", "N"}, {"mass_present", "kg"}};
+    std::vector<io::SeriesColumn> c = {{"wall_contacts", "1"},     {"momentum_x", "kg m/s"},
+                                       {"momentum_y", "kg m/s"},   {"momentum_z", "kg m/s"},
+                                       {"removed_count", "1"},     {"inserted_count", "1"},
+                                       {"removed_mass", "kg"},     {"neighbour_rebuilds", "1"},
+                                       {"box_walls_force_x", "N"}, {"box_walls_force_y", "N"},
+                                       {"box_walls_force_z", "N"}, {"mass_present", "kg"}};
     feed_.add_columns(c);
     for (std::size_t k = 0; k < sim.mesh_count(); ++k)
-        for (const char* q : {"force_x", "force_y", "force_z"}) c.push_back({"mesh_" + sim.mesh_name(k) + "_" + q, "N"});
+        for (const char* q : {"force_x", "force_y", "force_z"})
+            c.push_back({"mesh_" + sim.mesh_name(k) + "_" + q, "N"});
     for (std::size_t k = 0; k < sim.mesh_count(); ++k)
-        for (const char* q : {"torque_x", "torque_y", "torque_z"}) c.push_back({"mesh_" + sim.mesh_name(k) + "_" + q, "N m"});
+        for (const char* q : {"torque_x", "torque_y", "torque_z"})
+            c.push_back({"mesh_" + sim.mesh_name(k) + "_" + q, "N m"});
     return c;
 }
 
@@ -78,11 +82,17 @@ void TimeSeriesObserver::row(RunContext& ctx) {
     t.particles_present = sim.particle_count();
     double removed_mass = 0;
     for (std::uint32_t k = 0; k < ctx.scene.outlets.size(); ++k) removed_mass += sim.remover().removed_mass(k);
-    std::vector<double> extra = {static_cast<double>(d.wall_contacts), d.momentum.x, d.momentum.y, d.momentum.z,
+    std::vector<double> extra = {static_cast<double>(d.wall_contacts),
+                                 d.momentum.x,
+                                 d.momentum.y,
+                                 d.momentum.z,
                                  static_cast<double>(sim.remover().removed_count()),
-                                 static_cast<double>(sim.inserted_count()), removed_mass,
+                                 static_cast<double>(sim.inserted_count()),
+                                 removed_mass,
                                  static_cast<double>(sim.rebuild_count()),
-                                 d.box_wall_force.x, d.box_wall_force.y, d.box_wall_force.z};
+                                 d.box_wall_force.x,
+                                 d.box_wall_force.y,
+                                 d.box_wall_force.z};
     double mass_present = 0;
     for (double m : sim.particles().mass) mass_present += m;
     extra.push_back(mass_present);
@@ -121,7 +131,8 @@ void SnapshotObserver::write(RunContext& ctx) {
     if (ctx.sim.step_count() == last_step_) return;  // never the same snapshot twice
     last_step_ = ctx.sim.step_count();
     snapshots_.write(ctx.file, ctx.sim);
-    for (std::size_t k = 0; k < ctx.sim.mesh_count(); ++k) ctx.file.add_mesh_frame(ctx.sim.mesh_in_world(k), ctx.sim.time());
+    for (std::size_t k = 0; k < ctx.sim.mesh_count(); ++k)
+        ctx.file.add_mesh_frame(ctx.sim.mesh_in_world(k), ctx.sim.time());
 }
 
 void WallStressObserver::finish(RunContext& ctx, bool failed) {
@@ -132,10 +143,15 @@ void WallStressObserver::finish(RunContext& ctx, bool failed) {
         if (w.axial_bins == 0) continue;
         const std::string g = "/walls/" + sim.mesh_name(k) + "/";
         const std::vector<io::Attribute> a = {{"samples", static_cast<std::int64_t>(w.samples)},
-                                              {"axial_min", w.axial_min}, {"axial_max", w.axial_max},
+                                              {"axial_min", w.axial_min},
+                                              {"axial_max", w.axial_max},
                                               {"layout", std::string("[axial bin][angular bin over 0..2pi)")}};
         const std::vector<std::size_t> dims = {w.axial_bins, w.angular_bins};
-        auto with_units = [&](const char* u) { auto b = a; b.push_back({"units", std::string(u)}); return b; };
+        auto with_units = [&](const char* u) {
+            auto b = a;
+            b.push_back({"units", std::string(u)});
+            return b;
+        };
         ctx.file.write_dataset(g + "normal_stress", dims, w.normal_stress, with_units("Pa"));
         ctx.file.write_dataset(g + "shear_stress", dims, w.shear_stress, with_units("Pa"));
         ctx.file.write_dataset(g + "area", dims, w.area, with_units("m^2"));
@@ -144,7 +160,8 @@ void WallStressObserver::finish(RunContext& ctx, bool failed) {
 
 CheckpointObserver::CheckpointObserver(const scene::Scene& scene, const Simulation& sim,
                                        const std::vector<std::unique_ptr<Observer>>& observers, std::string case_text)
-    : observers_(observers), case_text_(std::move(case_text)),
+    : observers_(observers),
+      case_text_(std::move(case_text)),
       schedule_(scene.output.checkpoint_interval, sim.time(), sim.dt(), true) {}
 
 void CheckpointObserver::sample(RunContext& ctx) {

@@ -41,14 +41,17 @@ public:
     }
 
 private:
-    struct Item { Vec3 x; double r; };
+    struct Item {
+        Vec3 x;
+        double r;
+    };
     std::array<long, 3> cell_of(const Vec3& x) const {
         return {static_cast<long>(std::floor(x.x / cell_)), static_cast<long>(std::floor(x.y / cell_)),
                 static_cast<long>(std::floor(x.z / cell_))};
     }
     static std::uint64_t key(const std::array<long, 3>& c) {
-        return (static_cast<std::uint64_t>(c[0] & 0x1FFFFF) << 42) | (static_cast<std::uint64_t>(c[1] & 0x1FFFFF) << 21) |
-               static_cast<std::uint64_t>(c[2] & 0x1FFFFF);
+        return (static_cast<std::uint64_t>(c[0] & 0x1FFFFF) << 42) |
+               (static_cast<std::uint64_t>(c[1] & 0x1FFFFF) << 21) | static_cast<std::uint64_t>(c[2] & 0x1FFFFF);
     }
     double cell_;
     std::vector<Item> items_;

@@ -45,7 +45,10 @@ int thread_count() {
 std::string human_bytes(double b) {
     const char* unit[] = {"B", "KiB", "MiB", "GiB"};
     int k = 0;
-    while (b >= 1024 && k < 3) { b /= 1024; ++k; }
+    while (b >= 1024 && k < 3) {
+        b /= 1024;
+        ++k;
+    }
     std::ostringstream s;
     s << std::fixed << std::setprecision(1) << b << " " << unit[k];
     return s.str();
@@ -53,9 +56,12 @@ std::string human_bytes(double b) {
 
 std::string human_seconds(double t) {
     std::ostringstream s;
-    if (t < 120) s << std::fixed << std::setprecision(0) << t << " s";
-    else if (t < 7200) s << std::fixed << std::setprecision(1) << t / 60 << " min";
-    else s << std::fixed << std::setprecision(1) << t / 3600 << " h";
+    if (t < 120)
+        s << std::fixed << std::setprecision(0) << t << " s";
+    else if (t < 7200)
+        s << std::fixed << std::setprecision(1) << t / 60 << " min";
+    else
+        s << std::fixed << std::setprecision(1) << t / 3600 << " h";
     return s.str();
 }
 
@@ -109,7 +115,8 @@ namespace {
 std::string previous_run_in(const fs::path& dir) {
     std::size_t checkpoints = 0;
     if (fs::is_directory(dir / "checkpoints"))
-        for (const auto& e : fs::directory_iterator(dir / "checkpoints")) checkpoints += e.path().extension() == ".ckpt";
+        for (const auto& e : fs::directory_iterator(dir / "checkpoints"))
+            checkpoints += e.path().extension() == ".ckpt";
     std::string what;
     for (const char* f : {"run.h5", "summary.json"})
         if (fs::exists(dir / f)) what += std::string(what.empty() ? "" : ", ") + f;
@@ -125,7 +132,6 @@ void clear_previous_run(const fs::path& dir) {
             if (e.path().extension() == ".ckpt" || e.path().filename().string().find(".ckpt.tmp.") != std::string::npos)
                 fs::remove(e.path());
 }
-
 
 /// Refuses a folder that holds another run unless --overwrite (its checkpoints would be mixed with
 /// the new run's, and a later --restart would continue the wrong run); with it, clears that run.
@@ -169,8 +175,8 @@ std::optional<io::Checkpoint> read_restart(const RunOptions& opt, const std::str
 void check_end_after_restart(const scene::Scene& sc, const Simulation& sim) {
     if (static_cast<std::uint64_t>(sc.time.end_time / sim.dt() + 0.5) > sim.step_count()) return;
     std::ostringstream what, fix;
-    what << "time.end_time = " << sc.time.end_time << " s is not after the checkpoint (t = " << sim.time() << " s, step "
-         << sim.step_count() << "): there is nothing left to run";
+    what << "time.end_time = " << sc.time.end_time << " s is not after the checkpoint (t = " << sim.time()
+         << " s, step " << sim.step_count() << "): there is nothing left to run";
     fix << "continue to a later time, e.g. --set time.end_time=" << 2.0 * sim.time();
     throw InputError(sc.time.where, "time.end_time", what.str(), fix.str());
 }
@@ -216,7 +222,8 @@ std::uint64_t total_steps_of(const scene::Scene& sc, double dt) {
     const double end = sc.time.end_time;
     if (!(end / dt < 1e15))
         throw InputError(sc.time.where, "time.end_time",
-                         "time.end_time / dt = " + std::to_string(end / dt) + " steps: more than 10^15, the run cannot end",
+                         "time.end_time / dt = " + std::to_string(end / dt) +
+                             " steps: more than 10^15, the run cannot end",
                          "shorten time.end_time or enlarge the time step");
     return static_cast<std::uint64_t>(end / dt + 0.5);
 }
@@ -331,12 +338,14 @@ void print_end(const scene::Scene& sc, const RunOptions& opt, const Simulation& 
         err << "warning: " << sim.remover().lost_count()
             << " particle(s) left the domain through its faces; they are recorded in run.h5 /outlet/removed (outlet = -1)\n";
     if (r.output_failed)
-        err << "screwdem: error: " << r.failure << "\n  run.h5 holds everything written before; free space, then continue "
+        err << "screwdem: error: " << r.failure
+            << "\n  run.h5 holds everything written before; free space, then continue "
             << "from the last checkpoint with --restart " << opt.out_dir << "\n";
-    else if (r.status == "failed") err << "screwdem: simulation stopped: " << r.failure << "\n";
+    else if (r.status == "failed")
+        err << "screwdem: simulation stopped: " << r.failure << "\n";
     else if (r.code != 0)
-        err << "screwdem: " << r.status << " at t = " << sim.time() << " s; checkpoint written: continue with --restart "
-            << opt.out_dir << " (exit code " << r.code << ")\n";
+        err << "screwdem: " << r.status << " at t = " << sim.time()
+            << " s; checkpoint written: continue with --restart " << opt.out_dir << " (exit code " << r.code << ")\n";
 }
 
 }  // namespace
@@ -376,7 +385,8 @@ int run_case(const scene::Scene& sc, const RunOptions& opt, std::ostream& out, s
     out << "screwdem run " << sc.source_file << " -> " << opt.out_dir << "\n"
         << "  " << sim.particle_count() << " particles, dt = " << sim.dt() << " s, " << ctx.total_steps << " steps, "
         << thread_count() << " thread(s), law: " << sim.law_description() << "\n"
-        << "  effects: " << sim.effects().describe() << "\n" << std::flush;
+        << "  effects: " << sim.effects().describe() << "\n"
+        << std::flush;
     for (const std::string& w : feed_rate_window_warnings(sc, sim.particle_count())) err << w << "\n";
     for (const auto& o : obs.all) o->initialise(ctx);
 

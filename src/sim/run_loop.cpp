@@ -24,7 +24,10 @@ namespace {
 class Progress {
 public:
     Progress(const RunContext& ctx, const RunOptions& opt, std::ostream& out)
-        : ctx_(ctx), opt_(opt), out_(out), start_step_(ctx.sim.step_count()),
+        : ctx_(ctx),
+          opt_(opt),
+          out_(out),
+          start_step_(ctx.sim.step_count()),
           eta_(particle_count_model(ctx.scene, 0.0), ctx.sim.dt(), static_cast<double>(ctx.total_steps) * ctx.sim.dt()),
           cpu0_(process_cpu_seconds()) {}
     /// A thermo line for the state at `wall` seconds into the loop.

@@ -26,7 +26,8 @@ double smallest_radius(const scene::SizeDistribution& d) {
     using K = scene::SizeDistribution::Kind;
     switch (d.kind) {
         case K::monodisperse: return d.radius;
-        case K::bidisperse: return d.fraction2 >= 1.0 ? d.radius2 : (d.fraction2 <= 0.0 ? d.radius : std::min(d.radius, d.radius2));
+        case K::bidisperse:
+            return d.fraction2 >= 1.0 ? d.radius2 : (d.fraction2 <= 0.0 ? d.radius : std::min(d.radius, d.radius2));
         default: return d.min_radius > 0 ? d.min_radius : d.mean_radius;
     }
 }
@@ -44,8 +45,10 @@ void import_particles(SimState& s, const scene::ImportSpec& spec) {
     for (const auto& q : in.particles) {
         const double rho = spec.density > 0 ? spec.density : (q.density > 0 ? q.density : material_density);
         if (!(q.radius > 0))
-            throw InputError(spec.where, "import.file", "particle " + std::to_string(q.id) + " of '" + spec.file +
-                             "' has radius " + std::to_string(q.radius), "fix the particle file");
+            throw InputError(spec.where, "import.file",
+                             "particle " + std::to_string(q.id) + " of '" + spec.file + "' has radius " +
+                                 std::to_string(q.radius),
+                             "fix the particle file");
         if (!s.box.contains(q.position))
             throw InputError(spec.where, "import.file",
                              "particle " + std::to_string(q.id) + " of '" + spec.file + "' at (" +
@@ -65,18 +68,18 @@ void check_time_step(const scene::Scene& scene, const TimeScales& ts) {
         // Far below any useful resolution (0.05–0.3 t_R is usual): such a dt is a typo, and as
         // small as 5e-324 s it made end_time / dt overflow the step count.
         std::ostringstream msg, fix;
-        msg << "time step " << dt << " s is below 1e-12 x the Rayleigh time " << t_rayleigh << " s (dt/t_R = "
-            << dt / t_rayleigh << ")";
+        msg << "time step " << dt << " s is below 1e-12 x the Rayleigh time " << t_rayleigh
+            << " s (dt/t_R = " << dt / t_rayleigh << ")";
         fix << "use dt = 0.05 to 0.3 t_R, e.g. time.dt = " << 0.1 * t_rayleigh << " (or time.rayleigh_fraction = 0.1)";
         throw InputError(scene.time.where, key, msg.str(), fix.str());
     }
     if (dt > ts.stability_limit) {
         std::ostringstream msg, fix;
-        msg << "time step " << dt << " s is above the stability limit " << ts.stability_limit
-            << " s (0.2 x contact time " << ts.contact_time << " s at time.max_impact_speed = "
-            << scene.time.max_impact_speed << " m/s; 0.5 x Rayleigh time " << t_rayleigh << " s)";
-        fix << "set time.dt <= " << ts.stability_limit << " (or time.rayleigh_fraction <= "
-            << ts.stability_limit / t_rayleigh << "), or soften the material";
+        msg << "time step " << dt << " s is above the stability limit " << ts.stability_limit << " s (0.2 x contact time "
+            << ts.contact_time << " s at time.max_impact_speed = " << scene.time.max_impact_speed
+            << " m/s; 0.5 x Rayleigh time " << t_rayleigh << " s)";
+        fix << "set time.dt <= " << ts.stability_limit
+            << " (or time.rayleigh_fraction <= " << ts.stability_limit / t_rayleigh << "), or soften the material";
         throw InputError(scene.time.where, key, msg.str(), fix.str());
     }
 }
@@ -97,11 +100,10 @@ void fill(SimState& s, std::size_t k, std::uint32_t mat, double rho, const Clear
     for (std::size_t w = 0; w < s.mesh_solids.size(); ++w)
         if (s.mesh_solids[w]) solids += (solids.empty() ? "" : ", ") + s.meshes[w].wall.name();
     std::cerr << "dense fill " << k << ": " << rep.inserted << " particles, solid fraction " << rep.volume_fraction
-              << " of the region's free volume " << rep.free_volume << " +- " << rep.free_volume_error
-              << " m^3 (region " << rep.region_volume << " m^3 less the closed meshes: "
-              << (solids.empty() ? "none" : solids) << "), largest overlap " << rep.max_overlap_ratio
-              << " of the radius (tolerance " << ins.overlap_tolerance << "), " << rep.growth_steps
-              << " growth steps, " << rep.iterations << " relaxation iterations\n";
+              << " of the region's free volume " << rep.free_volume << " +- " << rep.free_volume_error << " m^3 (region "
+              << rep.region_volume << " m^3 less the closed meshes: " << (solids.empty() ? "none" : solids)
+              << "), largest overlap " << rep.max_overlap_ratio << " of the radius (tolerance " << ins.overlap_tolerance
+              << "), " << rep.growth_steps << " growth steps, " << rep.iterations << " relaxation iterations\n";
 }
 
 /// Refuses a rate insertion that could never insert what it promises.
@@ -155,7 +157,12 @@ void radii_stage(SimState& s, const SetupRadii* recorded) {
     } else {
         double r_mean_sum = 0.0;
         std::size_t r_mean_n = 0;
-        for (double r : s.store.radius) { r_min = std::min(r_min, r); r_max = std::max(r_max, r); r_mean_sum += r; ++r_mean_n; }
+        for (double r : s.store.radius) {
+            r_min = std::min(r_min, r);
+            r_max = std::max(r_max, r);
+            r_mean_sum += r;
+            ++r_mean_n;
+        }
         for (const auto& ins : s.scene.insertions) {
             const SizeSampler sizes(ins.size);
             r_min = std::min(r_min, smallest_radius(ins.size));
@@ -190,10 +197,12 @@ TimeScales time_step_stage(const scene::Scene& scene, const contact::Interaction
             t_contact = std::min(t_contact, contact::hertz_contact_time(0.5 * mass, 0.5 * r_min, pc.youngs_eff, v));
             if (wall_material >= 0) {
                 const auto& pw = table.pair(m, static_cast<std::uint32_t>(wall_material));
-                if (pw.defined) t_contact = std::min(t_contact, contact::hertz_contact_time(mass, r_min, pw.youngs_eff, v));
+                if (pw.defined)
+                    t_contact = std::min(t_contact, contact::hertz_contact_time(mass, r_min, pw.youngs_eff, v));
             }
         } else {
-            t_contact = std::min(t_contact, contact::linear_contact_time(0.5 * mass, pc.normal_stiffness, pc.restitution));
+            t_contact = std::min(t_contact,
+                                 contact::linear_contact_time(0.5 * mass, pc.normal_stiffness, pc.restitution));
         }
     }
     TimeScales ts;

@@ -40,8 +40,9 @@ TriangleMesh mesh_of(const scene::MeshWallSpec& spec, std::ostream* warn) {
     if (r.invalid_indices > 0 || r.degenerate_faces > 0 || r.duplicate_faces > 0) {
         std::string what = "mesh '" + spec.file + "' is not usable as a wall:";
         for (const auto& p : r.problems) what += "\n    " + p;
-        throw InputError(spec.where, "mesh.file", what, "repair the mesh (e.g. remove degenerate and duplicate faces) or "
-                                                        "regenerate it with `screwdem mesh`");
+        throw InputError(spec.where, "mesh.file", what,
+                         "repair the mesh (e.g. remove degenerate and duplicate faces) or "
+                         "regenerate it with `screwdem mesh`");
     }
     if (warn && !r.problems.empty()) {
         *warn << "warning: mesh '" << spec.name << "' (" << spec.file << "): contact does not depend on the normal "
@@ -58,9 +59,9 @@ void warn_dropped_triangles(const walls::MeshWall& wall, const scene::MeshWallSp
     const std::size_t dropped = wall.dropped_triangles();
     if (dropped == 0) return;
     std::ostringstream w;
-    w << "mesh '" << wall.name() << "'" << (spec.file.empty() ? "" : " (" + spec.file + ")") << ": " << dropped << " of "
-      << dropped + wall.triangle_count() << " triangles dropped as degenerate (area below " << walls::degenerate_area_ratio
-      << " x its longest edge^2, or a repeated vertex)";
+    w << "mesh '" << wall.name() << "'" << (spec.file.empty() ? "" : " (" + spec.file + ")") << ": " << dropped
+      << " of " << dropped + wall.triangle_count() << " triangles dropped as degenerate (area below "
+      << walls::degenerate_area_ratio << " x its longest edge^2, or a repeated vertex)";
     const std::string what = w.str();
     if (wall.triangle_count() == 0)
         throw InputError(spec.where, "mesh", what + ": no triangle is left",
@@ -109,9 +110,9 @@ void walls_stage(SimState& s, bool restart) {
         if (s.mesh_solids.back())
             std::cerr << "note: mesh '" << (m.name.empty() ? mesh.name : m.name)
                       << "' bounds a solid (closed, normals outward): insertion keeps particle centres out of it\n";
-        const std::size_t k =
-            s.meshes.add(walls::MeshWall(std::move(mesh), s.table.index_of(m.material, m.where), motion_of(m)),
-                         2.0 * (s.setup_max_radius + s.skin));
+        const std::size_t k = s.meshes.add(walls::MeshWall(std::move(mesh), s.table.index_of(m.material, m.where),
+                                                           motion_of(m)),
+                                           2.0 * (s.setup_max_radius + s.skin));
         warn_dropped_triangles(s.meshes[k].wall, m);
         if (m.stress_axial_bins > 0) s.meshes.bin_stress(k, stress_binning_of(m));
     }
@@ -157,7 +158,8 @@ std::vector<walls::TriangleGeometry> mesh_world_triangles(const SimState& s) {
     for (std::size_t w = 0; w < s.meshes.size(); ++w) {
         const auto& pose = s.meshes[w].wall.pose();
         for (const auto& t : s.meshes[w].wall.geometry())
-            out.push_back(walls::make_triangle_geometry(pose.to_world(t.a), pose.to_world(t.a + t.ab), pose.to_world(t.a + t.ac)));
+            out.push_back(walls::make_triangle_geometry(pose.to_world(t.a), pose.to_world(t.a + t.ab),
+                                                        pose.to_world(t.a + t.ac)));
     }
     return out;
 }

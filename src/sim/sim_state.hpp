@@ -32,7 +32,7 @@ struct SimState {
     contact::InteractionTable table;
     contact::Effects effects;
     contact::LawParams params;
-    TimeScales scales;                  ///< dt is held here only (time_step_stage)
+    TimeScales scales;  ///< dt is held here only (time_step_stage)
     /// The time step [s].
     double dt() const { return scales.dt; }
     double time = 0.0;
@@ -43,10 +43,10 @@ struct SimState {
     std::mt19937_64 rng;
     std::unique_ptr<neighbour::VerletNeighbours> neighbours;
     neighbour::NeighbourList list;
-    std::uint64_t next_sort_step = 0;   ///< check locality (and sort if it decayed) at the first rebuild at/after this step
-    std::uint64_t sort_count = 0;       ///< sorts by cell so far (after the initial one)
-    std::uint64_t insert_every = 1;     ///< steps between calls of the rate inserters
-    int threads = 1;                    ///< OpenMP threads of this simulation (made current by each step)
+    std::uint64_t next_sort_step = 0;  ///< check locality (and sort if it decayed) at the first rebuild at/after this step
+    std::uint64_t sort_count = 0;      ///< sorts by cell so far (after the initial one)
+    std::uint64_t insert_every = 1;  ///< steps between calls of the rate inserters
+    int threads = 1;                 ///< OpenMP threads of this simulation (made current by each step)
     Remover remover{{}};
     std::vector<RateInserter> rate_inserters;
     std::uint32_t wall_material = 0;
@@ -55,7 +55,7 @@ struct SimState {
     /// Inside tests of the closed meshes, same order (empty for open surfaces, or when nothing is
     /// inserted): insertion rejects a bead whose centre is inside a solid part.
     std::vector<std::optional<geometry::SolidInsideTest>> mesh_solids;
-    double skin = 0.0;                  ///< Verlet skin [m]
+    double skin = 0.0;  ///< Verlet skin [m]
     /// Radii of the initial particles and fill size distributions that set dt, the skin and the
     /// cell size [m]; saved in checkpoints so that a restart needs no re-import to reproduce them.
     double setup_min_radius = 0.0, setup_max_radius = 0.0, setup_mean_radius = 0.0;
@@ -73,21 +73,21 @@ struct SimState {
     /// looking does not change the trajectory, not even in the last bit.
     bool observed_at_full_step = false;
     std::vector<Vec3> half_step_velocity, half_step_angular_velocity;
-    bool sampling = false;              ///< this step's forces feed the wall stress bins
-    bool record_contacts = false;       ///< this step's force stage records every contact (CG, snapshot contact lists)
+    bool sampling = false;         ///< this step's forces feed the wall stress bins
+    bool record_contacts = false;  ///< this step's force stage records every contact (CG, snapshot contact lists)
     std::vector<contact::RecordedContact> recorded;  ///< contacts of the last recording step
     std::unique_ptr<Dynamics> dynamics;
     /// Slots from here on are ghost copies of particles owned by other ranks
     /// (DistributedSimulation): they take no box-wall contacts. Serial runs have none.
     std::size_t ghost_begin = static_cast<std::size_t>(-1);
     contact::ContactStats last_stats, last_wall_stats;
-    StageTimes timing;                  ///< wall time per stage of step() (not checkpointed)
+    StageTimes timing;  ///< wall time per stage of step() (not checkpointed)
 };
 
 /// The state behind a Simulation, with what only its own requests set.
 struct Simulation::Impl : SimState {
-    bool want_energy = false;           ///< the next step sums the elastic energy (a sampling step)
-    std::string case_hash;              ///< case_hash_of(case_identity(scene)), once asked for
+    bool want_energy = false;  ///< the next step sums the elastic energy (a sampling step)
+    std::string case_hash;     ///< case_hash_of(case_identity(scene)), once asked for
 };
 
 }  // namespace screwdem::sim

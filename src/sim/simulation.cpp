@@ -104,8 +104,8 @@ void Simulation::step() {
     s.closing_kick_pending = false;
     // Stage timers (StageTimes): clock reads only, the trajectory does not depend on them.
     StageClock clock;
-    s.displacement_bound += s.dt() * integrate::kick_drift(s.store, first_kick, s.dt(), s.scene.gravity, s.effects.gravity,
-                                                         rotation, /*clear_forces=*/true);
+    s.displacement_bound += s.dt() * integrate::kick_drift(s.store, first_kick, s.dt(), s.scene.gravity,
+                                                           s.effects.gravity, rotation, /*clear_forces=*/true);
     s.time = static_cast<double>(s.step + 1) * s.dt();  // no accumulated round-off in t
     ++s.step;
     s.timing.integration += clock.lap();
@@ -145,7 +145,7 @@ void Simulation::step() {
     if (s.meshes.size() > 0) s.meshes.refresh(s.store, s.skin, s.threads);
     s.timing.neighbour += clock.lap();
 
-    s.sampling = s.want_energy;  // sampling steps also feed the wall stress bins
+    s.sampling = s.want_energy;                  // sampling steps also feed the wall stress bins
     const double walls_before = s.timing.walls;  // the force stage adds its mesh-contact time to walls
     s.last_stats = s.dynamics->forces(s, s.want_energy, s.last_wall_stats, /*forces_cleared=*/true);
     s.timing.pair_forces += clock.lap() - (s.timing.walls - walls_before);
@@ -184,7 +184,8 @@ void Simulation::check_health(double max_overlap_ratio) const {
             for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
                 const std::uint32_t j = s.list.partner[k];
                 const double d = norm(s.box.minimum_image(s.store.position[i], s.store.position[j]));
-                const double r = (s.store.radius[i] + s.store.radius[j] - d) / std::min(s.store.radius[i], s.store.radius[j]);
+                const double r = (s.store.radius[i] + s.store.radius[j] - d) /
+                                 std::min(s.store.radius[i], s.store.radius[j]);
                 if (r > worst) {
                     worst = r;
                     who = "particles id " + std::to_string(s.store.id[i]) + " and " + std::to_string(s.store.id[j]);
@@ -202,9 +203,9 @@ void Simulation::check_health(double max_overlap_ratio) const {
             }
         if (worst + 1e-12 < s.last_stats.max_overlap_ratio) who = "a particle and a mesh wall";
         std::ostringstream m;
-        m << "runaway overlap: " << who << " reached overlap/radius = " << s.last_stats.max_overlap_ratio
-          << " at step " << s.step << " (t = " << s.time << " s). Likely cause: dt " << s.dt()
-          << " s too large (limit " << s.scales.stability_limit
+        m << "runaway overlap: " << who << " reached overlap/radius = " << s.last_stats.max_overlap_ratio << " at step "
+          << s.step << " (t = " << s.time << " s). Likely cause: dt " << s.dt() << " s too large (limit "
+          << s.scales.stability_limit
           << " s), a material too soft for the loads (raise youngs_modulus), or a particle pinched in a gap "
              "narrower than its diameter";
         throw SimulationError(m.str());

@@ -54,18 +54,18 @@ int threads_in_use() {
 /// window: the most developed state the trial saw.
 struct TrialResult {
     std::uint64_t steps = 0;
-    double seconds = 0.0;            ///< CPU seconds of the timed steps
-    double wall_seconds = 0.0;       ///< wall seconds of the timed steps
+    double seconds = 0.0;       ///< CPU seconds of the timed steps
+    double wall_seconds = 0.0;  ///< wall seconds of the timed steps
     double mean_particles = 0.0;
     double mean_contacts = 0.0;
     std::uint64_t late_steps = 0;
     double late_seconds = 0.0;
     double late_particles = 0.0;
     double late_contacts = 0.0;
-    double end_time = 0.0;           ///< simulated time at the end of the trial [s]
+    double end_time = 0.0;  ///< simulated time at the end of the trial [s]
     double end_particles = 0.0;
-    double removal_rate = 0.0;       ///< particles leaving per simulated second over the discharge window [1/s]
-    double removal_window = 0.0;     ///< length of that window [s]
+    double removal_rate = 0.0;    ///< particles leaving per simulated second over the discharge window [1/s]
+    double removal_window = 0.0;  ///< length of that window [s]
 };
 
 /// `discharge_window`: the removal rate is measured over at least this much simulated time at the
@@ -76,7 +76,7 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
     struct Chunk {
         std::uint64_t n;
         double seconds, particles, contacts;
-        double end_time, removed;    // at the end of the chunk
+        double end_time, removed;  // at the end of the chunk
     };
     std::vector<Chunk> chunks;
     TrialResult r;
@@ -91,8 +91,8 @@ TrialResult timed_trial(Simulation& sim, double min_budget, double max_budget, d
         r.wall_seconds += seconds_since(t0);
         const Diagnostics d = sim.diagnostics();
         // The state at the end of a chunk stands for the whole chunk.
-        chunks.push_back({n, sec, static_cast<double>(sim.particle_count()), static_cast<double>(d.contacts), sim.time(),
-                          static_cast<double>(sim.remover().removed_count())});
+        chunks.push_back({n, sec, static_cast<double>(sim.particle_count()), static_cast<double>(d.contacts),
+                          sim.time(), static_cast<double>(sim.remover().removed_count())});
         r.seconds += sec;
         r.steps += n;
         chunk = std::min<std::uint64_t>(chunk * 2, 256);
@@ -264,8 +264,10 @@ Development development_of(const Simulation& sim, const scene::Scene& sc) {
     if (d.g > 0) {
         const Vec3 gd = sc.gravity * (1.0 / d.g);
         double h = extent_along(sim.particles(), gd);
-        if (h <= 0) h = std::fabs(sc.box.hi.x - sc.box.lo.x) * std::fabs(gd.x) + std::fabs(sc.box.hi.y - sc.box.lo.y) * std::fabs(gd.y) +
-                        std::fabs(sc.box.hi.z - sc.box.lo.z) * std::fabs(gd.z);
+        if (h <= 0)
+            h = std::fabs(sc.box.hi.x - sc.box.lo.x) * std::fabs(gd.x) +
+                std::fabs(sc.box.hi.y - sc.box.lo.y) * std::fabs(gd.y) +
+                std::fabs(sc.box.hi.z - sc.box.lo.z) * std::fabs(gd.z);
         d.settle = std::sqrt(2.0 * h / d.g);
     }
     // 1.5 × the fall time: the late window of the trial then sees the landed bed, not the landing
@@ -292,15 +294,15 @@ Development development_of(const Simulation& sim, const scene::Scene& sc) {
 /// Lattice micro-run: the extra cost of a contact on this binary, with the case's law. Sets the
 /// lattice's cost per particle-step and the cost per contact-step of `e` (0 when the case has no
 /// particle to copy, or the micro-run failed: then a note says so).
-void measure_contact_cost(const Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt,
-                          WallTimeEstimate& e) {
+void measure_contact_cost(const Simulation& sim, const scene::Scene& sc, const EstimateOptions& opt, WallTimeEstimate& e) {
     const auto [material, radius] = lattice_particle(sc, sim);
     double per_contact = 0.0, lattice_particle_cost = 0.0;
     if (!material.empty() && radius > 0) {
         const fs::path dir = fs::temp_directory_path() / ("screwdem_estimate_" + std::to_string(::getpid()));
         fs::create_directories(dir);
         try {
-            const auto [t_free, c_free] = lattice_cost(sc, material, radius, 2.6 * radius, e.threads, opt.micro_seconds, dir);
+            const auto [t_free, c_free] = lattice_cost(sc, material, radius, 2.6 * radius, e.threads, opt.micro_seconds,
+                                                       dir);
             const auto [t_dense, c_dense] = lattice_cost(sc, material, radius, 2.0 * radius * (1 - 1e-3), e.threads,
                                                          opt.micro_seconds, dir);
             lattice_particle_cost = t_free / 512.0;
@@ -321,8 +323,8 @@ void measure_contact_cost(const Simulation& sim, const scene::Scene& sc, const E
 /// the trial saw leave (outlets, lost particles); contacts per particle as at the end of the
 /// trial, rising to a settled bed's by the end of the fall when the trial stopped earlier. Sets
 /// the particle-steps, contact-steps and remaining steps of `e`.
-void extrapolate_rest(const TrialResult& trial, const Development& dev, const ParticleCountModel& model,
-                      bool friction, double dt, WallTimeEstimate& e) {
+void extrapolate_rest(const TrialResult& trial, const Development& dev, const ParticleCountModel& model, bool friction,
+                      double dt, WallTimeEstimate& e) {
     const double t_settle = dev.settle;
     const double c_late = trial.late_particles >= 1.0 ? trial.late_contacts / trial.late_particles : 0.0;
     double c_end = c_late;
@@ -366,8 +368,8 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
 
     const Development dev = development_of(sim, sc);
     const auto max_trial = static_cast<std::uint64_t>(std::max(20.0, 0.5 * e.steps));
-    const TrialResult trial =
-        timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, dev.develop, 20, max_trial, dev.period);
+    const TrialResult trial = timed_trial(sim, opt.trial_seconds, opt.max_trial_seconds, dev.develop, 20, max_trial,
+                                          dev.period);
     e.trial_steps = trial.steps;
     e.trial_seconds = trial.seconds;
     e.trial_particles = trial.late_particles;
@@ -383,8 +385,8 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     const double t_late = trial.late_seconds / static_cast<double>(std::max<std::uint64_t>(1, trial.late_steps));
     double per_step = 0.0;
     if (trial.late_particles >= 1.0) {
-        e.cost.per_particle_step =
-            std::max(0.0, (t_late - e.cost.per_contact_step * trial.late_contacts) / trial.late_particles);
+        e.cost.per_particle_step = std::max(0.0, (t_late - e.cost.per_contact_step * trial.late_contacts) /
+                                                     trial.late_particles);
     } else {
         // Still empty: the trial measured the fixed cost of a step (meshes, insertion).
         per_step = t_late;
@@ -401,7 +403,8 @@ WallTimeEstimate estimate_wall_time(Simulation& sim, const scene::Scene& sc, con
     e.wall_per_cpu = trial.seconds > 0 ? trial.wall_seconds / trial.seconds : 1.0;
     e.trial_wall_seconds = trial.wall_seconds;
     e.seconds = trial.wall_seconds + rest_cpu * e.wall_per_cpu;
-    if (trial.end_time < dev.develop) e.note += "the trial ended before the case developed (CPU budget): extrapolated from an earlier state; ";
+    if (trial.end_time < dev.develop)
+        e.note += "the trial ended before the case developed (CPU budget): extrapolated from an earlier state; ";
     if (!sc.coarse_graining.empty()) e.note += "[[cg]] sampling not included; ";
     e.calibration_seconds = seconds_since(t_start);
     return e;
@@ -414,10 +417,12 @@ void print_wall_time_estimate(const WallTimeEstimate& e, std::ostream& out) {
     s << "  cpu time      estimated_cpu_seconds=" << e.cpu_seconds << "; wall/CPU = " << e.wall_per_cpu
       << " during the calibration (> 1: other jobs share the cores; the wall estimate assumes the same load)\n";
     s << "  trial         the case itself to t = " << e.trial_end_time << " s: " << e.trial_steps << " steps in "
-      << e.trial_seconds << " s CPU, " << e.trial_wall_seconds << " s wall (counted in the estimate); last third: " << e.trial_particles << " particles, "
-      << e.trial_contacts << " contacts\n";
+      << e.trial_seconds << " s CPU, " << e.trial_wall_seconds
+      << " s wall (counted in the estimate); last third: " << e.trial_particles << " particles, " << e.trial_contacts
+      << " contacts\n";
     s << "  rest          " << e.remaining_steps << " steps: " << e.particle_steps << " particle-steps x "
-      << e.cost.per_particle_step << " s + " << e.contact_steps << " contact-steps x " << e.cost.per_contact_step << " s (CPU)\n";
+      << e.cost.per_particle_step << " s + " << e.contact_steps << " contact-steps x " << e.cost.per_contact_step
+      << " s (CPU)\n";
     s << "  micro-run     static lattices of 512 particles: " << e.lattice_particle_step << " s per particle-step, "
       << e.cost.per_contact_step << " s per contact-step (CPU)\n";
     if (e.removal_rate > 0)

@@ -34,8 +34,9 @@ void kv(std::ostream& out, std::initializer_list<std::pair<const char*, double>>
 
 std::ofstream open_csv(const std::string& path, const std::string& key) {
     std::ofstream f(path);
-    if (!f) throw InputError(SourceLocation{key == "out" ? "--out" : "--set", 0, 0}, key,
-                             "cannot open '" + path + "' for writing", "check that the directory exists and is writable");
+    if (!f)
+        throw InputError(SourceLocation{key == "out" ? "--out" : "--set", 0, 0}, key,
+                         "cannot open '" + path + "' for writing", "check that the directory exists and is writable");
     f.precision(12);
     return f;
 }

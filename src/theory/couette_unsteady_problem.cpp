@@ -158,8 +158,7 @@ void Problem::radial_row(RowWriter& w, int j) const {
     const double f = U / s;
     const double dfdU = V * V / (s * s * s), dfdV = -U * V / (s * s * s);
     w.F[w.row] = -(w.x(j + 1, PRS) - w.x(j, PRS)) +
-                 mu * (w.x(j + 1, TRR) - w.x(j, TRR) + hh * (w.x(j, TRR) + w.x(j + 1, TRR)) / rm) -
-                 hh * base_r * fm * f;
+                 mu * (w.x(j + 1, TRR) - w.x(j, TRR) + hh * (w.x(j, TRR) + w.x(j + 1, TRR)) / rm) - hh * base_r * fm * f;
     w.add(ix(j + 1, PRS), -1.0);
     w.add(ix(j, PRS), 1.0);
     w.add(ix(j + 1, TRR), mu * (1.0 + hh / rm));
@@ -271,8 +270,7 @@ Grid make_grid(const CouetteParams& P) {
 void validate(const UnsteadyCouetteParams& U) {
     const auto& P = U.steady;
     if (!(P.r_o > P.r_i && P.r_i > 0.0)) throw std::invalid_argument("couette-unsteady: need 0 < r_i < r_o");
-    if (!(P.d_p > 0.0 && P.ell_over_dp >= 0.0))
-        throw std::invalid_argument("couette-unsteady: need d_p > 0, l >= 0");
+    if (!(P.d_p > 0.0 && P.ell_over_dp >= 0.0)) throw std::invalid_argument("couette-unsteady: need d_p > 0, l >= 0");
     if (!(P.u_w != 0.0)) throw std::invalid_argument("couette-unsteady: u_w must be non-zero");
     if (P.intervals < 8) throw std::invalid_argument("couette-unsteady: need at least 8 grid intervals");
     if (!(U.mu > 0.0 && U.mu_b >= 0.0 && U.beta >= 0.0 && U.sliding_regularisation > 0.0))
@@ -280,8 +278,8 @@ void validate(const UnsteadyCouetteParams& U) {
     if (!(U.time_step > 0.0 && U.end_time >= 0.0))
         throw std::invalid_argument("couette-unsteady: need time_step > 0 and end_time >= 0");
     if (!U.phi_initial.empty() && static_cast<int>(U.phi_initial.size()) != P.intervals + 1)
-        throw std::invalid_argument("couette-unsteady: phi_initial needs N+1 = " +
-                                    std::to_string(P.intervals + 1) + " values");
+        throw std::invalid_argument("couette-unsteady: phi_initial needs N+1 = " + std::to_string(P.intervals + 1) +
+                                    " values");
     const auto& law = P.law;
     for (double f : initial_profile(U))
         if (!(f > law.phi_min && f < law.phi_max))

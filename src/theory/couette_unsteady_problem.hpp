@@ -15,10 +15,10 @@ enum Var { PHI = 0, UR, WR, TRR, PRS, UT, WT, SRT, NVAR };
 /// Grid and its stencil weights.
 struct Grid {
     int N = 0;
-    double hh = 0.0;                      ///< step / L
-    std::vector<double> rho, wq;          ///< r/L; trapezoidal weights hh*rho (halved at the walls)
-    std::vector<double> cm, c0, cp;       ///< hh^2 L[w] = cm w_{j-1} + c0 w_j + cp w_{j+1}
-    std::vector<double> dm, dp;           ///< hh^2 lap f = dm f_{j-1} - 2 f_j + dp f_{j+1}
+    double hh = 0.0;                 ///< step / L
+    std::vector<double> rho, wq;     ///< r/L; trapezoidal weights hh*rho (halved at the walls)
+    std::vector<double> cm, c0, cp;  ///< hh^2 L[w] = cm w_{j-1} + c0 w_j + cp w_{j+1}
+    std::vector<double> dm, dp;      ///< hh^2 lap f = dm f_{j-1} - 2 f_j + dp f_{j+1}
 };
 
 /// p_c = Pi - l^2 Pi' lap phi (3.1c) at the interior nodes, its phi derivatives (at j-1, j, j+1),
@@ -41,14 +41,14 @@ struct RowWriter {
 struct Problem {
     Grid g;
     CriticalStateLaw law;
-    double p_ref = 1.0;      ///< Pi(mean phi_0) [Pa]
-    double l2 = 0.0;         ///< (l/L)^2
+    double p_ref = 1.0;                                   ///< Pi(mean phi_0) [Pa]
+    double l2 = 0.0;                                      ///< (l/L)^2
     double mu = 0.5, mu_b = 0.5, beta = 1.0, eps = 1e-6;  ///< friction, dilatancy, sliding regularisation
-    double mu_w_over_mu = 0.99;  ///< wall friction ratio
-    double kslip = 0.0;      ///< K d_p / L
-    double phi_i = 0.7;      ///< critical-state wall value of (4.5b)
-    double base_r = 0.0;     ///< mu_base rho_p g L / p_ref (r momentum, absolute mu_base)
-    double base_t = 0.0;     ///< (mu_base/mu) rho_p g L / p_ref (theta momentum divided by mu)
+    double mu_w_over_mu = 0.99;                           ///< wall friction ratio
+    double kslip = 0.0;                                   ///< K d_p / L
+    double phi_i = 0.7;                                   ///< critical-state wall value of (4.5b)
+    double base_r = 0.0;                                  ///< mu_base rho_p g L / p_ref (r momentum, absolute mu_base)
+    double base_t = 0.0;  ///< (mu_base/mu) rho_p g L / p_ref (theta momentum divided by mu)
     /// Time-derivative row: a phi_j - rhs_j + dt/wq_j (flux difference); frozen: phi_j - rhs_j.
     bool frozen = false;
     double a = 1.0, dt = 0.0;  ///< coefficient of phi^{n+1} and the step

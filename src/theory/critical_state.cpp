@@ -30,8 +30,7 @@ double critical_pressure_d1(const CriticalStateLaw& m, double phi) {
     const double b = m.phi_max - phi;
     if (b <= 0.0) return std::numeric_limits<double>::infinity();
     // d/dphi [a^n1 b^-n2] = n1 a^(n1-1) b^-n2 + n2 a^n1 b^(-n2-1)
-    return m.alpha * (term(m.n1, a, m.n1 - 1.0) * term(1.0, b, -m.n2) +
-                      term(m.n2, b, -m.n2 - 1.0) * term(1.0, a, m.n1));
+    return m.alpha * (term(m.n1, a, m.n1 - 1.0) * term(1.0, b, -m.n2) + term(m.n2, b, -m.n2 - 1.0) * term(1.0, a, m.n1));
 }
 
 double critical_pressure_d2(const CriticalStateLaw& m, double phi) {
@@ -51,7 +50,10 @@ double critical_packing_fraction(const CriticalStateLaw& m, double p) {
     double hi = m.phi_max;
     for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
         const double mid = 0.5 * (lo + hi);
-        if (critical_pressure(m, mid) < p) lo = mid; else hi = mid;
+        if (critical_pressure(m, mid) < p)
+            lo = mid;
+        else
+            hi = mid;
     }
     return 0.5 * (lo + hi);
 }

@@ -20,8 +20,8 @@ std::size_t checked_size(const std::vector<double>& z, const std::vector<double>
 
 }  // namespace
 
-JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& s,
-                       const std::vector<double>& w, WeightMeaning meaning) {
+JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& s, const std::vector<double>& w,
+                       WeightMeaning meaning) {
     const std::size_t n = checked_size(z, s, w);
     // Centre zeta at its weighted mean so the 2x2 normal equations are well conditioned.
     double sw = 0.0, swz = 0.0;
@@ -79,7 +79,10 @@ JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector
     // Start from the unweighted log-linear fit of the positive points.
     std::vector<double> zp, sp;
     for (std::size_t i = 0; i < n; ++i)
-        if (s[i] > 0.0) { zp.push_back(z[i]); sp.push_back(s[i]); }
+        if (s[i] > 0.0) {
+            zp.push_back(z[i]);
+            sp.push_back(s[i]);
+        }
     const JanssenFit start = fit_janssen(zp, sp);
     double a = start.sigma0, k = start.decay_rate;
     auto chi2_at = [&](double aa, double kk) {
@@ -116,8 +119,7 @@ JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector
             const double dK = (m11 * gk - jak * ga) / det;
             const double c = chi2_at(a + dA, k + dK);
             if (c <= chi2) {
-                const bool small =
-                    std::abs(dA) <= 1e-13 * std::abs(a) && std::abs(dK) <= 1e-13 * (1.0 + std::abs(k));
+                const bool small = std::abs(dA) <= 1e-13 * std::abs(a) && std::abs(dK) <= 1e-13 * (1.0 + std::abs(k));
                 a += dA;
                 k += dK;
                 const double drop = chi2 - c;
@@ -129,7 +131,10 @@ JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector
             }
             lambda *= 10.0;
         }
-        if (!improved) { converged = true; break; }  // no downhill step left: at the minimum
+        if (!improved) {
+            converged = true;
+            break;
+        }  // no downhill step left: at the minimum
         if (converged) break;
     }
     if (!converged) throw std::runtime_error("janssen fit: Levenberg-Marquardt did not converge");

@@ -14,10 +14,16 @@ namespace {
 void couette_profile(const CouetteParams& P, const NewtonOptions& options, CouetteSolution& S) {
     const int N = P.intervals;
     if (P.phi_model == PhiProfileModel::nonlocal) {
-        const PackingFractionProblem pb{.law = P.law, .geometry = Geometry::cylindrical, .x_begin = P.r_i,
-                                        .x_end = P.r_o, .ell = P.ell_over_dp * P.d_p, .phi_begin = P.phi_inner,
-                                        .phi_end = P.phi_outer, .closure = PhiClosure::mean_packing_fraction,
-                                        .phi_mean = P.phi_mean, .intervals = N};
+        const PackingFractionProblem pb{.law = P.law,
+                                        .geometry = Geometry::cylindrical,
+                                        .x_begin = P.r_i,
+                                        .x_end = P.r_o,
+                                        .ell = P.ell_over_dp * P.d_p,
+                                        .phi_begin = P.phi_inner,
+                                        .phi_end = P.phi_outer,
+                                        .closure = PhiClosure::mean_packing_fraction,
+                                        .phi_mean = P.phi_mean,
+                                        .intervals = N};
         auto prof = solve_packing_fraction(pb, options);
         S.r = std::move(prof.x);
         S.phi = std::move(prof.phi);
@@ -130,7 +136,10 @@ void couette_velocity_outputs(const CouetteParams& P, const Eigen::VectorXd& X, 
     const auto [lo, hi] = std::minmax_element(S.u.begin(), S.u.end());
     S.min_u = P.u_w > 0.0 ? *lo : -*hi;
     for (int j = 0; j <= N; ++j)
-        if (S.u[j] / P.u_w < 0.01) { S.shear_band_width = S.r[j] - P.r_i; break; }
+        if (S.u[j] / P.u_w < 0.01) {
+            S.shear_band_width = S.r[j] - P.r_i;
+            break;
+        }
 }
 
 }  // namespace
@@ -147,9 +156,12 @@ CouetteSolution solve_couette(const CouetteParams& P, const NewtonOptions& optio
     S.sigma_rtheta_over_mu = couette_shear_stress(P, S);
 
     const double L = P.r_o - P.r_i;
-    CouetteAssembler as{N, P.slip_coefficient * P.d_p / L,
-                        P.shear_operator == ShearOperator::tensor_laplacian ? 4.0 : 0.0, std::vector<double>(N + 1),
-                        std::vector<double>(N + 1), std::vector<double>(N + 1)};
+    CouetteAssembler as{N,
+                        P.slip_coefficient * P.d_p / L,
+                        P.shear_operator == ShearOperator::tensor_laplacian ? 4.0 : 0.0,
+                        std::vector<double>(N + 1),
+                        std::vector<double>(N + 1),
+                        std::vector<double>(N + 1)};
     for (int j = 0; j <= N; ++j) {
         as.rho[j] = S.r[j] / L;
         as.lpi[j] = ell * ell * critical_pressure(P.law, S.phi[j]) / (L * L * pc);  // l^2 Pi/(L^2 p_c)

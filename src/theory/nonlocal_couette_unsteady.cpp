@@ -48,8 +48,14 @@ using namespace unsteady;
 class Stepper {
 public:
     Stepper(const UnsteadyCouetteParams& U, const NewtonOptions& options)
-        : U_(U), P_(U.steady), options_(options), L_(P_.r_o - P_.r_i), uw_(std::abs(P_.u_w)),
-          sgn_w_(P_.u_w > 0.0 ? 1.0 : -1.0), phi0_(initial_profile(U)), pb_(make_problem(U, phi0_, r_)),
+        : U_(U),
+          P_(U.steady),
+          options_(options),
+          L_(P_.r_o - P_.r_i),
+          uw_(std::abs(P_.u_w)),
+          sgn_w_(P_.u_w > 0.0 ? 1.0 : -1.0),
+          phi0_(initial_profile(U)),
+          pb_(make_problem(U, phi0_, r_)),
           N_(pb_.g.N) {}
 
     UnsteadyCouetteSolution run() {
@@ -148,8 +154,10 @@ private:
         pb_.base_t = bt;
         pb_.base_r = br;
         if (s_ok != 1.0)
-            throw std::runtime_error("couette-unsteady: no consistent initial state (base friction continuation "
-                                     "stopped at " + std::to_string(s_ok) + " of the full value)");
+            throw std::runtime_error(
+                "couette-unsteady: no consistent initial state (base friction continuation "
+                "stopped at " +
+                std::to_string(s_ok) + " of the full value)");
         record_step(0.0, rep);
     }
 
@@ -160,7 +168,8 @@ private:
         double m = 0.0;
         for (int j = 0; j <= N_; ++j) m = std::max(m, std::abs(X_[Problem::ix(j, UR)]) * uw_);
         S_.max_abs_u_r.push_back(m);
-        S_.max_relative_mass_drift = std::max(S_.max_relative_mass_drift, std::abs(S_.mass.back() / S_.mass.front() - 1.0));
+        S_.max_relative_mass_drift = std::max(S_.max_relative_mass_drift,
+                                              std::abs(S_.mass.back() / S_.mass.front() - 1.0));
         S_.max_newton_residual = std::max(S_.max_newton_residual, rep.residual_norm);
         S_.max_newton_iterations = std::max(S_.max_newton_iterations, rep.iterations);
     }
@@ -183,7 +192,8 @@ private:
         s.p_c.assign(N_ + 1, std::numeric_limits<double>::quiet_NaN());
         for (int j = 1; j < N_; ++j) {
             const double f = s.phi[j];
-            const double lap = (pb_.g.dm[j] * s.phi[j - 1] - 2.0 * f + pb_.g.dp[j] * s.phi[j + 1]) / (pb_.g.hh * pb_.g.hh);
+            const double lap = (pb_.g.dm[j] * s.phi[j - 1] - 2.0 * f + pb_.g.dp[j] * s.phi[j + 1]) /
+                               (pb_.g.hh * pb_.g.hh);
             s.p_c[j] = critical_pressure(P_.law, f) - pb_.l2 * critical_pressure_d1(P_.law, f) * lap;
         }
         S_.snapshots.push_back(std::move(s));

@@ -11,10 +11,17 @@ namespace {
 
 /// phi(y) and p_c from (3.1c) with the wall values and the closure of the parameters.
 PackingFractionProfile plane_shear_profile(const PlaneShearParams& P, const NewtonOptions& options) {
-    const PackingFractionProblem pb{.law = P.law, .geometry = Geometry::planar, .x_begin = 0.0, .x_end = P.height,
-                                    .ell = P.ell_over_dp * P.d_p, .phi_begin = P.phi_bottom, .phi_end = P.phi_top,
-                                    .closure = P.closure, .phi_mean = P.phi_mean,
-                                    .critical_pressure = P.critical_pressure, .intervals = P.intervals};
+    const PackingFractionProblem pb{.law = P.law,
+                                    .geometry = Geometry::planar,
+                                    .x_begin = 0.0,
+                                    .x_end = P.height,
+                                    .ell = P.ell_over_dp * P.d_p,
+                                    .phi_begin = P.phi_bottom,
+                                    .phi_end = P.phi_top,
+                                    .closure = P.closure,
+                                    .phi_mean = P.phi_mean,
+                                    .critical_pressure = P.critical_pressure,
+                                    .intervals = P.intervals};
     return solve_packing_fraction(pb, options);
 }
 

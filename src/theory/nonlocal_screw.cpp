@@ -45,7 +45,8 @@ std::vector<double> solve_phi(const Layout& L, const ScrewChannelParams& P, cons
                 const double d1 = critical_pressure_d1(law, X[k]) / a;
                 const double rs = 1.0 / (1.0 + ell2 * 2.0 * (ar + az) * d1);
                 F[k] = rs * (critical_pressure(law, X[k]) / a - ell2 * d1 * lap - p[k] / a);
-                t.emplace_back(k, k, rs * (d1 - ell2 * critical_pressure_d2(law, X[k]) / a * lap + ell2 * d1 * 2.0 * (ar + az)));
+                t.emplace_back(k, k,
+                               rs * (d1 - ell2 * critical_pressure_d2(law, X[k]) / a * lap + ell2 * d1 * 2.0 * (ar + az)));
                 t.emplace_back(k, e, -rs * ell2 * d1 * (ar + br));
                 t.emplace_back(k, w, -rs * ell2 * d1 * (ar - br));
                 t.emplace_back(k, n, -rs * ell2 * d1 * az);
@@ -117,7 +118,8 @@ SliceTerms slice_terms(const Layout& L, const ScrewChannelParams& P, const Screw
         double integ = 0.0, radial = 0.0;
         for (int i = 0; i < L.Nr; ++i) {
             integ += 0.5 * L.hr * (te(i) + te(i + 1));
-            radial += 0.5 * L.hr * (2.0 * L.c * te(i) / std::pow(L.s(i), 2) + 2.0 * L.c * te(i + 1) / std::pow(L.s(i + 1), 2));
+            radial += 0.5 * L.hr *
+                      (2.0 * L.c * te(i) / std::pow(L.s(i), 2) + 2.0 * L.c * te(i + 1) / std::pow(L.s(i + 1), 2));
         }
         T.radial = std::max(T.radial, std::abs(radial) / mean_pressure[j]);
         T.a[j] = A - L.c * integ / mean_pressure[j];
@@ -126,7 +128,8 @@ SliceTerms slice_terms(const Layout& L, const ScrewChannelParams& P, const Screw
             double expo = 0.0, m = 0.0, ckpi = 0.0;
             pi[0] = 1.0;
             for (int i = 0; i < L.Nr; ++i) {
-                expo += 0.5 * L.hr * (2.0 * L.c * kappa(i) / std::pow(L.s(i), 2) + 2.0 * L.c * kappa(i + 1) / std::pow(L.s(i + 1), 2));
+                expo += 0.5 * L.hr *
+                        (2.0 * L.c * kappa(i) / std::pow(L.s(i), 2) + 2.0 * L.c * kappa(i + 1) / std::pow(L.s(i + 1), 2));
                 pi[i + 1] = std::exp(expo);
             }
             for (int i = 0; i <= L.Nr; ++i) {

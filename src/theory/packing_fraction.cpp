@@ -121,7 +121,10 @@ Eigen::VectorXd initial_guess(const PackingFractionProblem& pb, const std::vecto
     double amp = 0.0;
     if (pb.closure == PhiClosure::mean_packing_fraction) {
         double ml = 0.0, mb = 0.0;
-        for (int j = 0; j <= N; ++j) { ml += wq[j] * lin[j]; mb += wq[j] * bump[j]; }
+        for (int j = 0; j <= N; ++j) {
+            ml += wq[j] * lin[j];
+            mb += wq[j] * bump[j];
+        }
         amp = (pb.phi_mean - ml) / mb;
     } else {
         amp = critical_packing_fraction(law, pb.critical_pressure) - 0.5 * (pb.phi_begin + pb.phi_end);
@@ -138,8 +141,7 @@ Eigen::VectorXd initial_guess(const PackingFractionProblem& pb, const std::vecto
 
 }  // namespace
 
-PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb,
-                                              const NewtonOptions& options) {
+PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& pb, const NewtonOptions& options) {
     check_problem(pb);
     const auto& law = pb.law;
     const int N = pb.intervals;

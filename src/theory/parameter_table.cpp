@@ -28,9 +28,8 @@ bool parse_real(const std::string& t, double& v) {
 
 }  // namespace
 
-void ParameterTable::add_entry(const std::string& key, const std::string& unit,
-                               const std::string& description, const std::string& expected,
-                               std::function<bool(const std::string&)> parse,
+void ParameterTable::add_entry(const std::string& key, const std::string& unit, const std::string& description,
+                               const std::string& expected, std::function<bool(const std::string&)> parse,
                                std::function<std::string()> show) {
     Entry e;
     e.info = {key, unit, description, show()};
@@ -45,33 +44,38 @@ void ParameterTable::add_real(const std::string& key, double& field, const std::
     std::string range;
     if (min > -1e300) range += " >= " + show_real(min);
     if (max < 1e300) range += (range.empty() ? " <= " : " and <= ") + show_real(max);
-    add_entry(key, unit, description, "a number" + range + " [" + unit + "]",
-              [&field, min, max](const std::string& v) {
-                  double x = 0.0;
-                  if (!parse_real(v, x) || x < min || x > max) return false;
-                  field = x;
-                  return true;
-              },
-              [&field]() { return show_real(field); });
+    add_entry(
+        key, unit, description, "a number" + range + " [" + unit + "]",
+        [&field, min, max](const std::string& v) {
+            double x = 0.0;
+            if (!parse_real(v, x) || x < min || x > max) return false;
+            field = x;
+            return true;
+        },
+        [&field]() { return show_real(field); });
 }
 
-void ParameterTable::add_integer(const std::string& key, int& field, const std::string& description,
-                                 int min) {
-    add_entry(key, "-", description, "an integer >= " + std::to_string(min),
-              [&field, min](const std::string& v) {
-                  int x = 0;
-                  auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-                  if (ec != std::errc() || p != v.data() + v.size() || x < min) return false;
-                  field = x;
-                  return true;
-              },
-              [&field]() { return std::to_string(field); });
+void ParameterTable::add_integer(const std::string& key, int& field, const std::string& description, int min) {
+    add_entry(
+        key, "-", description, "an integer >= " + std::to_string(min),
+        [&field, min](const std::string& v) {
+            int x = 0;
+            auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+            if (ec != std::errc() || p != v.data() + v.size() || x < min) return false;
+            field = x;
+            return true;
+        },
+        [&field]() { return std::to_string(field); });
 }
 
 void ParameterTable::add_text(const std::string& key, std::string& field, const std::string& description) {
-    add_entry(key, "text", description, "text",
-              [&field](const std::string& v) { field = v; return true; },
-              [&field]() { return field; });
+    add_entry(
+        key, "text", description, "text",
+        [&field](const std::string& v) {
+            field = v;
+            return true;
+        },
+        [&field]() { return field; });
 }
 
 std::string ParameterTable::key_list() const {
@@ -103,8 +107,7 @@ void ParameterTable::set(const std::string& key, const std::string& value) {
     for (const auto& e : entries_) keys.push_back(e.info.key);
     const std::string guess = core::closest_match(key, keys).value_or("");
     throw InputError(where, key, "unknown parameter",
-                     (guess.empty() ? std::string() : "did you mean '" + guess + "'? ") +
-                         "valid keys: " + key_list());
+                     (guess.empty() ? std::string() : "did you mean '" + guess + "'? ") + "valid keys: " + key_list());
 }
 
 }  // namespace screwdem::theory

@@ -20,8 +20,7 @@ double open_area(const ScrewGeometry& s) {
         return 0.5 * (r * q + c * c * std::log(r + q));
     };
     const double annulus = pi * (s.barrel_radius * s.barrel_radius - s.shaft_radius * s.shaft_radius);
-    const double blocked =
-        2.0 * pi * s.starts * s.flight_thickness / s.pitch * (F(s.barrel_radius) - F(s.shaft_radius));
+    const double blocked = 2.0 * pi * s.starts * s.flight_thickness / s.pitch * (F(s.barrel_radius) - F(s.shaft_radius));
     return annulus - blocked;
 }
 
@@ -35,8 +34,9 @@ PlugFlowResult plug_flow(const PlugFlowParams& P) {
     const double c = s.pitch / (2.0 * pi);
     const double r_min = std::max(s.shaft_radius, 1e-12);
     if (s.starts * s.flight_thickness * std::sqrt(r_min * r_min + c * c) / r_min >= s.pitch)
-        throw std::invalid_argument("plug flow: flights fill the channel at the shaft; reduce "
-                                    "flight_thickness or starts, or increase pitch or shaft_radius");
+        throw std::invalid_argument(
+            "plug flow: flights fill the channel at the shaft; reduce "
+            "flight_thickness or starts, or increase pitch or shaft_radius");
     PlugFlowResult r;
     r.x = s.pitch / (2.0 * s.barrel_radius);
     r.helix_angle = std::atan(r.x / pi);
@@ -65,8 +65,19 @@ double optimum_x_feed_rate(const PlugFlowParams& P) {
     double x1 = b - g * (b - a), x2 = a + g * (b - a);
     double f1 = q(x1), f2 = q(x2);
     while (b - a > 1e-10) {
-        if (f1 < f2) { a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = q(x2); }
-        else { b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = q(x1); }
+        if (f1 < f2) {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = q(x2);
+        } else {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = q(x1);
+        }
     }
     return 0.5 * (a + b);
 }

@@ -22,7 +22,8 @@ void bind_wall(ParameterTable& t, const std::string& name, ScrewWall& w) {
     t.add_real("mu_" + name, w.mu_w, "-", "Coulomb friction coefficient of the " + name, 0.0);
     t.add_choice("slip_" + name, w.slip, {{"law", WallSlip::slip_law}, {"free", WallSlip::free}},
                  "kinematic condition at the " + name + ": slip = K d_p shear rate, or free (shear rate 0)");
-    t.add_real("K_" + name, w.slip_coefficient, "-", "slip coefficient K at the " + name + " (slip_" + name + "=law)", 0.0);
+    t.add_real("K_" + name, w.slip_coefficient, "-", "slip coefficient K at the " + name + " (slip_" + name + "=law)",
+               0.0);
 }
 
 }  // namespace
@@ -40,7 +41,8 @@ void bind(ParameterTable& t, ScrewCommand& c) {
     bind_wall(t, "flight", p.flight);
     bind_wall(t, "shaft", p.shaft);
     bind_wall(t, "barrel", p.barrel);
-    t.add_real("flight_pressure", p.flight_pressure, "Pa", "r-weighted mean normal stress on the pushing flight face, P(0)", 0.0);
+    t.add_real("flight_pressure", p.flight_pressure, "Pa",
+               "r-weighted mean normal stress on the pushing flight face, P(0)", 0.0);
     t.add_choice("pressure_closure", p.pressure_closure,
                  {{"radial", ScrewPressureClosure::radial}, {"uniform", ScrewPressureClosure::uniform}},
                  "p(r, zeta) with the r balance dp/dr = 2 c tau_eta / s^2, or p = P(zeta) uniform over r");
@@ -60,15 +62,23 @@ namespace {
 
 void print_scalars(const ScrewChannelParams& p, const ScrewChannelSolution& s, const ScrewChannelSolution& s2,
                    std::ostream& out) {
-    kv(out, {{"x", p.pitch / (2.0 * p.barrel_radius)}, {"channel_width", s.channel_width}, {"feed_ratio", s.feed_ratio},
-             {"plug_feed_ratio", s.plug_feed_ratio}, {"mean_axial_velocity", s.mean_axial_velocity},
-             {"volumetric_feed_rate", s.volumetric_feed_rate}, {"mass_feed_rate", s.mass_feed_rate},
-             {"mean_phi", s.mean_phi}, {"barrel_stress_pushing_face", s.pressure.front()},
-             {"barrel_stress_trailing_face", s.pressure.back()}, {"decay_rate", s.decay_rate},
-             {"plug_decay_rate", plug_decay_rate(p)}, {"drive_torque_per_length", s.drive_torque_per_length},
+    kv(out, {{"x", p.pitch / (2.0 * p.barrel_radius)},
+             {"channel_width", s.channel_width},
+             {"feed_ratio", s.feed_ratio},
+             {"plug_feed_ratio", s.plug_feed_ratio},
+             {"mean_axial_velocity", s.mean_axial_velocity},
+             {"volumetric_feed_rate", s.volumetric_feed_rate},
+             {"mass_feed_rate", s.mass_feed_rate},
+             {"mean_phi", s.mean_phi},
+             {"barrel_stress_pushing_face", s.pressure.front()},
+             {"barrel_stress_trailing_face", s.pressure.back()},
+             {"decay_rate", s.decay_rate},
+             {"plug_decay_rate", plug_decay_rate(p)},
+             {"drive_torque_per_length", s.drive_torque_per_length},
              {"drive_power_per_length", s.drive_power_per_length},
              {"radial_pressure_variation", s.radial_pressure_variation},
-             {"outer_iterations", s.outer_iterations}, {"newton_residual_u", s.velocity.newton.residual_norm},
+             {"outer_iterations", s.outer_iterations},
+             {"newton_residual_u", s.velocity.newton.residual_norm},
              {"feed_ratio_change_N_vs_2N", std::abs(s2.feed_ratio - s.feed_ratio)},
              {"decay_rate_change_N_vs_2N", std::abs(s2.decay_rate - s.decay_rate)}});
 }
@@ -93,14 +103,15 @@ void run_sweep(const ScrewCommand& c, std::ostream& out) {
         try {
             r = solve_screw_channel(q);
         } catch (const std::runtime_error& e) {
-            out << key.str() << "=nan\n" << "sweep_failed_x" << x << '=' << e.what() << '\n';
+            out << key.str() << "=nan\n"
+                << "sweep_failed_x" << x << '=' << e.what() << '\n';
             if (f.is_open()) f << x << ',' << q.pitch << ",nan," << pi * x / (pi * pi + x * x) << ",nan,nan,nan,nan\n";
             continue;
         }
         kv(out, key.str(), r.feed_ratio);
         if (f.is_open())
-            f << x << ',' << q.pitch << ',' << r.feed_ratio << ',' << r.plug_feed_ratio << ',' << r.mass_feed_rate << ','
-              << r.decay_rate << ',' << r.drive_torque_per_length << ',' << r.mean_phi << '\n';
+            f << x << ',' << q.pitch << ',' << r.feed_ratio << ',' << r.plug_feed_ratio << ',' << r.mass_feed_rate
+              << ',' << r.decay_rate << ',' << r.drive_torque_per_length << ',' << r.mean_phi << '\n';
     }
 }
 
@@ -124,8 +135,8 @@ void write_profiles(const ScrewChannelParams& p, const ScrewChannelSolution& s, 
             const double r = s.r[i], sh = std::sqrt(r * r + s.c * s.c);
             const double gd = std::hypot(v.w_r[k], v.w_eta[k]);
             f << r << ',' << s.zeta[j] << ',' << v.U[k] << ',' << sh * v.U[k] << ',' << s.c * v.U[k] << ','
-              << r * (v.U[k] - p.omega) << ',' << s.phi[k] << ',' << s.pressure_field[k] << ',' << gd << ',' << v.tau_r[k] << ','
-              << v.tau_eta[k] << '\n';
+              << r * (v.U[k] - p.omega) << ',' << s.phi[k] << ',' << s.pressure_field[k] << ',' << gd << ','
+              << v.tau_r[k] << ',' << v.tau_eta[k] << '\n';
         }
 }
 

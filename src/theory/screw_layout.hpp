@@ -16,10 +16,10 @@ constexpr int n_vars = 5;
 
 /// Grid, geometry and the unknown layout of the velocity problem.
 struct Layout {
-    int Nr = 0, Nz = 0;  ///< intervals along r and zeta
+    int Nr = 0, Nz = 0;                                   ///< intervals along r and zeta
     double Rs = 0, Rb = 0, c = 0, W = 0, hr = 0, hz = 0;  ///< radii, p/2pi, channel width, steps [m]
-    std::vector<int> col;  ///< node * n_vars + var -> unknown index, -1 if absent
-    int n = 0;             ///< number of unknowns
+    std::vector<int> col;                                 ///< node * n_vars + var -> unknown index, -1 if absent
+    int n = 0;                                            ///< number of unknowns
     /// Row-major node index.
     int node(int i, int j) const { return i * (Nz + 1) + j; }
     /// Radius of row i [m].

@@ -23,7 +23,8 @@ void check_geometry(const ScrewChannelParams& P) {
     if (!(P.omega > 0.0)) throw std::invalid_argument("screw: omega must be positive");
     if (!(P.d_p > 0.0 && P.ell_over_dp >= 0.0 && P.mu > 0.0))
         throw std::invalid_argument("screw: need d_p > 0, ell_over_dp >= 0, mu > 0");
-    if (P.intervals_r < 4 || P.intervals_zeta < 4) throw std::invalid_argument("screw: need at least 4 intervals each way");
+    if (P.intervals_r < 4 || P.intervals_zeta < 4)
+        throw std::invalid_argument("screw: need at least 4 intervals each way");
     if (!(P.regularisation > 0.0)) throw std::invalid_argument("screw: regularisation must be positive");
     for (const ScrewWall* w : {&P.flight, &P.shaft, &P.barrel})
         if (!(w->mu_w >= 0.0 && w->slip_coefficient >= 0.0))
@@ -64,7 +65,8 @@ std::vector<double> area_weights(const Layout& L) {
     std::vector<double> w((L.Nr + 1) * (L.Nz + 1));
     for (int i = 0; i <= L.Nr; ++i)
         for (int j = 0; j <= L.Nz; ++j)
-            w[L.node(i, j)] = (i == 0 || i == L.Nr ? 0.5 : 1.0) * (j == 0 || j == L.Nz ? 0.5 : 1.0) * L.hr * L.hz * L.r(i);
+            w[L.node(i, j)] = (i == 0 || i == L.Nr ? 0.5 : 1.0) * (j == 0 || j == L.Nz ? 0.5 : 1.0) * L.hr * L.hz *
+                              L.r(i);
     return w;
 }
 
@@ -80,11 +82,16 @@ void first_derivative(const Layout& L, int i, int j, int axis, Add&& add) {
     auto at = [&](int o, double w) { axis == 0 ? add(i + o, j, w / h) : add(i, j + o, w / h); };
     auto corner = [&](int o) { return axis == 0 ? L.corner(i + o, j) : L.corner(i, j + o); };
     if (k == 0 || (k < N && corner(-1))) {
-        at(0, -1.5); at(1, 2.0); at(2, -0.5);
+        at(0, -1.5);
+        at(1, 2.0);
+        at(2, -0.5);
     } else if (k == N || corner(1)) {
-        at(0, 1.5); at(-1, -2.0); at(-2, 0.5);
+        at(0, 1.5);
+        at(-1, -2.0);
+        at(-2, 0.5);
     } else {
-        at(1, 0.5); at(-1, -0.5);
+        at(1, 0.5);
+        at(-1, -0.5);
     }
 }
 
@@ -323,7 +330,7 @@ ScrewVelocityField solve_screw_velocity(const ScrewVelocityProblem& pb, const Sc
         for (int i = 0; i <= L.Nr; ++i)
             for (int j = 0; j <= L.Nz; ++j)
                 if (!L.corner(i, j)) X[L.at(i, j, vU)] = ub * i / L.Nr;
-        for (double e = 1e-2; ; e = std::max(0.1 * e, P.regularisation)) {
+        for (double e = 1e-2;; e = std::max(0.1 * e, P.regularisation)) {
             VelocityAssembler smooth{L, pb, pref, e, ell * ell, P.omega};
             rep = solve_newton(smooth, X, options);
             if (!rep.converged || e <= P.regularisation) break;

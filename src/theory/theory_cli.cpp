@@ -147,8 +147,7 @@ int run_plug_flow(PlugFlowCommand& c, const std::string& csv, std::ostream& out)
     kv(out, "optimum_x_axial_velocity", optimum_x_axial_velocity());
     kv(out, "optimum_x_feed_rate", optimum_x_feed_rate(c.flow));
     if (csv.empty()) return 0;
-    if (!(c.x_max > c.x_min))
-        throw InputError(SourceLocation{"--set", 0, 0}, "x_max", "x_max must exceed x_min");
+    if (!(c.x_max > c.x_min)) throw InputError(SourceLocation{"--set", 0, 0}, "x_max", "x_max must exceed x_min");
     auto f = open_csv(csv, "out");
     f << "x[-],pitch[m],v_z[m/s],v_z/(omega*R_b)[-],omega_plug/omega[-],open_area[m^2],Q[m^3/s],mdot[kg/s]\n";
     for (int i = 0; i < c.points; ++i) {
@@ -191,17 +190,24 @@ std::pair<double, double> refined_change(const Params& params, const Sol& s, Sol
 template <class Sol>
 void print_newton_and_grid(const Sol& s, std::pair<double, double> change, std::ostream& out) {
     const auto [dphi, du] = change;
-    kv(out, {{"newton_residual_phi", s.newton_phi.residual_norm}, {"newton_iterations_phi", s.newton_phi.iterations},
-             {"newton_residual_u", s.newton_u.residual_norm}, {"newton_iterations_u", s.newton_u.iterations},
-             {"max_change_phi_N_vs_4N", dphi}, {"max_change_u_over_u_w_N_vs_4N", du}});
+    kv(out, {{"newton_residual_phi", s.newton_phi.residual_norm},
+             {"newton_iterations_phi", s.newton_phi.iterations},
+             {"newton_residual_u", s.newton_u.residual_norm},
+             {"newton_iterations_u", s.newton_u.iterations},
+             {"max_change_phi_N_vs_4N", dphi},
+             {"max_change_u_over_u_w_N_vs_4N", du}});
 }
 
 int run_couette(CouetteParams& p, const std::string& csv, std::ostream& out) {
     const auto s = solve_couette(p);
     const auto change = refined_change(p, s, solve_couette);
-    kv(out, {{"p_c", s.p_c}, {"slip_velocity", s.slip_velocity}, {"u_inner_over_u_w", s.u.front() / p.u_w},
-             {"sigma_rtheta_over_mu_inner", s.sigma_rtheta_over_mu.front()}, {"shear_band_width", s.shear_band_width},
-             {"mean_phi", s.mean_phi}, {"phi_max_profile", *std::max_element(s.phi.begin(), s.phi.end())},
+    kv(out, {{"p_c", s.p_c},
+             {"slip_velocity", s.slip_velocity},
+             {"u_inner_over_u_w", s.u.front() / p.u_w},
+             {"sigma_rtheta_over_mu_inner", s.sigma_rtheta_over_mu.front()},
+             {"shear_band_width", s.shear_band_width},
+             {"mean_phi", s.mean_phi},
+             {"phi_max_profile", *std::max_element(s.phi.begin(), s.phi.end())},
              {"min_u_over_u_w", s.min_u / p.u_w}});
     print_newton_and_grid(s, change, out);
     if (csv.empty()) return 0;
@@ -216,18 +222,22 @@ int run_couette(CouetteParams& p, const std::string& csv, std::ostream& out) {
 int run_plane_shear(PlaneShearParams& p, const std::string& csv, std::ostream& out) {
     const auto s = solve_plane_shear(p);
     const auto change = refined_change(p, s, solve_plane_shear);
-    kv(out, {{"p_c", s.p_c}, {"sigma_xy_over_mu", s.sigma_xy_over_mu}, {"slip_velocity_bottom", s.slip_velocity_bottom},
-             {"slip_velocity_top", s.slip_velocity_top}, {"mean_phi", s.mean_phi},
+    kv(out, {{"p_c", s.p_c},
+             {"sigma_xy_over_mu", s.sigma_xy_over_mu},
+             {"slip_velocity_bottom", s.slip_velocity_bottom},
+             {"slip_velocity_top", s.slip_velocity_top},
+             {"mean_phi", s.mean_phi},
              {"phi_wall_min", std::min(s.phi.front(), s.phi.back())},
              {"phi_profile_max", *std::max_element(s.phi.begin(), s.phi.end())},
-             {"shear_rate_wall", s.shear_rate.front()}, {"shear_rate_mid", s.shear_rate[s.shear_rate.size() / 2]}});
+             {"shear_rate_wall", s.shear_rate.front()},
+             {"shear_rate_mid", s.shear_rate[s.shear_rate.size() / 2]}});
     print_newton_and_grid(s, change, out);
     if (csv.empty()) return 0;
     auto f = open_csv(csv, "out");
     f << "y[m],y/H[-],phi[-],u[m/s],u/u_w[-],shear_rate[1/s]\n";
     for (std::size_t j = 0; j < s.y.size(); ++j)
-        f << s.y[j] << ',' << s.y[j] / p.height << ',' << s.phi[j] << ',' << s.u[j] << ',' << s.u[j] / p.u_w
-          << ',' << s.shear_rate[j] << '\n';
+        f << s.y[j] << ',' << s.y[j] / p.height << ',' << s.phi[j] << ',' << s.u[j] << ',' << s.u[j] / p.u_w << ','
+          << s.shear_rate[j] << '\n';
     return 0;
 }
 
@@ -268,10 +278,10 @@ int run_couette_unsteady(UnsteadyCommand& c, const std::string& csv, std::ostrea
          "normal_stress=-sigma_rr[Pa],sigma_rtheta/mu[Pa],mass=int_phi_r_dr[m^2],phi_steady[-],u_theta_steady[m/s]\n";
     for (const auto& sn : s.snapshots)
         for (std::size_t j = 0; j < s.r.size(); ++j)
-            f << sn.t_hat << ',' << sn.t << ',' << s.r[j] << ',' << (s.r[j] - p.steady.r_i) / (p.steady.r_o - p.steady.r_i)
-              << ',' << sn.phi[j] << ',' << sn.u_theta[j] << ',' << sn.u_r[j] << ',' << sn.shear_rate[j] << ','
-              << sn.p_c[j] << ',' << sn.normal_stress[j] << ',' << sn.sigma_rtheta_over_mu[j] << ',' << sn.mass << ','
-              << st.phi[j] << ',' << st.u[j] << '\n';
+            f << sn.t_hat << ',' << sn.t << ',' << s.r[j] << ','
+              << (s.r[j] - p.steady.r_i) / (p.steady.r_o - p.steady.r_i) << ',' << sn.phi[j] << ',' << sn.u_theta[j]
+              << ',' << sn.u_r[j] << ',' << sn.shear_rate[j] << ',' << sn.p_c[j] << ',' << sn.normal_stress[j] << ','
+              << sn.sigma_rtheta_over_mu[j] << ',' << sn.mass << ',' << st.phi[j] << ',' << st.u[j] << '\n';
     return 0;
 }
 
@@ -307,9 +317,14 @@ int run_janssen(JanssenCommand& c, const std::string& csv, std::ostream& out) {
     } catch (const std::invalid_argument& e) {
         throw InputError(where, "input", e.what());
     }
-    kv(out, {{"sigma0", f.sigma0}, {"sigma0_error", f.sigma0_error}, {"decay_rate", f.decay_rate},
-             {"decay_rate_error", f.decay_rate_error}, {"decay_length", f.decay_length}, {"correlation", f.correlation},
-             {"chi2", f.chi2}, {"dof", static_cast<double>(f.dof)}});
+    kv(out, {{"sigma0", f.sigma0},
+             {"sigma0_error", f.sigma0_error},
+             {"decay_rate", f.decay_rate},
+             {"decay_rate_error", f.decay_rate_error},
+             {"decay_length", f.decay_length},
+             {"correlation", f.correlation},
+             {"chi2", f.chi2},
+             {"dof", static_cast<double>(f.dof)}});
     if (csv.empty()) return 0;
     auto o = open_csv(csv, "out");
     o << "zeta[m],sigma[Pa],sigma_fit[Pa]\n";
@@ -321,12 +336,48 @@ int run_janssen(JanssenCommand& c, const std::string& csv, std::ostream& out) {
 // Binds the struct of `which` into a table and runs `body(table, params)`; false if unknown.
 template <class Body>
 bool with_command(const std::string& which, Body&& body) {
-    if (which == "plug-flow") { PlugFlowCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
-    if (which == "couette") { CouetteParams c; ParameterTable t; bind(t, c); body(t, c); return true; }
-    if (which == "couette-unsteady") { UnsteadyCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
-    if (which == "plane-shear") { PlaneShearParams c; ParameterTable t; bind(t, c); body(t, c); return true; }
-    if (which == "janssen-fit") { JanssenCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
-    if (which == "screw") { ScrewCommand c; ParameterTable t; bind(t, c); body(t, c); return true; }
+    if (which == "plug-flow") {
+        PlugFlowCommand c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
+    if (which == "couette") {
+        CouetteParams c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
+    if (which == "couette-unsteady") {
+        UnsteadyCommand c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
+    if (which == "plane-shear") {
+        PlaneShearParams c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
+    if (which == "janssen-fit") {
+        JanssenCommand c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
+    if (which == "screw") {
+        ScrewCommand c;
+        ParameterTable t;
+        bind(t, c);
+        body(t, c);
+        return true;
+    }
     return false;
 }
 
@@ -370,9 +421,9 @@ int run_theory_command(const std::string& which, const std::vector<std::pair<std
         std::string list;
         for (const auto& n : theory_command_names()) list += (list.empty() ? "" : ", ") + n;
         const std::string guess = core::closest_match(which, theory_command_names()).value_or("");
-        err << "theory: error: unknown command '" << which << "'\n  fix: "
-            << (guess.empty() ? std::string() : "did you mean '" + guess + "'? ") << "valid commands: " << list
-            << '\n';
+        err << "theory: error: unknown command '" << which
+            << "'\n  fix: " << (guess.empty() ? std::string() : "did you mean '" + guess + "'? ")
+            << "valid commands: " << list << '\n';
         return 2;
     }
     return rc;

@@ -28,8 +28,7 @@ struct UnionFind {
 
 }  // namespace
 
-MeshWall::MeshWall(const TriangleMesh& mesh, std::uint32_t material, WallMotion motion,
-                   const MeshWallOptions& options)
+MeshWall::MeshWall(const TriangleMesh& mesh, std::uint32_t material, WallMotion motion, const MeshWallOptions& options)
     : name_(mesh.name), material_(material), motion_(std::move(motion)) {
     if (norm2(motion_.axis_direction) > 0.0) axis_ = normalized(motion_.axis_direction);
     weld(mesh, options.weld_tolerance);
@@ -105,7 +104,10 @@ void MeshWall::build_adjacency(const MeshWallOptions& options) {
     edge_kind_.assign(nt, {EdgeKind::boundary, EdgeKind::boundary, EdgeKind::boundary});
 
     // Half-edges sorted by their undirected key group the triangles sharing each edge.
-    struct HalfEdge { std::uint32_t lo, hi, tri; int k; };
+    struct HalfEdge {
+        std::uint32_t lo, hi, tri;
+        int k;
+    };
     std::vector<HalfEdge> half;
     half.reserve(3 * nt);
     for (std::uint32_t t = 0; t < nt; ++t)
@@ -138,7 +140,8 @@ void MeshWall::build_adjacency(const MeshWallOptions& options) {
             const Vec3 far_b = vertices_[tb[(B.k + 2) % 3]];
             const Vec3 on_edge = vertices_[ta[A.k]];
             EdgeKind kind = EdgeKind::flat;
-            if (bend >= options.flat_angle) kind = dot(na, far_b - on_edge) < 0.0 ? EdgeKind::convex : EdgeKind::concave;
+            if (bend >= options.flat_angle)
+                kind = dot(na, far_b - on_edge) < 0.0 ? EdgeKind::convex : EdgeKind::concave;
             edge_kind_[A.tri][A.k] = edge_kind_[B.tri][B.k] = kind;
             neighbour_[A.tri][A.k] = static_cast<std::int32_t>(B.tri);
             neighbour_[B.tri][B.k] = static_cast<std::int32_t>(A.tri);

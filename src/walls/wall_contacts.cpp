@@ -10,8 +10,7 @@ namespace screwdem::walls {
 namespace {
 
 /// True if triangle tri holds every welded vertex of the feature of contact c.
-bool incident(const std::array<std::uint32_t, 3>& tri, const std::array<std::uint32_t, 3>& owner,
-              Feature f) {
+bool incident(const std::array<std::uint32_t, 3>& tri, const std::array<std::uint32_t, 3>& owner, Feature f) {
     const FeatureVertices fv = feature_vertices(f);
     for (int m = 0; m < fv.count; ++m) {
         const std::uint32_t v = owner[fv.local[m]];
@@ -22,9 +21,8 @@ bool incident(const std::array<std::uint32_t, 3>& tri, const std::array<std::uin
 
 }  // namespace
 
-void find_contacts(const MeshWall& mesh, const Vec3& x, double radius,
-                   std::span<const std::uint32_t> candidates, std::vector<WallContact>& out,
-                   const ContactMergeOptions& options) {
+void find_contacts(const MeshWall& mesh, const Vec3& x, double radius, std::span<const std::uint32_t> candidates,
+                   std::vector<WallContact>& out, const ContactMergeOptions& options) {
     out.clear();
     const auto& geo = mesh.geometry();
     const double r2 = radius * radius;

@@ -11,7 +11,8 @@ namespace screwdem::walls {
 WallStressBins::WallStressBins(const MeshWall& mesh, const StressBinning& binning) : binning_(binning) {
     axis_ = normalized(binning_.axis_direction);
     Vec3 r = binning_.reference_direction - axis_ * dot(binning_.reference_direction, axis_);
-    if (norm(r) < 1e-12) r = std::abs(axis_.x) < 0.9 ? Vec3{1, 0, 0} - axis_ * axis_.x : Vec3{0, 1, 0} - axis_ * axis_.y;
+    if (norm(r) < 1e-12)
+        r = std::abs(axis_.x) < 0.9 ? Vec3{1, 0, 0} - axis_ * axis_.x : Vec3{0, 1, 0} - axis_ * axis_.y;
     e1_ = normalized(r);
     e2_ = cross(axis_, e1_);
     const std::size_t nb = static_cast<std::size_t>(binning_.axial_bins) * binning_.angular_bins;
@@ -28,7 +29,8 @@ WallStressBins::WallStressBins(const MeshWall& mesh, const StressBinning& binnin
         const Vec3 rc = centroid - binning_.axis_point;
         const double rho = norm(rc - axis_ * dot(rc, axis_));
         double bin_size = axial_size;
-        if (binning_.angular_bins > 1 && rho > 0.0) bin_size = std::min(bin_size, 2.0 * pi * rho / binning_.angular_bins);
+        if (binning_.angular_bins > 1 && rho > 0.0)
+            bin_size = std::min(bin_size, 2.0 * pi * rho / binning_.angular_bins);
         const double longest = std::sqrt(std::max({g.ab2, g.ac2, norm2(g.ac - g.ab)}));
         const int m = std::clamp(static_cast<int>(std::ceil(4.0 * longest / bin_size)), 1, 64);
         const double piece = mesh.areas()[t] / (m * m);

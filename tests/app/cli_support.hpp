@@ -138,7 +138,8 @@ method = "random"
 material = "glass"
 size = { kind = "monodisperse", radius = 0.002 }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.03, 0.03, 0.04] }
-count = )" + std::to_string(count) + R"(
+count = )" +
+           std::to_string(count) + R"(
 seed = 1
 
 [time]
@@ -146,7 +147,8 @@ rayleigh_fraction = 0.15
 end_time = 1000.0
 
 [output]
-)" + output + extra;
+)" + output +
+           extra;
 }
 
 }  // namespace cli_test

@@ -21,10 +21,12 @@ namespace {
 
 /// 800 beads with frequent snapshots and checkpoints, so 1 MiB fills within a few hundred steps.
 std::string filling_case() {
-    std::string c = cli_test::small_case(800, "timeseries_interval = 0.001\nsnapshot_interval = 0.002\n"
-                                              "checkpoint_interval = 0.004\n");
+    std::string c = cli_test::small_case(800,
+                                         "timeseries_interval = 0.001\nsnapshot_interval = 0.002\n"
+                                         "checkpoint_interval = 0.004\n");
     for (const char* from : {"hi = [0.03, 0.03, 0.04]"}) {
-        for (std::size_t at; (at = c.find(from)) != std::string::npos;) c.replace(at, std::string(from).size(), "hi = [0.06, 0.06, 0.04]");
+        for (std::size_t at; (at = c.find(from)) != std::string::npos;)
+            c.replace(at, std::string(from).size(), "hi = [0.06, 0.06, 0.04]");
     }
     return c;
 }

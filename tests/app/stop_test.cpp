@@ -40,7 +40,8 @@ void stop_and_restart(int sig, int expected_code, const std::string& name) {
     EXPECT_EQ(r.exit_code, expected_code) << r.err;
     EXPECT_TRUE(has_checkpoint(dir / "out")) << "no checkpoint written on the stop";
     const std::string summary = cli_test::slurp(dir / "out" / "summary.json");
-    EXPECT_NE(summary.find(sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)"), std::string::npos) << summary;
+    EXPECT_NE(summary.find(sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)"), std::string::npos)
+        << summary;
     EXPECT_NE(r.err.find("--restart"), std::string::npos) << r.err;
     // The checkpoint continues: a restart to a slightly later time finishes normally.
     const Result c = cli_test::run({"screwdem", "run", "bed.toml", "--restart", "out", "--quiet", "--set",
@@ -49,7 +50,8 @@ void stop_and_restart(int sig, int expected_code, const std::string& name) {
     EXPECT_FALSE(c.timed_out);
     // The stop may come after t = 0.02 s on a fast machine: then there is nothing left to run (2).
     EXPECT_TRUE(c.exit_code == 0 || (c.exit_code == 2 && c.err.find("nothing left to run") != std::string::npos))
-        << c.exit_code << "\n" << c.err;
+        << c.exit_code << "\n"
+        << c.err;
     fs::remove_all(dir);
 }
 
@@ -76,9 +78,10 @@ TEST(Stop, SigintEndsTheWallTimeEstimateOfCheck) {
     // `check` runs a trial of up to 60 s CPU for its estimate; Ctrl-C must end it at once.
     const auto dir = cli_test::scratch("check");
     std::ofstream(dir / "bed.toml") << cli_test::small_case(200);
-    const Result r = cli_test::run({"screwdem", "check", "bed.toml"}, dir, 40, [](pid_t pid, const fs::path& out, const fs::path&) {
-        if (cli_test::wait_for_text(pid, out, "check: OK", 40)) ::kill(pid, SIGINT);
-    });
+    const Result r = cli_test::run({"screwdem", "check", "bed.toml"}, dir, 40,
+                                   [](pid_t pid, const fs::path& out, const fs::path&) {
+                                       if (cli_test::wait_for_text(pid, out, "check: OK", 40)) ::kill(pid, SIGINT);
+                                   });
     ASSERT_FALSE(r.timed_out);
     EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
     EXPECT_EQ(r.out.find("estimated"), std::string::npos) << "the estimate ran to its end:\n" << r.out;

@@ -55,10 +55,9 @@ TEST_P(CartesianKernels, DensityIntegratesToTheTotalMassForAnyWidth) {
     const domain::Box box = periodic_box(L);
     const ParticleStore ps = random_particles(300, {0, 0, 0}, {L, L, L}, 7);
     const double mass = total(ps, ps.mass);
-    const std::vector<GridSpec> grids = {
-        GridSpec::cartesian({0, 0, 0}, {L, L, L}, {1, 1, 23}, {true, true, false}),
-        GridSpec::cartesian({0, 0, 0}, {L, L, L}, {11, 1, 7}, {false, true, false}),
-        GridSpec::cartesian({0, 0, 0}, {L, L, L}, {6, 7, 8})};
+    const std::vector<GridSpec> grids = {GridSpec::cartesian({0, 0, 0}, {L, L, L}, {1, 1, 23}, {true, true, false}),
+                                         GridSpec::cartesian({0, 0, 0}, {L, L, L}, {11, 1, 7}, {false, true, false}),
+                                         GridSpec::cartesian({0, 0, 0}, {L, L, L}, {6, 7, 8})};
     for (const GridSpec& g : grids)
         for (double w : {1e-6, 4e-4, 2e-3, 2e-2}) {  // from far below a cell to twice the box edge
             CoarseGrainer cg(g, GetParam(), w);
@@ -151,7 +150,10 @@ TEST_P(CartesianKernels, UniformShearGivesTheImposedGradient) {
     double sz = 0, su = 0, szz = 0, szu = 0;
     for (std::size_t c = 3; c < 17; ++c) {
         const double z = f.centres[2][c], u = f.at("velocity", c, 0);
-        sz += z; su += u; szz += z * z; szu += z * u;
+        sz += z;
+        su += u;
+        szz += z * z;
+        szu += z * u;
     }
     const double n = 14.0, slope = (n * szu - sz * su) / (n * szz - sz * sz);
     EXPECT_NEAR(slope, rate, 0.01 * rate);

@@ -33,16 +33,16 @@ struct Column {
         for (int i = 0; i < n; ++i)
             for (int j = 0; j < n; ++j)
                 for (int k = 0; k < K; ++k)
-                    particles.add(particles.size(), {(i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d}, {}, {},
-                                  0.5 * d, density_p, 0);
+                    particles.add(particles.size(), {(i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d}, {}, {}, 0.5 * d,
+                                  density_p, 0);
         m = particles.mass[0];
         for (std::uint32_t c = 0; c < std::uint32_t(n * n); ++c) {
             const std::uint32_t base = c * std::uint32_t(K);
             const Vec3 x0 = particles.position[base];
             contacts.push_back({base, -1, {x0.x, x0.y, 0.0}, {0, 0, K * m * g}});
             for (int k = 0; k + 1 < K; ++k)
-                contacts.push_back({base + std::uint32_t(k), std::int64_t(base) + k + 1, {},
-                                    {0, 0, -(K - 1 - k) * m * g}});
+                contacts.push_back(
+                    {base + std::uint32_t(k), std::int64_t(base) + k + 1, {}, {0, 0, -(K - 1 - k) * m * g}});
         }
     }
 };
@@ -104,8 +104,10 @@ TEST_P(ColumnKernels, BranchQuadratureAgreesWithTheExactLineIntegral) {
     const double dz = col.d / 10.0;
     const std::size_t cells = std::size_t(std::lround(col.box.hi.z / dz));
     for (double w : {0.25 * col.d, 0.5 * col.d, col.d}) {
-        CoarseGrainer exact(GridSpec::cartesian(col.box.lo, col.box.hi, {1, 1, cells}, {true, true, false}), GetParam(), w);
-        CoarseGrainer quad(GridSpec::cartesian(col.box.lo, col.box.hi, {1, 1, cells}, {false, true, false}), GetParam(), w);
+        CoarseGrainer exact(GridSpec::cartesian(col.box.lo, col.box.hi, {1, 1, cells}, {true, true, false}), GetParam(),
+                            w);
+        CoarseGrainer quad(GridSpec::cartesian(col.box.lo, col.box.hi, {1, 1, cells}, {false, true, false}), GetParam(),
+                           w);
         exact.accumulate(col.particles, col.contacts, col.box);
         quad.accumulate(col.particles, col.contacts, col.box);
         const Fields a = exact.fields(), b = quad.fields();
@@ -142,7 +144,8 @@ TEST_P(ColumnKernels, LargerWidthSmoothsMonotonically) {
     const double L = 0.01, z0 = 0.503 * L;
     ParticleStore ps;
     for (int i = 0; i < 10; ++i)
-        for (int j = 0; j < 10; ++j) ps.add(ps.size(), {(i + 0.5) * 1e-3, (j + 0.5) * 1e-3, z0}, {}, {}, 5e-4, density_p, 0);
+        for (int j = 0; j < 10; ++j)
+            ps.add(ps.size(), {(i + 0.5) * 1e-3, (j + 0.5) * 1e-3, z0}, {}, {}, 5e-4, density_p, 0);
     domain::Box box;
     box.hi = {L, L, L};
     double last_peak = INFINITY, last_spread = 0.0;

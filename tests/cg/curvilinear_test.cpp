@@ -167,8 +167,8 @@ TEST_P(CurvilinearKernels, ContactStressIntegratesToTheVirial) {
         CoarseGrainer cg(g, GetParam(), w);
         cg.accumulate(ps, contacts, box);
         const Fields f = cg.fields();
-        EXPECT_NEAR(integral(f, "contact_stress", 0) + integral(f, "contact_stress", 4) +
-                        integral(f, "contact_stress", 8), trace, 1e-12 * 200);
+        EXPECT_NEAR(integral(f, "contact_stress", 0) + integral(f, "contact_stress", 4) + integral(f, "contact_stress", 8),
+                    trace, 1e-12 * 200);
         if (g.system == CoordinateSystem::cylindrical) {
             EXPECT_NEAR(integral(f, "contact_stress", 8), zz, 1e-12 * 200);
         }
@@ -187,9 +187,10 @@ TEST_P(CurvilinearKernels, PeriodicScrewAxisWrapsTheKernel) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (int i = 0; i < 200; ++i)
-        ps.add(i, {u(rng) < 0.5 ? 1e-4 * u(rng) : 3 * p - 1e-4 * u(rng), 0.008 * u(rng), 0.008 * u(rng)}, {}, {},
-               2e-4, density_p, 0);
-    const GridSpec g = GridSpec::helical({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, p, {0, 0.015, 4}, {0, 3 * p, 9}, {0, 2 * pi, 4});
+        ps.add(i, {u(rng) < 0.5 ? 1e-4 * u(rng) : 3 * p - 1e-4 * u(rng), 0.008 * u(rng), 0.008 * u(rng)}, {}, {}, 2e-4,
+               density_p, 0);
+    const GridSpec g = GridSpec::helical({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, p, {0, 0.015, 4}, {0, 3 * p, 9},
+                                         {0, 2 * pi, 4});
     CoarseGrainer cg(g, GetParam(), 1e-3);
     cg.accumulate(ps, {}, box);
     EXPECT_NEAR(integral(cg.fields(), "density"), total_mass(ps), 1e-12 * total_mass(ps));
@@ -239,7 +240,8 @@ TEST(SamplingWindow, SelectsStepsInsideTheWindow) {
 }
 
 TEST(GridValidation, RejectsBadInput) {
-    EXPECT_THROW(CoarseGrainer(GridSpec::cartesian({0, 0, 0}, {1, 1, 1}, {1, 1, 4}), KernelType::gaussian, 0.0), InputError);
+    EXPECT_THROW(CoarseGrainer(GridSpec::cartesian({0, 0, 0}, {1, 1, 1}, {1, 1, 4}), KernelType::gaussian, 0.0),
+                 InputError);
     EXPECT_THROW(Grid(GridSpec::cartesian({0, 0, 0}, {1, 0, 1}, {1, 1, 4})), InputError);
     EXPECT_THROW(Grid(GridSpec::cylindrical({}, {0, 0, 1}, {0, 0, 2}, {0, 1, 2}, {0, 7, 1}, {0, 1, 1})), InputError);
     EXPECT_THROW(Grid(GridSpec::helical({}, {0, 0, 1}, {1, 0, 0}, 0.0, {0, 1, 2}, {0, 1, 1}, {0, 6, 1})), InputError);

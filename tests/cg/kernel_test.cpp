@@ -51,8 +51,8 @@ TEST_P(KernelTest, CdfIntegralIsTheIntegralOfTheCdf) {
     for (double x = -c; x <= 2.0 * c; x += 0.29 * c)
         // F has a kink at +c: integrate up to it and add the part where F = 1.
         EXPECT_NEAR(k.cdf_integral(x),
-                    simpson([&](double t) { return k.cdf(t); }, -c, std::min(x, c), 4000) + std::max(0.0, x - c),
-                    1e-11) << x;
+                    simpson([&](double t) { return k.cdf(t); }, -c, std::min(x, c), 4000) + std::max(0.0, x - c), 1e-11)
+            << x;
     EXPECT_EQ(k.cdf_integral(-1.5 * c), 0.0);
     EXPECT_DOUBLE_EQ(k.cdf_integral(3.0 * c), 3.0 * c);  // H(x) = x beyond the support (W even)
 }

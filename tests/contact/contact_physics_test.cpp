@@ -104,8 +104,7 @@ TEST(ContactPhysics, HistoryStaysInTheTangentPlane) {
 TEST(ContactPhysics, CoulombCapAndReset) {
     // Equal spheres R = 2 mm, δ = 40 µm, steady sliding v_t = 0.5 m/s along x, normal along z.
     const double R = 2e-3, delta = 4e-5, mu = 0.3;
-    const ContactState s =
-        state(Vec3{0, 0, 2 * R - delta}, Vec3{}, R, R, Vec3{0.5, 0, 0}, Vec3{}, Vec3{});
+    const ContactState s = state(Vec3{0, 0, 2 * R - delta}, Vec3{}, R, R, Vec3{0.5, 0, 0}, Vec3{}, Vec3{});
     LawParams p;
     p.dt = 1e-5;
     const PairCoefficients c = hertz_coefficients(mu);

@@ -23,7 +23,8 @@ inline neighbour::NeighbourList brute_force_half_list(const particles::ParticleS
     for (std::size_t i = 0; i < n; ++i) {
         for (std::size_t j = i + 1; j < n; ++j) {
             const Vec3 d = box.minimum_image(store.position[i], store.position[j]);
-            if (norm(d) < store.radius[i] + store.radius[j] + skin) list.partner.push_back(static_cast<std::uint32_t>(j));
+            if (norm(d) < store.radius[i] + store.radius[j] + skin)
+                list.partner.push_back(static_cast<std::uint32_t>(j));
         }
         list.offset.push_back(static_cast<std::uint32_t>(list.partner.size()));
     }

@@ -55,7 +55,6 @@ System make_system(unsigned seed, bool one_material = false) {
     return s;
 }
 
-
 double max_abs(const std::vector<Vec3>& a) {
     double m = 0;
     for (const auto& x : a) m = std::max({m, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
@@ -87,8 +86,8 @@ TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
     for (int step = 0; step < 60; ++step) {
         for (System* s : {&batched, &scalar})
             for (std::size_t i = 0; i < s->store.size(); ++i) s->store.force[i] = s->store.torque[i] = Vec3{};
-        const ContactStats a =
-            compute_pair_forces<Law>({batched.store, batched.list, hb, batched.table, batched.box, p}, sb);
+        const ContactStats a = compute_pair_forces<Law>({batched.store, batched.list, hb, batched.table, batched.box, p},
+                                                        sb);
         const ContactStats b = compute_pair_forces<Law>({scalar.store, scalar.list, hs, scalar.table, scalar.box, p},
                                                         ss, {.evaluator = PairEvaluator::composed});
         ASSERT_EQ(a.contacts, b.contacts);
@@ -119,7 +118,8 @@ TEST_P(BatchKernel, EqualsTheComposedLawOverStickSlipAndSeparation) {
                 if (kt * norm(hs.tangential[k]) > 0.5 * c.friction * kn * (R - norm(d))) ++sliding;
             }
         for (System* s : {&batched, &scalar})
-            for (std::size_t i = 0; i < s->store.size(); ++i) s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
+            for (std::size_t i = 0; i < s->store.size(); ++i)
+                s->store.position[i] += s->store.velocity[i] * p.dt * 20.0;
     }
     EXPECT_GT(contacts, 20000u);
     EXPECT_GT(sliding, 1000u);   // the sliding branch of both paths was exercised
@@ -152,8 +152,8 @@ TEST(BatchKernel, TwoThreadsWithHalosAndZeroFirstEqualOneThread) {
                 two.store.force[i] = two.store.torque[i] = Vec3{1.0, -2.0, 3.0};
             one.store.clear_forces();
             set_threads(2);
-            const ContactStats a =
-                compute_pair_forces<Law>({two.store, two.list, h2, two.table, two.box, p}, s2, {.zero_first = true});
+            const ContactStats a = compute_pair_forces<Law>({two.store, two.list, h2, two.table, two.box, p}, s2,
+                                                            {.zero_first = true});
             set_threads(1);
             const ContactStats b = compute_pair_forces<Law>({one.store, one.list, h1, one.table, one.box, p}, s1,
                                                             {.evaluator = PairEvaluator::composed});
@@ -218,8 +218,10 @@ TEST(BatchKernel, SamplingRequestGivesThePlainStepsBits) {
                     ASSERT_EQ(record.size(), b.contacts);
                     ASSERT_GT(b.elastic_energy, 0.0);
                     for (std::size_t i = 0; i < plain.sys.store.size(); ++i) {
-                        ASSERT_EQ(plain.sys.store.force[i], sampled.sys.store.force[i]) << "step " << step << " slot " << i;
-                        ASSERT_EQ(plain.sys.store.torque[i], sampled.sys.store.torque[i]) << "step " << step << " slot " << i;
+                        ASSERT_EQ(plain.sys.store.force[i], sampled.sys.store.force[i])
+                            << "step " << step << " slot " << i;
+                        ASSERT_EQ(plain.sys.store.torque[i], sampled.sys.store.torque[i])
+                            << "step " << step << " slot " << i;
                     }
                     ASSERT_EQ(plain.history.tangential, sampled.history.tangential) << "step " << step;
                     plain.drift(20.0 * p.dt);

@@ -120,8 +120,7 @@ TEST(Effects, SceneDecidesTheEffects) {
     bool called = false;
     dispatch_contact_law(spec, e, [&](auto law) {
         using L = decltype(law);
-        EXPECT_TRUE((std::is_same_v<L, ContactLaw<HertzTsuji, Frictionless, ElasticPlasticSpringDashpot,
-                                                  NoCohesion>>))
+        EXPECT_TRUE((std::is_same_v<L, ContactLaw<HertzTsuji, Frictionless, ElasticPlasticSpringDashpot, NoCohesion>>))
             << L::describe();
         called = true;
     });

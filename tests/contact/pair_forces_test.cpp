@@ -56,7 +56,6 @@ System make_system(int n, unsigned seed) {
     return s;
 }
 
-
 LawParams params() {
     LawParams p;
     p.dt = 1e-6;
@@ -71,7 +70,8 @@ TEST(PairForces, MatchesDirectSumOverAllPairsAndNewtonsThirdLaw) {
     PairHistory h;
     h.prepare<FrictionLaw>(s.list.pair_count());
     ForceScratch scratch;
-    const ContactStats st = compute_pair_forces<FrictionLaw>({s.store, s.list, h, s.table, s.box, params()}, scratch, {.energy = true});
+    const ContactStats st = compute_pair_forces<FrictionLaw>({s.store, s.list, h, s.table, s.box, params()}, scratch,
+                                                             {.energy = true});
     ASSERT_GT(st.contacts, 100u);
 
     // Direct O(N²) sum with periodic images found by shifting by ±L (not minimum_image).
@@ -127,7 +127,8 @@ TEST(PairForces, MatchesDirectSumOverAllPairsAndNewtonsThirdLaw) {
         for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
             const std::uint32_t j = s.list.partner[k];
             const double d = norm(s.box.minimum_image(s.store.position[i], s.store.position[j]));
-            if (d >= s.store.radius[i] + s.store.radius[j]) EXPECT_EQ(h.tangential[k], Vec3{});
+            if (d >= s.store.radius[i] + s.store.radius[j])
+                EXPECT_EQ(h.tangential[k], Vec3{});
             else if (s.table.pair(s.store.material[i], s.store.material[j]).friction > 0)
                 EXPECT_FALSE(h.tangential[k] == Vec3{});
             else
@@ -295,7 +296,7 @@ TEST(PairHistoryTransfer, SameSlotsMergeRowsAndMatchADirectSearch) {
             EXPECT_EQ(h.tangential[k], t) << "pair " << i << "-" << j;
             EXPECT_EQ(h.rolling[k], r) << "pair " << i << "-" << j;
         }
-    EXPECT_GT(kept, 500u);   // most pairs survive the move
-    EXPECT_GT(fresh, 50u);   // and some are new
+    EXPECT_GT(kept, 500u);                   // most pairs survive the move
+    EXPECT_GT(fresh, 50u);                   // and some are new
     EXPECT_LT(kept, old_list.pair_count());  // and some old ones left
 }

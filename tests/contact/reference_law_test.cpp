@@ -19,10 +19,10 @@ struct RefOptions {
     bool hertz = true;
     bool rescaled = false;
     bool clamp = false;
-    double lambda = 1.0;     // lever arm R - λ δ/2
-    double damp_t = 1.0;     // tangential damping on/off
-    int rolling = 0;         // 0 none (μ_r = 0), 1 constant torque, 2 EPSD
-    int cohesion = 0;        // 0 none, 1 sjkr, 2 jkr
+    double lambda = 1.0;  // lever arm R - λ δ/2
+    double damp_t = 1.0;  // tangential damping on/off
+    int rolling = 0;      // 0 none (μ_r = 0), 1 constant torque, 2 EPSD
+    int cohesion = 0;     // 0 none, 1 sjkr, 2 jkr
 };
 
 double jkr_radius_by_bisection(double Y, double R, double g, double delta) {
@@ -35,8 +35,8 @@ double jkr_radius_by_bisection(double Y, double R, double g, double delta) {
     return 0.5 * (lo + hi);
 }
 
-ContactResult reference_law(const ContactState& s, const PairCoefficients& c, const RefOptions& o, double dt,
-                            Vec3& xi, Vec3& mk) {
+ContactResult reference_law(const ContactState& s, const PairCoefficients& c, const RefOptions& o, double dt, Vec3& xi,
+                            Vec3& mk) {
     const Vec3 n = s.normal;
     const double d = s.overlap, R = s.effective_radius, m = s.effective_mass;
     const double vn = dot(s.relative_velocity, n);
@@ -213,8 +213,8 @@ TEST(ReferenceLaw, MindlinVariantsEqualGeneralLaw) {
 TEST(ReferenceLaw, RollingAndCohesionSlotsEqualGeneralLaw) {
     using Ct = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, ConstantTorque, NoCohesion>;
     EXPECT_LT(max_difference<Ct>(coefficients(0.4, 0.1, 0, 0), RefOptions{.rolling = 1}, params(), 7), tol);
-    EXPECT_LT(max_difference<GeneralHertzLaw>(coefficients(0.4, 0.1, 2e5, 0),
-                                              RefOptions{.rolling = 2, .cohesion = 1}, params(), 8),
+    EXPECT_LT(max_difference<GeneralHertzLaw>(coefficients(0.4, 0.1, 2e5, 0), RefOptions{.rolling = 2, .cohesion = 1},
+                                              params(), 8),
               tol);
     using Jkr = ContactLaw<HertzTsuji, MindlinHistory<IncrementalProjection>, NoRolling, JKR>;
     EXPECT_LT(max_difference<Jkr>(coefficients(0.4, 0, 0, 0.05), RefOptions{.cohesion = 2}, params(), 9), 1e-8);

@@ -38,10 +38,10 @@ TEST(WallCandidates, AreExactlyTheParticlesWithinReachOfAWallFace) {
     box.hi = {0.01, 0.01, 0.01};
     box.boundary = {domain::Boundary::periodic, domain::Boundary::walls, domain::Boundary::open};
     const double R = 1e-3, reach = 2e-4;
-    s.add(0, {0.005, R + reach - 1e-9, 0.005}, {}, {}, R, 2500, 0);         // just within reach of y = 0
-    s.add(1, {0.005, R + reach + 1e-9, 0.005}, {}, {}, R, 2500, 0);         // just out of reach
-    s.add(2, {0.0, 0.005, 0.005}, {}, {}, R, 2500, 0);                      // on the periodic x face: no wall
-    s.add(3, {0.005, 0.01 - R - reach + 1e-9, 0.0}, {}, {}, R, 2500, 0);    // near y = hi; z open
+    s.add(0, {0.005, R + reach - 1e-9, 0.005}, {}, {}, R, 2500, 0);       // just within reach of y = 0
+    s.add(1, {0.005, R + reach + 1e-9, 0.005}, {}, {}, R, 2500, 0);       // just out of reach
+    s.add(2, {0.0, 0.005, 0.005}, {}, {}, R, 2500, 0);                    // on the periodic x face: no wall
+    s.add(3, {0.005, 0.01 - R - reach + 1e-9, 0.0}, {}, {}, R, 2500, 0);  // near y = hi; z open
     EXPECT_EQ(wall_candidates(s, box, reach), (std::vector<std::uint32_t>{0, 3}));
 }
 

@@ -80,7 +80,7 @@ TEST(ExactScrew, DistanceMatchesBruteForceMinimum) {
 TEST(ExactBarrel, SignedDistancePositiveOnParticleSide) {
     BarrelParams b;
     const double R = b.radius, L = b.length;
-    EXPECT_NEAR(barrel_signed_distance(b, {0.5 * L, 0, 0}), R, 1e-15);  // nearest: the cylinder
+    EXPECT_NEAR(barrel_signed_distance(b, {0.5 * L, 0, 0}), R, 1e-15);       // nearest: the cylinder
     EXPECT_NEAR(barrel_signed_distance(b, {0.002, 0.01, 0}), 0.002, 1e-15);  // nearest: inlet cap
     EXPECT_NEAR(barrel_signed_distance(b, {0.5 * L, 0, R + 0.004}), -0.004, 1e-15);
     EXPECT_NEAR(barrel_signed_distance(b, {L + 0.003, 0, R + 0.004}), -0.005, 1e-15);  // corner: 3-4-5

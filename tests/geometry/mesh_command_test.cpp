@@ -43,9 +43,15 @@ TEST(MeshCommand, WritesTheScrewItDescribes) {
     std::ostringstream out, err;
     const double Rs = 0.01, L = 0.2, Rf = 0.03, t = 0.004, N = 2.0;
     ASSERT_EQ(run_mesh_command("screw",
-                               {{"shaft_radius", "0.01"}, {"shaft_length", "0.2"}, {"flight_radius", "0.03"},
-                                {"flight_thickness", "0.004"}, {"turns", "2"}, {"pitch", "0.07"},
-                                {"flight_start", "0.02"}, {"segments_per_turn", "96"}, {"shaft_segments", "64"}},
+                               {{"shaft_radius", "0.01"},
+                                {"shaft_length", "0.2"},
+                                {"flight_radius", "0.03"},
+                                {"flight_thickness", "0.004"},
+                                {"turns", "2"},
+                                {"pitch", "0.07"},
+                                {"flight_start", "0.02"},
+                                {"segments_per_turn", "96"},
+                                {"shaft_segments", "64"}},
                                f.string(), out, err),
               0)
         << err.str();
@@ -64,14 +70,26 @@ TEST(MeshCommand, ParameterTableListsEveryKeyWithUnitAndTheStructDefault) {
     const ScrewParams sp;
     const BarrelParams bp;
     const HopperParams hp;
-    const std::map<std::string, std::map<std::string, double>> expected{
-        {"screw", {{"shaft_radius", sp.shaft_radius}, {"pitch", sp.pitch}, {"flight_radius", sp.flight_radius},
-                   {"flight_thickness", sp.flight_thickness}, {"turns", sp.turns}, {"starts", sp.starts},
-                   {"segments_per_turn", sp.segments_per_turn}, {"phase", sp.phase}}},
-        {"barrel", {{"radius", bp.radius}, {"length", bp.length}, {"slot_angle", bp.slot_angle},
-                    {"max_axial_cell", bp.max_axial_cell}, {"segments", bp.segments}}},
-        {"hopper", {{"wall_angle", hp.wall_angle}, {"height", hp.height}, {"bottom_radius", hp.bottom_radius},
-                    {"height_segments", hp.height_segments}}}};
+    const std::map<std::string, std::map<std::string, double>> expected{{"screw",
+                                                                         {{"shaft_radius", sp.shaft_radius},
+                                                                          {"pitch", sp.pitch},
+                                                                          {"flight_radius", sp.flight_radius},
+                                                                          {"flight_thickness", sp.flight_thickness},
+                                                                          {"turns", sp.turns},
+                                                                          {"starts", sp.starts},
+                                                                          {"segments_per_turn", sp.segments_per_turn},
+                                                                          {"phase", sp.phase}}},
+                                                                        {"barrel",
+                                                                         {{"radius", bp.radius},
+                                                                          {"length", bp.length},
+                                                                          {"slot_angle", bp.slot_angle},
+                                                                          {"max_axial_cell", bp.max_axial_cell},
+                                                                          {"segments", bp.segments}}},
+                                                                        {"hopper",
+                                                                         {{"wall_angle", hp.wall_angle},
+                                                                          {"height", hp.height},
+                                                                          {"bottom_radius", hp.bottom_radius},
+                                                                          {"height_segments", hp.height_segments}}}};
     for (const auto& [part, values] : expected) {
         const std::vector<MeshParameterInfo> keys = mesh_parameters(part);
         const std::string help = mesh_parameter_help(part);

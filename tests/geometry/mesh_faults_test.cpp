@@ -40,8 +40,9 @@ std::string read_error(const std::string& name, const std::string& content) {
     return "";
 }
 
-const std::string facet = " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n"
-                          "  endloop\n endfacet\n";
+const std::string facet =
+    " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n"
+    "  endloop\n endfacet\n";
 
 /// A binary STL of `count` announced triangles with `stored` records; `header` starts the header.
 std::string binary_stl(std::uint32_t count, std::uint32_t stored, const std::string& header, float x0 = 0.0f) {
@@ -68,7 +69,8 @@ TEST(MeshFaults, MeshWithoutTrianglesIsRefused) {
     EXPECT_NE(read_error("empty.stl", "solid empty\nendsolid empty\n").find("no triangles"), std::string::npos);
     EXPECT_NE(read_error("empty.obj", "v 0 0 0\nv 1 0 0\n").find("no triangles"), std::string::npos);
     EXPECT_NE(read_error("empty.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n").find("no triangles"), std::string::npos);
-    EXPECT_NE(read_error("empty_bin.stl", binary_stl(0, 0, "screwdem binary STL")).find("no triangles"), std::string::npos);
+    EXPECT_NE(read_error("empty_bin.stl", binary_stl(0, 0, "screwdem binary STL")).find("no triangles"),
+              std::string::npos);
 }
 
 TEST(MeshFaults, TruncatedSTLIsRefused) {
@@ -81,21 +83,25 @@ TEST(MeshFaults, TruncatedSTLIsRefused) {
     const std::string m = read_error("short_bin.stl", binary_stl(10, 3, "screwdem binary STL"));
     EXPECT_NE(m.find("truncated"), std::string::npos) << m;
     EXPECT_NE(m.find("10 triangles"), std::string::npos) << m;
-    EXPECT_NE(read_error("short_solid_bin.stl", binary_stl(10, 3, "solid exported")).find("truncated"), std::string::npos);
+    EXPECT_NE(read_error("short_solid_bin.stl", binary_stl(10, 3, "solid exported")).find("truncated"),
+              std::string::npos);
 }
 
 TEST(MeshFaults, NonFiniteVerticesAreRefused) {
     EXPECT_NE(read_error("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").find("non-finite"), std::string::npos);
-    EXPECT_NE(read_error("inf.off", "OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n").find("non-finite"), std::string::npos);
+    EXPECT_NE(read_error("inf.off", "OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n").find("non-finite"),
+              std::string::npos);
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    EXPECT_NE(read_error("nan_bin.stl", binary_stl(1, 1, "screwdem binary STL", nan)).find("non-finite"), std::string::npos);
+    EXPECT_NE(read_error("nan_bin.stl", binary_stl(1, 1, "screwdem binary STL", nan)).find("non-finite"),
+              std::string::npos);
     fs::remove_all(scratch());
 }
 
 TEST(MeshFaults, RefusalsByCgalNameTheLineAtFault) {
     // CGAL's readers say only "failed": the line scanners must find the line.
-    const std::string four = "solid q\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
-                             "   vertex 1 1 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid q\n";
+    const std::string four =
+        "solid q\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
+        "   vertex 1 1 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid q\n";
     const std::string m4 = read_error("four.stl", four);
     EXPECT_NE(m4.find("four.stl:8"), std::string::npos) << m4;  // the endloop after 4 vertices
     EXPECT_NE(m4.find("4 vertices"), std::string::npos) << m4;

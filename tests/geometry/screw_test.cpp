@@ -19,7 +19,8 @@ namespace {
 /// ∫_0^{2πN} ∫_{R_s}^{R_f} ∫_{x_c - t/2}^{x_c + t/2} r dx dr dθ = 2πN t (R_f² - R_s²)/2, whatever x_c(θ).
 double analytic_volume(const ScrewParams& p) {
     return pi * p.shaft_radius * p.shaft_radius * p.shaft_length +
-           p.starts * p.turns * p.flight_thickness * pi * (p.flight_radius * p.flight_radius - p.shaft_radius * p.shaft_radius);
+           p.starts * p.turns * p.flight_thickness * pi *
+               (p.flight_radius * p.flight_radius - p.shaft_radius * p.shaft_radius);
 }
 
 ScrewParams scaled(ScrewParams p, int k) {
@@ -64,7 +65,8 @@ TEST(Screw, VolumeConvergesQuadraticallyToAnalytic) {
     // Chord errors scale as 1/n²: doubling the resolution divides the error by ~4.
     EXPECT_GT(err[0] / err[1], 3.0);
     EXPECT_GT(err[1] / err[2], 3.0);
-    RecordProperty("rel_volume_errors", std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
+    RecordProperty("rel_volume_errors",
+                   std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
 }
 
 TEST(Screw, DoubleStartVariablePitchVolume) {
@@ -86,7 +88,8 @@ TEST(Screw, DoubleStartVariablePitchVolume) {
     // The flight grid vertices (ρ > R_s) lie on the exact variable-pitch, two-start surface.
     double worst = 0.0;
     for (const Vec3& v : g.mesh.vertices)
-        if (std::hypot(v.y, v.z) > 1.001 * p.shaft_radius) worst = std::max(worst, std::abs(screw_signed_distance(p, v)));
+        if (std::hypot(v.y, v.z) > 1.001 * p.shaft_radius)
+            worst = std::max(worst, std::abs(screw_signed_distance(p, v)));
     EXPECT_LT(worst, 1e-10);
     // Mid-thickness points of the second start (ψ = θ + π) are inside; half a local pitch / 2 away are not.
     for (double th : {1.0, 5.0, 11.0}) {

@@ -29,10 +29,10 @@ TEST(ShippedGeometries, BarrelsAndHopperAreValidWalls) {
     const ValidationReport rb = require_valid_mesh(read_mesh(shipped("barrel_small.stl")), "barrel_small.stl",
                                                    MeshKind::container);
     EXPECT_NEAR(rb.signed_volume, -32.0 * 0.025 * 0.025 * std::sin(2.0 * pi / 64) * 0.168, 1e-9);
-    const ValidationReport rf =
-        require_valid_mesh(read_mesh(shipped("barrel_feeder.stl")), "barrel_feeder.stl", MeshKind::open_surface);
+    const ValidationReport rf = require_valid_mesh(read_mesh(shipped("barrel_feeder.stl")), "barrel_feeder.stl",
+                                                   MeshKind::open_surface);
     EXPECT_GT(rf.boundary_edges, 0u);
-    const ValidationReport rh =
-        require_valid_mesh(read_mesh(shipped("hopper_conical.stl")), "hopper_conical.stl", MeshKind::open_surface);
+    const ValidationReport rh = require_valid_mesh(read_mesh(shipped("hopper_conical.stl")), "hopper_conical.stl",
+                                                   MeshKind::open_surface);
     EXPECT_EQ(rh.boundary_edges, 96u);
 }

@@ -83,7 +83,7 @@ TEST(Validation, CatchesAllFacesInward) {
 
 TEST(Validation, CatchesDegenerateFaces) {
     TriangleMesh m = cube();
-    m.triangles.push_back({0, 0, 1});  // repeated index
+    m.triangles.push_back({0, 0, 1});       // repeated index
     m.vertices.push_back({0.5, 0.0, 0.0});  // on edge 0-1: zero-area triangle
     m.triangles.push_back({0, 1, 8});
     const ValidationReport r = validate_mesh(m);

@@ -19,7 +19,6 @@ using namespace screwdem::io;
 
 namespace {
 
-
 /// A double from 64 random bits: covers subnormals, negative zero, NaN payloads and infinities.
 double random_bits(std::mt19937_64& g) {
     const std::uint64_t u = g();

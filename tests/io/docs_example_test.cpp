@@ -38,7 +38,8 @@ TEST(DocsExample, H5pySnippetReadsARunFile) {
         for (int k = 0; k <= 10; ++k) {
             const double t = 0.01 * k;
             particles::ParticleStore p;
-            for (int i = 0; i < 10; ++i) p.add(i + 1, {0.01 * i, 0, z0 - 0.5 * g * t * t}, {0, 0, -g * t}, {}, r, rho, 0);
+            for (int i = 0; i < 10; ++i)
+                p.add(i + 1, {0.01 * i, 0, z0 - 0.5 * g * t * t}, {0, 0, -g * t}, {}, r, rho, 0);
             TimeSample s;
             s.time = t;
             s.step = 100u * k;

@@ -26,8 +26,17 @@ TEST(Json, EscapesQuotesBackslashesAndControlCharacters) {
 }
 
 TEST(Json, DoublesRoundTripBitForBit) {
-    const double values[] = {0.1, 1.0 / 3.0, 2.0 / 3.0, 6.02214076e23, 1e-300, DBL_MIN, DBL_MAX,
-                             4.9406564584124654e-324, -0.0, 123456789.123456789, std::nextafter(1.0, 2.0)};
+    const double values[] = {0.1,
+                             1.0 / 3.0,
+                             2.0 / 3.0,
+                             6.02214076e23,
+                             1e-300,
+                             DBL_MIN,
+                             DBL_MAX,
+                             4.9406564584124654e-324,
+                             -0.0,
+                             123456789.123456789,
+                             std::nextafter(1.0, 2.0)};
     for (const double v : values) {
         const std::string text = json_number(v);
         const double back = std::strtod(text.c_str(), nullptr);

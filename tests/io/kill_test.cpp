@@ -88,7 +88,8 @@ Outcome inspect(const std::filesystem::path& dir, std::uint64_t acked_rows, std:
     for (const auto* c : {&t, &step, &ke, &extra})
         if (c->dims.empty() || c->dims[0] < rows || c->dims[0] > rows + 1 || c->values.size() != rows)
             why << "a column has " << (c->dims.empty() ? 0 : c->dims[0]) << " rows for " << rows << " committed; ";
-    if (rows < acked_rows || rows > acked_rows + 1) why << rows << " rows committed for " << acked_rows << " acknowledged; ";
+    if (rows < acked_rows || rows > acked_rows + 1)
+        why << rows << " rows committed for " << acked_rows << " acknowledged; ";
     for (std::size_t r = 0; why.str().empty() && r < rows; ++r)
         if (t.values[r] != 1e-3 * static_cast<double>(r) || step.values[r] != static_cast<double>(r) ||
             ke.values[r] != 2.0 * static_cast<double>(r) || extra.values[r] != -static_cast<double>(r)) {
@@ -179,8 +180,9 @@ std::pair<int, int> kill_trials(int trials, bool kill_safe, std::vector<std::str
         const Outcome o = inspect(dir, last[0], last[1]);
         readable += o.readable;
         consistent += o.consistent;
-        if (!o.consistent) problems.push_back("trial " + std::to_string(trial) + " (" + std::to_string(last[0]) +
-                                              " rows acked): " + (o.readable ? o.problem : "unreadable"));
+        if (!o.consistent)
+            problems.push_back("trial " + std::to_string(trial) + " (" + std::to_string(last[0]) +
+                               " rows acked): " + (o.readable ? o.problem : "unreadable"));
         if (o.consistent || !std::getenv("SCREWDEM_KEEP_FAILED")) std::filesystem::remove_all(dir);
     }
     if (!std::getenv("SCREWDEM_KEEP_FAILED")) std::filesystem::remove_all(base);
@@ -205,7 +207,8 @@ TEST(RunFileKill, DISABLED_MeasureWithoutKillSafetySettings) {
     std::vector<std::string> problems;
     const auto [readable, consistent] = kill_trials(trials, false, problems);
     std::printf("without kill-safety settings: %d/%d readable, %d/%d consistent\n", readable, trials, consistent, trials);
-    for (std::size_t i = 0; i < std::min<std::size_t>(problems.size(), 10); ++i) std::printf("  %s\n", problems[i].c_str());
+    for (std::size_t i = 0; i < std::min<std::size_t>(problems.size(), 10); ++i)
+        std::printf("  %s\n", problems[i].c_str());
 }
 
 TEST(RunFileKill, DISABLED_MeasureWithKillSafetySettings) {
@@ -213,5 +216,6 @@ TEST(RunFileKill, DISABLED_MeasureWithKillSafetySettings) {
     std::vector<std::string> problems;
     const auto [readable, consistent] = kill_trials(trials, true, problems);
     std::printf("with kill-safety settings: %d/%d readable, %d/%d consistent\n", readable, trials, consistent, trials);
-    for (std::size_t i = 0; i < std::min<std::size_t>(problems.size(), 10); ++i) std::printf("  %s\n", problems[i].c_str());
+    for (std::size_t i = 0; i < std::min<std::size_t>(problems.size(), 10); ++i)
+        std::printf("  %s\n", problems[i].c_str());
 }

@@ -18,7 +18,6 @@ using namespace screwdem::io;
 
 namespace {
 
-
 /// Sample r of a synthetic run: time 0.01 r, step 10 r; snapshot every 4 samples, an outlet row
 /// every 5, a frame of a moving wall every 8.
 void write_sample(RunFile& run, int r) {
@@ -37,8 +36,7 @@ void write_sample(RunFile& run, int r) {
         const double row[2] = {s.time, 1e-4 * r};
         run.append_table_rows("/outlet/removed", {{"time", "s"}, {"mass", "kg"}}, row);
     }
-    if (r % 8 == 0)
-        run.add_mesh_frame("paddle", s.time, {{0, 0, 0.01 * r}, {1, 0, 0}, {0, 1, 0}}, {{{0, 1, 2}}});
+    if (r % 8 == 0) run.add_mesh_frame("paddle", s.time, {{0, 0, 0.01 * r}, {1, 0, 0}, {0, 1, 0}}, {{{0, 1, 2}}});
 }
 
 std::string slurp(const std::filesystem::path& p) {

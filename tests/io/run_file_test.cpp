@@ -19,7 +19,6 @@ using namespace screwdem::io;
 
 namespace {
 
-
 std::string slurp(const std::filesystem::path& p) {
     std::ifstream in(p);
     std::stringstream ss;

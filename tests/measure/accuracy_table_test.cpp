@@ -47,7 +47,8 @@ TEST(AccuracyTable, ParsesRowsAndNamesTheLineOfABadOne) {
     const std::string missing = parse_error("knob,setting,problem,observable,error,cpu_seconds\n");
     EXPECT_NE(missing.find("table.csv:1"), std::string::npos) << missing;
     EXPECT_NE(missing.find("'noise'"), std::string::npos) << missing;
-    const std::string bad = parse_error("knob,setting,problem,observable,error,noise,cpu_seconds\ndt,0.1,a,x,0.01,0,1\ndt,0.2,a,x,abc,0,1\n");
+    const std::string bad = parse_error(
+        "knob,setting,problem,observable,error,noise,cpu_seconds\ndt,0.1,a,x,0.01,0,1\ndt,0.2,a,x,abc,0,1\n");
     EXPECT_NE(bad.find("table.csv:3"), std::string::npos) << bad;
     EXPECT_NE(bad.find("'abc'"), std::string::npos) << bad;
     EXPECT_NE(parse_error("knob,setting,problem,observable,error,noise,cpu_seconds\ndt,0,a,x,0.01,0,1\n").find("positive"),

@@ -88,8 +88,9 @@ TEST(Measurement, BoxBenchmarkNeighbourStages) {
     const double t_brute = cpu_ms() - t0;
     EXPECT_EQ(sorted_pairs(list), reference);
 
-    std::printf("MEASUREMENT (printed, not asserted; CPU ms summed over threads) N = %zu, pairs = %zu (%.3f per particle), cells %d x %d x %d\n",
-                s.size(), pairs, per_particle, nb.grid().counts()[0], nb.grid().counts()[1], nb.grid().counts()[2]);
+    std::printf(
+        "MEASUREMENT (printed, not asserted; CPU ms summed over threads) N = %zu, pairs = %zu (%.3f per particle), cells %d x %d x %d\n",
+        s.size(), pairs, per_particle, nb.grid().counts()[0], nb.grid().counts()[1], nb.grid().counts()[2]);
     std::printf("  build, random slot order     %8.3f ms\n", t_unsorted);
     std::printf("  cell_order                   %8.3f ms\n", t_order);
     std::printf("  ParticleStore::permute       %8.3f ms\n", t_permute);

@@ -54,7 +54,7 @@ struct PairHistory : ::testing::Test {
     ParticleStore s = random_store(1500, box, 9);
     VerletNeighbours nb{box, skin, 3e-3};
     NeighbourList list;
-    std::vector<Vec3> spring;      // non-zero only for pairs in actual contact, like a real history
+    std::vector<Vec3> spring;  // non-zero only for pairs in actual contact, like a real history
     std::vector<double> plastic;
     std::map<IdPair, Vec3> expected;  // oriented (id_i, id_j) -> value
 
@@ -201,7 +201,9 @@ TEST_F(PairHistory, SameSlotsMergePathEqualsIdLookupPath) {
 TEST_F(PairHistory, PerParticleEntriesFollowTheirIds) {
     constexpr std::size_t per = 6;
     const std::vector<std::uint64_t> old_ids = s.id;
-    auto value = [](std::uint64_t id, std::size_t q) { return Vec3{static_cast<double>(id), static_cast<double>(q), 1.0}; };
+    auto value = [](std::uint64_t id, std::size_t q) {
+        return Vec3{static_cast<double>(id), static_cast<double>(q), 1.0};
+    };
     std::vector<Vec3> h(per * old_ids.size());
     std::vector<std::uint64_t> record_id;
     std::vector<std::uint32_t> record_entry;

@@ -266,8 +266,8 @@ TEST(VerletNeighbours, NoContactMissedWhileCriterionHolds) {
             new_contacts += first_contacts.count(p) == 0;
         }
     }
-    EXPECT_GT(nb.build_count(), 3u);   // the walk did trigger rebuilds
-    EXPECT_GT(new_contacts, 100u);     // and contacts formed that were not there at the first build
+    EXPECT_GT(nb.build_count(), 3u);  // the walk did trigger rebuilds
+    EXPECT_GT(new_contacts, 100u);    // and contacts formed that were not there at the first build
 }
 
 TEST(VerletNeighbours, CellOrderIsAPermutationSortedByCell) {
@@ -313,7 +313,8 @@ TEST(VerletNeighbours, SparseGridOverTheParticlesListsTheSamePairs) {
     const auto listed = sorted_pairs(list);
     const std::set<SlotPair> in_list(listed.begin(), listed.end());
     for (const auto& p : brute_force_pairs(store, box, 0.0))
-        if (!in_list.count(p)) return ::testing::AssertionFailure() << "contact " << p.first << "-" << p.second << " missed";
+        if (!in_list.count(p))
+            return ::testing::AssertionFailure() << "contact " << p.first << "-" << p.second << " missed";
     return ::testing::AssertionSuccess();
 }
 
@@ -367,7 +368,7 @@ TEST(VerletNeighbours, KinematicSkinsRenewalAndFollowedSlotsMissNoContact) {
     }
     EXPECT_GT(nb.follow_count(), 30u);  // the policies were exercised:
     EXPECT_GT(nb.renew_count(), 5u);
-    EXPECT_LT(nb.build_count(), 30u);   // and did replace most builds
+    EXPECT_LT(nb.build_count(), 30u);  // and did replace most builds
 }
 
 }  // namespace

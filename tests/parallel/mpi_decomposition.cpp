@@ -119,10 +119,10 @@ TEST(Distributed, PairStraddlingACutGetsTheSerialForce) {
     // id 2 from behind on rank 1 meanwhile, so id 2's motion is known on rank 0 only through the
     // ghost exchange (with two beads alone, a ghost integrated locally would follow its owner).
     const double R = 0.002;
-    const std::string csv = write_particles(
-        "pair", {{{0.05 - R - 1e-4, 0.02, 0.02, R, 0.2, 0.05, 0.0, 0.0, 0.0, 30.0}},
-                 {{0.05 + R + 1e-4, 0.02, 0.0203, R, -0.2, -0.05, 0.01, 10.0, 0.0, 0.0}},
-                 {{0.05 + 3 * R + 3e-4, 0.0205, 0.0201, R, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0}}});
+    const std::string csv = write_particles("pair",
+                                            {{{0.05 - R - 1e-4, 0.02, 0.02, R, 0.2, 0.05, 0.0, 0.0, 0.0, 30.0}},
+                                             {{0.05 + R + 1e-4, 0.02, 0.0203, R, -0.2, -0.05, 0.01, 10.0, 0.0, 0.0}},
+                                             {{0.05 + 3 * R + 3e-4, 0.0205, 0.0201, R, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0}}});
     const std::string text = case_text(
         "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.04, 0.04]\nboundary = \"open\"\ngravity = [0.0, 0.0, 0.0]\n",
         "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
@@ -168,9 +168,9 @@ TEST(Distributed, ContactHistoryTravelsWithMigratingParticles) {
     // migration changes the next step's tangential force far beyond rounding.
     const double R = 0.002, va = 0.51, vb = 0.49;
     const double xa = 0.05 - va * 0.003;  // at the cut 3 ms in, the contact lasting ~2.5-3.6 ms
-    const std::string csv = write_particles(
-        "oblique", {{{xa, 0.02, 0.02, R, va, 0.0, 0.002, 0.0, 0.0, 0.0}},
-                    {{xa + 2 * R + 5e-5, 0.02, 0.0202, R, vb, 0.0, -0.002, 0.0, 0.0, 0.0}}});
+    const std::string csv = write_particles("oblique",
+                                            {{{xa, 0.02, 0.02, R, va, 0.0, 0.002, 0.0, 0.0, 0.0}},
+                                             {{xa + 2 * R + 5e-5, 0.02, 0.0202, R, vb, 0.0, -0.002, 0.0, 0.0, 0.0}}});
     const std::string text = case_text(
         "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.04, 0.04]\nboundary = \"open\"\ngravity = [0.0, 0.0, 0.0]\n",
         "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
@@ -199,9 +199,10 @@ TEST(Distributed, ContactHistoryTravelsWithMigratingParticles) {
     }
     const sim::DistributedDiagnostics d = par.diagnostics();
     if (root()) {
-        std::printf("[oblique pair migrating, %d ranks] %d steps in contact, peak tangential force %.3e N, %llu migrations, "
-                    "max |dv| %.3e m/s, max R|dw| %.3e m/s\n",
-                    ranks(), touching, peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin);
+        std::printf(
+            "[oblique pair migrating, %d ranks] %d steps in contact, peak tangential force %.3e N, %llu migrations, "
+            "max |dv| %.3e m/s, max R|dw| %.3e m/s\n",
+            ranks(), touching, peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin);
         EXPECT_GT(touching, 50);
         EXPECT_GT(peak_tangential, 0.0);
         if (ranks() > 1) {
@@ -276,8 +277,9 @@ scene::Scene periodic_gas(std::size_t per_axis) {
     for (std::size_t i = 0; i < per_axis; ++i)
         for (std::size_t j = 0; j < per_axis; ++j)
             for (std::size_t k = 0; k < per_axis; ++k)
-                rows.push_back({{(i + 0.5) * a + 0.001 * u(rng), (j + 0.5) * a + 0.001 * u(rng), (k + 0.5) * a + 0.001 * u(rng),
-                                 R, 0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.0, 0.0, 0.0}});
+                rows.push_back(
+                    {{(i + 0.5) * a + 0.001 * u(rng), (j + 0.5) * a + 0.001 * u(rng), (k + 0.5) * a + 0.001 * u(rng), R,
+                      0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.0, 0.0, 0.0}});
     const double L = a * static_cast<double>(per_axis);
     std::ostringstream dom;
     dom.precision(17);
@@ -337,11 +339,12 @@ TEST(Distributed, PeriodicGasConservesParticlesAndMomentumAcrossCuts) {
     const auto &d0 = run.d0, &d = run.d;
     const double worst_momentum = run.worst_momentum, scale = run.scale;
     if (root()) {
-        std::printf("[periodic gas, %d ranks] %llu particles, %zu rebuilds, %llu migrations, %llu ghosts, contacts %llu, "
-                    "|dP| %.3e of sum m|v| %.3e, KE %.3e -> %.3e J\n",
-                    ranks(), static_cast<unsigned long long>(d.particles), par.rebuild_count(),
-                    static_cast<unsigned long long>(d.migrated), static_cast<unsigned long long>(d.ghosts),
-                    static_cast<unsigned long long>(d.contacts), worst_momentum, scale, d0.kinetic_energy, d.kinetic_energy);
+        std::printf(
+            "[periodic gas, %d ranks] %llu particles, %zu rebuilds, %llu migrations, %llu ghosts, contacts %llu, "
+            "|dP| %.3e of sum m|v| %.3e, KE %.3e -> %.3e J\n",
+            ranks(), static_cast<unsigned long long>(d.particles), par.rebuild_count(),
+            static_cast<unsigned long long>(d.migrated), static_cast<unsigned long long>(d.ghosts),
+            static_cast<unsigned long long>(d.contacts), worst_momentum, scale, d0.kinetic_energy, d.kinetic_energy);
         EXPECT_EQ(run.min_count, 216u);
         EXPECT_EQ(run.max_count, 216u);
         EXPECT_EQ(run.ids, run.ids0);  // every particle once, none lost or duplicated
@@ -362,9 +365,8 @@ TEST(Distributed, PairAcrossTheEdgeOfFourRankBoxesGetsTheSerialForce) {
     // meet. The pair is found only if the ghost test measures the distance to a box in 3-D
     // (a test per axis, or an L1 distance, misses it).
     const double R = 0.002, h = 0.0016, v = 0.1 / std::sqrt(2.0);
-    const std::string csv = write_particles(
-        "edge", {{{0.05 - h, 0.01, 0.05 - h, R, v, 0.0, v, 0.0, 0.0, 0.0}},
-                 {{0.05 + h, 0.01, 0.05 + h, R, -v, 0.0, -v, 0.0, 0.0, 0.0}}});
+    const std::string csv = write_particles("edge", {{{0.05 - h, 0.01, 0.05 - h, R, v, 0.0, v, 0.0, 0.0, 0.0}},
+                                                     {{0.05 + h, 0.01, 0.05 + h, R, -v, 0.0, -v, 0.0, 0.0, 0.0}}});
     const std::string text = case_text(
         "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.02, 0.1]\nboundary = [\"periodic\", \"walls\", \"periodic\"]\n"
         "wall_material = \"glass\"\ngravity = [0.0, 0.0, 0.0]\n",
@@ -419,8 +421,10 @@ TEST(Distributed, GridOfRanksMatchesSerialThenConserves) {
         ser->advance(1000);
         const auto s = by_id(ser->particles());
         const double dx = max_difference(g.position, s.position), dv = max_difference(g.velocity, s.velocity);
-        std::printf("[gas on a %d x %d x %d grid] 1000 steps: max |dx| %.3e m, max |dv| %.3e m/s, %llu contacts in 10 "
-                    "samples\n", dims[0], dims[1], dims[2], dx, dv, static_cast<unsigned long long>(collisions));
+        std::printf(
+            "[gas on a %d x %d x %d grid] 1000 steps: max |dx| %.3e m, max |dv| %.3e m/s, %llu contacts in 10 "
+            "samples\n",
+            dims[0], dims[1], dims[2], dx, dv, static_cast<unsigned long long>(collisions));
         ASSERT_EQ(g.size(), s.size());
         EXPECT_EQ(dims[0] * dims[1] * dims[2], ranks());
         if (ranks() == 4) {
@@ -437,9 +441,9 @@ TEST(Distributed, GridOfRanksMatchesSerialThenConserves) {
         const std::set<std::uint64_t> ids(h.id.begin(), h.id.end());
         double scale = 0;
         for (std::size_t i = 0; i < h.size(); ++i) scale += h.mass[i] * norm(h.velocity[i]);
-        std::printf("[gas on a %d x %d x %d grid] 5000 steps: %llu particles, %llu migrations, |dP| %.3e\n", dims[0], dims[1],
-                    dims[2], static_cast<unsigned long long>(d.particles), static_cast<unsigned long long>(d.migrated),
-                    norm(d.momentum - d0.momentum));
+        std::printf("[gas on a %d x %d x %d grid] 5000 steps: %llu particles, %llu migrations, |dP| %.3e\n", dims[0],
+                    dims[1], dims[2], static_cast<unsigned long long>(d.particles),
+                    static_cast<unsigned long long>(d.migrated), norm(d.momentum - d0.momentum));
         EXPECT_EQ(d.particles, 216u);
         EXPECT_EQ(ids.size(), 216u);
         if (ranks() > 1) {
@@ -457,11 +461,12 @@ TEST(Distributed, DISABLED_PeriodicGasConservesOver1e5Steps) {
     sim::DistributedSimulation par(sc, comm());
     const GasRun run = run_gas(par, 100, 1000);
     if (root()) {
-        std::printf("[periodic gas, %d ranks, 1e5 steps] particles %llu..%llu, %zu ids, %llu migrations, %zu rebuilds, "
-                    "|dP| %.3e of sum m|v| %.3e\n",
-                    ranks(), static_cast<unsigned long long>(run.min_count), static_cast<unsigned long long>(run.max_count),
-                    run.ids.size(), static_cast<unsigned long long>(run.d.migrated), par.rebuild_count(),
-                    run.worst_momentum, run.scale);
+        std::printf(
+            "[periodic gas, %d ranks, 1e5 steps] particles %llu..%llu, %zu ids, %llu migrations, %zu rebuilds, "
+            "|dP| %.3e of sum m|v| %.3e\n",
+            ranks(), static_cast<unsigned long long>(run.min_count), static_cast<unsigned long long>(run.max_count),
+            run.ids.size(), static_cast<unsigned long long>(run.d.migrated), par.rebuild_count(), run.worst_momentum,
+            run.scale);
         EXPECT_EQ(run.min_count, 216u);
         EXPECT_EQ(run.max_count, 216u);
         EXPECT_EQ(run.ids, run.ids0);
@@ -481,8 +486,8 @@ scene::Scene settle_case() {
     for (int i = 0; i < 8; ++i)
         for (int j = 0; j < 8; ++j)
             for (int k = 0; k < 16; ++k)
-                rows.push_back({{(i + 0.6) * a + 2e-4 * u(rng), (j + 0.6) * a + 2e-4 * u(rng), (k + 0.6) * a + 2e-4 * u(rng), R,
-                                 0.05 * u(rng), 0.05 * u(rng), 0.0, 0.0, 0.0, 0.0}});
+                rows.push_back({{(i + 0.6) * a + 2e-4 * u(rng), (j + 0.6) * a + 2e-4 * u(rng),
+                                 (k + 0.6) * a + 2e-4 * u(rng), R, 0.05 * u(rng), 0.05 * u(rng), 0.0, 0.0, 0.0, 0.0}});
     const std::string csv = write_particles("settle", rows);
     return scene::load_case_from_string(
         case_text("[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.0378, 0.0378, 0.08]\nboundary = \"walls\"\n"
@@ -506,8 +511,8 @@ TEST(Distributed, BoxSettleAgreesWithSerial) {
         ser->advance(500);
         const auto s = by_id(ser->particles());
         const double dx = max_difference(g.position, s.position), dv = max_difference(g.velocity, s.velocity);
-        std::printf("[settle, %d ranks] t = 0.02 s: max |dx| %.3e m, max |dv| %.3e m/s, %llu serial contacts\n", ranks(), dx,
-                    dv, static_cast<unsigned long long>(ser->diagnostics().contacts));
+        std::printf("[settle, %d ranks] t = 0.02 s: max |dx| %.3e m, max |dv| %.3e m/s, %llu serial contacts\n",
+                    ranks(), dx, dv, static_cast<unsigned long long>(ser->diagnostics().contacts));
         EXPECT_LE(dx, 1e-12);
         EXPECT_LE(dv, 1e-10);
     }
@@ -525,11 +530,12 @@ TEST(Distributed, BoxSettleAgreesWithSerial) {
         // Potential energy released by the fall, the scale of "at rest": m g × the fall height ~ 1 cm.
         const double m = 4.0 / 3.0 * M_PI * 8e-9 * 2500.0;
         const double scale = n * m * 9.81 * 0.01;
-        std::printf("[settle, %d ranks] t = 0.24 s: contacts per particle %.4f (serial %.4f), wall contacts %llu (%llu), "
-                    "KE %.3e J (serial %.3e J; scale %.3e J), imbalance %.3f, %zu rebuilds, %llu migrations\n",
-                    ranks(), z_par, z_ser, static_cast<unsigned long long>(d.wall_contacts),
-                    static_cast<unsigned long long>(s.wall_contacts), d.kinetic_energy, s.kinetic_energy, scale,
-                    d.imbalance, par.rebuild_count(), static_cast<unsigned long long>(d.migrated));
+        std::printf(
+            "[settle, %d ranks] t = 0.24 s: contacts per particle %.4f (serial %.4f), wall contacts %llu (%llu), "
+            "KE %.3e J (serial %.3e J; scale %.3e J), imbalance %.3f, %zu rebuilds, %llu migrations\n",
+            ranks(), z_par, z_ser, static_cast<unsigned long long>(d.wall_contacts),
+            static_cast<unsigned long long>(s.wall_contacts), d.kinetic_energy, s.kinetic_energy, scale, d.imbalance,
+            par.rebuild_count(), static_cast<unsigned long long>(d.migrated));
         EXPECT_EQ(d.particles, 1024u);
         EXPECT_NEAR(z_par, z_ser, 0.03 * z_ser);
         EXPECT_LT(d.kinetic_energy, 1e-3 * scale);
@@ -624,9 +630,10 @@ TEST(Distributed, MeshWallsAreReplicatedScrewAgreesWithSerial) {
         }
     }
     if (root()) {
-        std::printf("[screw, %d ranks] 1000 steps: max |dx| %.3e m, |dv| %.3e m/s, mesh load |dF| %.3e of %.3e N, "
-                    "%llu wall contacts\n",
-                    ranks(), worst_dx, worst_dv, worst_load, peak_load, static_cast<unsigned long long>(wall_contacts));
+        std::printf(
+            "[screw, %d ranks] 1000 steps: max |dx| %.3e m, |dv| %.3e m/s, mesh load |dF| %.3e of %.3e N, "
+            "%llu wall contacts\n",
+            ranks(), worst_dx, worst_dv, worst_load, peak_load, static_cast<unsigned long long>(wall_contacts));
         EXPECT_GT(wall_contacts, 100u);  // the beads do touch the meshes
         EXPECT_GT(peak_load, 0.0);
         EXPECT_LE(worst_dx, 1e-12);
@@ -657,10 +664,11 @@ TEST(Distributed, MeshWallsAreReplicatedScrewAgreesWithSerial) {
     }
     const auto g = par.gather();
     if (root()) {
-        std::printf("[screw, %d ranks] steps 1700-2200: contacts per particle %.4f (serial %.4f), mesh contacts per "
-                    "particle %.4f (%.4f), KE %.4e J (%.4e), %zu rebuilds, %llu migrations, imbalance %.3f\n",
-                    ranks(), z_par, z_ser, w_par, w_ser, ke_par, ke_ser, par.rebuild_count(),
-                    static_cast<unsigned long long>(d.migrated), d.imbalance);
+        std::printf(
+            "[screw, %d ranks] steps 1700-2200: contacts per particle %.4f (serial %.4f), mesh contacts per "
+            "particle %.4f (%.4f), KE %.4e J (%.4e), %zu rebuilds, %llu migrations, imbalance %.3f\n",
+            ranks(), z_par, z_ser, w_par, w_ser, ke_par, ke_ser, par.rebuild_count(),
+            static_cast<unsigned long long>(d.migrated), d.imbalance);
         EXPECT_EQ(d.particles, 700u);
         std::set<std::uint64_t> ids(g.id.begin(), g.id.end());
         EXPECT_EQ(ids.size(), 700u);
@@ -684,13 +692,17 @@ TEST(Distributed, MeshContactHistoryTravelsWithMigratingParticles) {
         f << "OFF\n4 2 0\n-0.2 -0.01 0\n0.3 -0.01 0\n0.3 0.05 0\n-0.2 0.05 0\n3 0 1 2\n3 0 2 3\n";
     }
     const double R = 0.002, v = 0.49;
-    const std::string csv = write_particles("on_plate", {{{0.05 - 0.5 * 0.003, 0.02, R - 2e-6, R, v, 0.0, 0.0, 0.0, 0.0, 0.0}}});
+    const std::string csv = write_particles("on_plate",
+                                            {{{0.05 - 0.5 * 0.003, 0.02, R - 2e-6, R, v, 0.0, 0.0, 0.0, 0.0, 0.0}}});
     const std::string text = case_text(
         "[domain]\nlo = [0.0, 0.0, -0.01]\nhi = [0.1, 0.04, 0.03]\nboundary = \"open\"\ngravity = [0.0, 0.0, -9.81]\n",
         "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = 0.5\n",
-        "[[import]]\nfile = \"" + csv + "\"\nmaterial = \"glass\"\n"
-        "[[mesh]]\nname = \"plate\"\nfile = \"" + plate + "\"\nmaterial = \"glass\"\nmotion = \"translate\"\n"
-        "velocity = [0.5, 0.0, 0.0]\n",
+        "[[import]]\nfile = \"" + csv +
+            "\"\nmaterial = \"glass\"\n"
+            "[[mesh]]\nname = \"plate\"\nfile = \"" +
+            plate +
+            "\"\nmaterial = \"glass\"\nmotion = \"translate\"\n"
+            "velocity = [0.5, 0.0, 0.0]\n",
         "[time]\ndt = 1e-5\nend_time = 0.01\n");
     const scene::Scene sc = scene::load_case_from_string(text, scratch("on_plate.toml"));
     sim::DistributedOptions o;
@@ -711,10 +723,11 @@ TEST(Distributed, MeshContactHistoryTravelsWithMigratingParticles) {
     }
     const sim::DistributedDiagnostics d = par.diagnostics();
     if (root()) {
-        std::printf("[bead on a moving plate, %d ranks] peak tangential force %.3e N, %llu migrations, max |dv| %.3e m/s, "
-                    "max R|dw| %.3e m/s, %llu mesh contacts\n",
-                    ranks(), peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin,
-                    static_cast<unsigned long long>(d.wall_contacts));
+        std::printf(
+            "[bead on a moving plate, %d ranks] peak tangential force %.3e N, %llu migrations, max |dv| %.3e m/s, "
+            "max R|dw| %.3e m/s, %llu mesh contacts\n",
+            ranks(), peak_tangential, static_cast<unsigned long long>(d.migrated), worst_velocity, worst_spin,
+            static_cast<unsigned long long>(d.wall_contacts));
         EXPECT_EQ(d.wall_contacts, 1u);  // still on the plate
         EXPECT_GT(peak_tangential, 0.0);
         if (ranks() > 1) {

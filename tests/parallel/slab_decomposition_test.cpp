@@ -38,11 +38,11 @@ TEST(SlabDecomposition, EqualSlabsOwnerAndDistance) {
 
 TEST(SlabDecomposition, PeriodicAxisWrapsOwnerAndDistance) {
     const auto s = parallel::equal_slabs(box_x(0, 4, true), 0, 4);
-    EXPECT_EQ(s.owner(4.25), 0);   // wrapped into [0, 4)
+    EXPECT_EQ(s.owner(4.25), 0);  // wrapped into [0, 4)
     EXPECT_EQ(s.owner(-0.25), 3);
-    EXPECT_DOUBLE_EQ(s.distance(0.5, 3), 0.5);   // across the boundary: 0.5 - 0 = 0.5 to x = 4 ≡ 0
+    EXPECT_DOUBLE_EQ(s.distance(0.5, 3), 0.5);  // across the boundary: 0.5 - 0 = 0.5 to x = 4 ≡ 0
     EXPECT_DOUBLE_EQ(s.distance(3.75, 0), 0.25);
-    EXPECT_DOUBLE_EQ(s.distance(0.5, 2), 1.5);   // 2 - 0.5 direct, 0.5 + (4 - 3) round: both 1.5
+    EXPECT_DOUBLE_EQ(s.distance(0.5, 2), 1.5);  // 2 - 0.5 direct, 0.5 + (4 - 3) round: both 1.5
 }
 
 TEST(SlabDecomposition, CutsSplitTheWorkEqually) {

@@ -34,7 +34,7 @@ TEST(LoadCase, FullCaseHasTheWrittenValues) {
     EXPECT_EQ(s.materials[0].youngs_modulus, 5e6);
     EXPECT_EQ(s.materials[0].poisson_ratio, 0.25);
     EXPECT_EQ(s.materials[0].density, 2500.0);
-    EXPECT_EQ(s.materials[0].where.line, 9);  // the [[materials]] header
+    EXPECT_EQ(s.materials[0].where.line, 9);       // the [[materials]] header
     EXPECT_EQ(s.materials[1].poisson_ratio, 0.3);  // default
     EXPECT_EQ(s.materials[1].density, 7800.0);
 
@@ -158,8 +158,9 @@ TEST(LoadCase, RelativeFilesResolveAgainstTheCaseDirectory) {
     std::ofstream(dir / "geo" / "wall.stl") << "solid x\nendsolid x\n";
     std::ofstream(dir / "beads.csv") << "x,y,z,r\n";
     std::string text = minimal_case;
-    text += "[[mesh]]\nfile = \"geo/wall.stl\"\nmaterial = \"glass\"\n"
-            "[[import]]\nfile = \"beads.csv\"\nmaterial = \"glass\"\n";
+    text +=
+        "[[mesh]]\nfile = \"geo/wall.stl\"\nmaterial = \"glass\"\n"
+        "[[import]]\nfile = \"beads.csv\"\nmaterial = \"glass\"\n";
     const fs::path case_path = dir / "case.toml";
     std::ofstream(case_path) << text;
     const Scene s = load_case(case_path.string());

@@ -15,7 +15,9 @@ namespace {
 using test_cases::full_case;
 using test_cases::minimal_case;
 
-Scene load(const std::vector<std::string>& overrides) { return load_case_from_string(full_case, "full.toml", overrides); }
+Scene load(const std::vector<std::string>& overrides) {
+    return load_case_from_string(full_case, "full.toml", overrides);
+}
 
 TEST(Overrides, ChangeTheValuesTheyName) {
     const Scene s = load({"time.end_time=2.5", "insertion.0.seed=42", "materials.1.density=2500",
@@ -30,29 +32,27 @@ TEST(Overrides, ChangeTheValuesTheyName) {
     EXPECT_EQ(s.interactions[0].normal_stiffness, 1e4);
     EXPECT_EQ(s.interactions[1].normal_stiffness, 2e4);
     EXPECT_EQ(s.gravity, Vec3(0, 0, -1));
-    EXPECT_EQ(s.title, "My run");                                     // bare string
+    EXPECT_EQ(s.title, "My run");                                         // bare string
     EXPECT_NEAR(s.meshes[0].angular_velocity, 3.141592653589793, 1e-12);  // 30 rpm = π rad/s
-    EXPECT_NEAR(s.insertions[1].size.min_radius, 0.0017, 1e-15);      // default bound follows sigma
-    EXPECT_EQ(s.box.lo.x, -0.02);                                     // one entry of an array
+    EXPECT_NEAR(s.insertions[1].size.min_radius, 0.0017, 1e-15);          // default bound follows sigma
+    EXPECT_EQ(s.box.lo.x, -0.02);                                         // one entry of an array
     // Values not overridden keep the file's.
     EXPECT_EQ(s.materials[0].density, 2500.0);
     EXPECT_EQ(s.interactions[0].restitution, 0.7);
 }
 
 TEST(Overrides, CreateMissingTablesAndReplaceInlineTables) {
-    const Scene s = load_case_from_string(
-        minimal_case, "min.toml",
-        {"neighbour.skin=0.001", "insertion.0.size={ kind = \"uniform\", min_radius = 0.001, max_radius = 0.002 }",
-         "contact.tangential_spring=\"rescaled\""});
+    const Scene s = load_case_from_string(minimal_case, "min.toml",
+                                          {"neighbour.skin=0.001",
+                                           "insertion.0.size={ kind = \"uniform\", min_radius = 0.001, max_radius = 0.002 }",
+                                           "contact.tangential_spring=\"rescaled\""});
     EXPECT_EQ(s.neighbour.skin, 0.001);
     EXPECT_EQ(s.insertions[0].size.kind, SizeDistribution::Kind::uniform);
     EXPECT_EQ(s.insertions[0].size.max_radius, 0.002);
     EXPECT_EQ(s.contact.tangential_spring, TangentialSpring::rescaled);
 }
 
-TEST(Overrides, LaterOverridesWin) {
-    EXPECT_EQ(load({"time.end_time=1", "time.end_time=3"}).time.end_time, 3.0);
-}
+TEST(Overrides, LaterOverridesWin) { EXPECT_EQ(load({"time.end_time=1", "time.end_time=3"}).time.end_time, 3.0); }
 
 struct OverrideError {
     std::string override_text, key;
@@ -88,7 +88,8 @@ TEST(Overrides, ProblemsAreReportedAgainstTheSet) {
             EXPECT_EQ(e.where().line, 0) << msg;
             EXPECT_EQ(e.key(), c.key) << msg;
             EXPECT_EQ(msg.rfind("--set '" + c.override_text + "': error: ", 0), 0u) << msg;
-            for (const auto& part : c.contains) EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' in\n" << msg;
+            for (const auto& part : c.contains)
+                EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' in\n" << msg;
         }
     }
 }

@@ -15,10 +15,11 @@ using namespace screwdem;
 
 namespace {
 measure::AccuracyTable synthetic() {
-    return measure::parse_accuracy_table("knob,setting,problem,observable,error,noise,cpu_seconds\n"
-                                         "dt,0.05,a,x,0.005,0,20\ndt,0.1,a,x,0.01,0,10\ndt,0.2,a,x,0.02,0,5\ndt,0.4,a,x,0.04,0,2.5\n"
-                                         "skin,0.05,a,x,0.004,0.006,4\nskin,0.3,a,x,0,0.006,3\n",
-                                         "synthetic.csv");
+    return measure::parse_accuracy_table(
+        "knob,setting,problem,observable,error,noise,cpu_seconds\n"
+        "dt,0.05,a,x,0.005,0,20\ndt,0.1,a,x,0.01,0,10\ndt,0.2,a,x,0.02,0,5\ndt,0.4,a,x,0.04,0,2.5\n"
+        "skin,0.05,a,x,0.004,0.006,4\nskin,0.3,a,x,0,0.006,3\n",
+        "synthetic.csv");
 }
 }  // namespace
 
@@ -26,11 +27,11 @@ TEST(AccuracyAdvice, PrintsBandsCostAndTheCheapestSettingWithinTheTarget) {
     std::ostringstream out;
     sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}, {"skin", 0.1}}, 0.025, out);
     const std::string s = out.str();
-    EXPECT_NE(s.find("a x: 1.00 % .. 2.00 %"), std::string::npos) << s;  // bracketed by 0.1 and 0.2
+    EXPECT_NE(s.find("a x: 1.00 % .. 2.00 %"), std::string::npos) << s;              // bracketed by 0.1 and 0.2
     EXPECT_NE(s.find("CPU cost 0.333 x that of 0.05 t_R"), std::string::npos) << s;  // 20 -> 20/3 (1/setting)
     EXPECT_NE(s.find("cheapest measured 0.2 t_R (time.rayleigh_fraction = 0.2"), std::string::npos) << s;
     EXPECT_NE(s.find("CPU 0.75 x the case's setting"), std::string::npos) << s;  // (1/0.2)/(1/0.15)
-    EXPECT_NE(s.find("within its run-to-run noise"), std::string::npos) << s;  // skin: 0.4 % .. 0 % <= 0.6 %
+    EXPECT_NE(s.find("within its run-to-run noise"), std::string::npos) << s;    // skin: 0.4 % .. 0 % <= 0.6 %
 }
 
 TEST(AccuracyAdvice, ASettingOutsideTheMeasuredRangeSaysSo) {
@@ -94,7 +95,8 @@ TEST(AccuracyAdvice, NamesTheProblemMeasuredOnTheCaseItself) {
     sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}}, std::nullopt, other, "/repo/cases/y.toml", measured);
     EXPECT_NE(own.str().find("problem a (cases/x.toml) measured on this case"), std::string::npos) << own.str();
     EXPECT_EQ(own.str().find("not measured on this case"), std::string::npos) << own.str();
-    EXPECT_NE(other.str().find("of the reference problems a; not measured on this case"), std::string::npos) << other.str();
+    EXPECT_NE(other.str().find("of the reference problems a; not measured on this case"), std::string::npos)
+        << other.str();
 }
 
 TEST(AccuracyAdvice, TheCompiledTableNamesTheCaseOfItsFeederRows) {

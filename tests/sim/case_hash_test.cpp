@@ -26,7 +26,8 @@ void write_cube(const std::filesystem::path& path, double lo, double a) {
     std::ofstream f(path);
     f.precision(17);
     f << "OFF\n8 12 0\n";
-    for (int k = 0; k < 8; ++k) f << lo + a * (k & 1) << " " << lo + a * ((k >> 1) & 1) << " " << lo + a * ((k >> 2) & 1) << "\n";
+    for (int k = 0; k < 8; ++k)
+        f << lo + a * (k & 1) << " " << lo + a * ((k >> 1) & 1) << " " << lo + a * ((k >> 2) & 1) << "\n";
     const int tri[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
     for (const auto& t : tri) f << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
@@ -50,10 +51,12 @@ density = 2500.0
 a = "glass"
 b = "glass"
 restitution = 0.5
-friction = )" + std::to_string(friction) + R"(
+friction = )" +
+           std::to_string(friction) + R"(
 [[mesh]]
 name = "cube"
-file = ")" + mesh + R"("
+file = ")" +
+           mesh + R"("
 material = "glass"
 [[insertion]]
 kind = "fill"

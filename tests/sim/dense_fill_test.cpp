@@ -126,15 +126,18 @@ hi = [0.016, 0.016, 0.016]
 boundary = ["walls", "walls", "walls"]
 wall_material = "steel"
 gravity = [0.0, 0.0, 0.0]
-)" + glass + R"(
+)" + glass +
+           R"(
 [[insertion]]
 kind = "fill"
 method = "dense"
 material = "glass"
 size = { kind = "uniform", min_radius = 0.0006, max_radius = 0.0008 }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.016, 0.016, 0.016] }
-volume_fraction = )" + std::to_string(phi) + R"(
-overlap_tolerance = )" + std::to_string(tol) + R"(
+volume_fraction = )" +
+           std::to_string(phi) + R"(
+overlap_tolerance = )" +
+           std::to_string(tol) + R"(
 seed = 5
 
 [time]
@@ -174,8 +177,8 @@ TEST(DenseFill, WalledBoxReachesRandomClosePackingWithSmallOverlaps) {
                                   box.lo.z + box.length(2) * u(rng)});
     const double phi_points = static_cast<double>(hit) / n;
     const double phi_sum = total_volume(p) / v_box;
-    std::cout << "box: solid fraction by points " << phi_points << ", by volume sum " << phi_sum << ", largest pair overlap "
-              << largest_pair_overlap(p, box) << ", wall " << wall << "\n";
+    std::cout << "box: solid fraction by points " << phi_points << ", by volume sum " << phi_sum
+              << ", largest pair overlap " << largest_pair_overlap(p, box) << ", wall " << wall << "\n";
     EXPECT_GE(phi_points, 0.58);
     EXPECT_NEAR(phi_points, phi_sum, 4.0 * std::sqrt(0.25 / n));
     ASSERT_EQ(sim.fill_summaries().size(), 1u);
@@ -228,7 +231,8 @@ lo = [0.0, -0.011, -0.011]
 hi = [0.02, 0.011, 0.011]
 boundary = ["periodic", "open", "open"]
 gravity = [0.0, 0.0, 0.0]
-)" + glass + R"(
+)" + glass +
+           R"(
 [[mesh]]
 name = "screw"
 generator = "screw"
@@ -265,7 +269,8 @@ method = "dense"
 material = "glass"
 size = { kind = "uniform", min_radius = 0.0005, max_radius = 0.0006 }
 region = { kind = "cylinder", axis_point = [0.0, 0.0, 0.0], axis_dir = [1.0, 0.0, 0.0], radius = 0.01, inner_radius = 0.003, length = 0.02 }
-volume_fraction = )" + std::to_string(phi) + R"(
+volume_fraction = )" +
+           std::to_string(phi) + R"(
 overlap_tolerance = 0.005
 seed = 3
 
@@ -304,7 +309,8 @@ TEST(DenseFill, PeriodicScrewChannelReachesRandomClosePackingClearOfTheScrew) {
         const double r = p.radius[i], rad = std::hypot(c.y, c.z);
         outside += rad + r > r_b + tol * r;
         in_shaft += rad - r < r_s - tol * r;
-        in_flight += geometry::inside_screw(screw, c) || geometry::screw_signed_distance(screw, c) < r * (1 - tol) - facets;
+        in_flight += geometry::inside_screw(screw, c) ||
+                     geometry::screw_signed_distance(screw, c) < r * (1 - tol) - facets;
     }
     EXPECT_EQ(outside, 0);
     EXPECT_EQ(in_shaft, 0);
@@ -325,8 +331,8 @@ TEST(DenseFill, PeriodicScrewChannelReachesRandomClosePackingClearOfTheScrew) {
         hit += inside.inside(q);
     }
     const double phi_points = static_cast<double>(hit) / free;
-    std::cout << "screw channel: solid fraction by points " << phi_points << ", facets " << facets << " m, free fraction "
-              << static_cast<double>(free) / 200000 << "\n";
+    std::cout << "screw channel: solid fraction by points " << phi_points << ", facets " << facets
+              << " m, free fraction " << static_cast<double>(free) / 200000 << "\n";
     EXPECT_GE(phi_points, 0.58);
     ASSERT_EQ(sim.fill_summaries().size(), 1u);
     // The fill's own figure (free volume from the meshed solid) agrees within sampling and facets.
@@ -362,7 +368,8 @@ TEST(DenseFill, TargetAboveWhatTheRegionHoldsStopsWithTheFractionReached) {
     // A box two to three diameters wide: its wall layers jam far below 0.63.
     std::string text = box_case(0.63, 0.005);
     const std::string wide = "hi = [0.016, 0.016, 0.016]", narrow = "hi = [0.004, 0.004, 0.004]";
-    for (std::size_t at = text.find(wide); at != std::string::npos; at = text.find(wide)) text.replace(at, wide.size(), narrow);
+    for (std::size_t at = text.find(wide); at != std::string::npos; at = text.find(wide))
+        text.replace(at, wide.size(), narrow);
     const auto sc = scene::load_case_from_string(text, "dense_small.toml");
     try {
         sim::Simulation sim(sc, 1);

@@ -34,22 +34,23 @@ std::unique_ptr<sim::SimState> bed(double mu, double mu_r) {
         for (int i = 0; i < 4; ++i)
             for (int j = 0; j < 4; ++j)
                 for (int k = 0; k < 3; ++k)
-                    f << 2e-3 + 1.99e-3 * i << "," << 2e-3 + 1.99e-3 * j << "," << 0.99e-3 + 1.99e-3 * k << ",1e-3,0,0,0,0,0,0\n";
+                    f << 2e-3 + 1.99e-3 * i << "," << 2e-3 + 1.99e-3 * j << "," << 0.99e-3 + 1.99e-3 * k
+                      << ",1e-3,0,0,0,0,0,0\n";
     }
-    const std::string text = "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.012, 0.012, 0.02]\n"
-                             "boundary = [\"periodic\", \"periodic\", \"walls\"]\nwall_material = \"glass\"\n"
-                             "[[materials]]\nname = \"glass\"\nyoungs_modulus = 5e6\ndensity = 2500.0\n"
-                             "[[interactions]]\na = \"glass\"\nb = \"glass\"\nfriction = " + std::to_string(mu) +
-                             "\n" +
-                             (mu_r > 0 ? "rolling_friction = " + std::to_string(mu_r) + "\n[contact]\nrolling = \"epsd\"\n"
-                                       : std::string{}) +
-                             "[[import]]\nfile = \"" + csv.string() +
-                             "\"\nmaterial = \"glass\"\n[time]\ndt = 1e-6\nend_time = 1e-5\n";
+    const std::string text =
+        "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.012, 0.012, 0.02]\n"
+        "boundary = [\"periodic\", \"periodic\", \"walls\"]\nwall_material = \"glass\"\n"
+        "[[materials]]\nname = \"glass\"\nyoungs_modulus = 5e6\ndensity = 2500.0\n"
+        "[[interactions]]\na = \"glass\"\nb = \"glass\"\nfriction = " +
+        std::to_string(mu) + "\n" +
+        (mu_r > 0 ? "rolling_friction = " + std::to_string(mu_r) + "\n[contact]\nrolling = \"epsd\"\n" : std::string{}) +
+        "[[import]]\nfile = \"" + csv.string() + "\"\nmaterial = \"glass\"\n[time]\ndt = 1e-6\nend_time = 1e-5\n";
     auto s = std::make_unique<sim::SimState>();
     sim::scene_stage(*s, scene::load_case_from_string(text, (dir / "case.toml").string()));
     sim::import_stage(*s);
     sim::radii_stage(*s, nullptr);
-    s->scales = sim::time_step_stage(s->scene, s->table, s->setup_min_radius, static_cast<std::int64_t>(s->wall_material));
+    s->scales = sim::time_step_stage(s->scene, s->table, s->setup_min_radius,
+                                     static_cast<std::int64_t>(s->wall_material));
     s->params = sim::law_params_of(s->scene.contact, s->dt());
     sim::walls_stage(*s, false);
     sim::insertion_stage(*s, false);

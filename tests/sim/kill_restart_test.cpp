@@ -100,7 +100,8 @@ std::uint64_t newest_checkpoint_step(const fs::path& dir) {
     if (!fs::exists(dir / "checkpoints")) return 0;
     for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
         const std::string n = e.path().filename().string();
-        if (n.rfind("step", 0) == 0 && e.path().extension() == ".ckpt") best = std::max<std::uint64_t>(best, std::stoull(n.substr(4)));
+        if (n.rfind("step", 0) == 0 && e.path().extension() == ".ckpt")
+            best = std::max<std::uint64_t>(best, std::stoull(n.substr(4)));
     }
     return best;
 }
@@ -127,7 +128,8 @@ std::map<std::uint64_t, std::array<double, 6>> last_snapshot(const fs::path& h5)
     const auto x = h5read::dataset(f, std::string(g) + "position").values;
     const auto v = h5read::dataset(f, std::string(g) + "velocity").values;
     for (std::size_t i = 0; i < id.size(); ++i)
-        m[static_cast<std::uint64_t>(id[i])] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+        m[static_cast<std::uint64_t>(id[i])] = {x[3 * i], x[3 * i + 1], x[3 * i + 2],
+                                                v[3 * i], v[3 * i + 1], v[3 * i + 2]};
     H5Fclose(f);
     return m;
 }
@@ -159,8 +161,8 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     // is still written).
     const fs::path ref = dir / "reference";
     ASSERT_EQ(run({"run", c, "--out", ref.string(), "--threads", "1", "--set", "output.checkpoint_interval=0", "--set",
-                   "output.snapshot_interval=0", "--set", "output.snapshot_times=[]", "--set", "output.snapshot_fields=[]",
-                   "--set", "output.snapshot_contacts=false", "--set", "cg.0.start=1.0"},
+                   "output.snapshot_interval=0", "--set", "output.snapshot_times=[]", "--set",
+                   "output.snapshot_fields=[]", "--set", "output.snapshot_contacts=false", "--set", "cg.0.start=1.0"},
                   dir / "reference.log"),
               0)
         << slurp(dir / "reference.log");
@@ -175,7 +177,8 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
     fs::path killed = dir / "killed";
     int folders = 1;
     auto restart_args = [&](const fs::path& from_dir, const fs::path& out) {
-        return std::vector<std::string>{"run", c, "--out", out.string(), "--threads", "1", "--restart", from_dir.string()};
+        return std::vector<std::string>{"run",       c,   "--out",     out.string(),
+                                        "--threads", "1", "--restart", from_dir.string()};
     };
     auto refused_in_place = [&](int status) {
         return WIFEXITED(status) && WEXITSTATUS(status) == 2 &&
@@ -206,8 +209,11 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
         const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
         bool exited = false;
         while (newest_checkpoint_step(out) <= from && std::chrono::steady_clock::now() < give_up)
-            if (::waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
-            else std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            if (::waitpid(pid, &status, WNOHANG) == pid) {
+                exited = true;
+                break;
+            } else
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
         if (exited && refused_in_place(status)) {
             killed = dir / ("killed" + std::to_string(++folders));
             continue;  // the next attempt restarts from the old folder's checkpoint into the new one
@@ -217,9 +223,12 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
             ::kill(pid, SIGKILL);
             status = wait_for(pid);
         }
-        if (WIFSIGNALED(status)) ++kills;
-        else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) finished = true;  // it finished first
-        else FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
+        if (WIFSIGNALED(status))
+            ++kills;
+        else if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+            finished = true;  // it finished first
+        else
+            FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
     }
     EXPECT_GE(kills, 20);
     // To the end from the newest checkpoint (unless the last attempt finished by itself).
@@ -262,7 +271,9 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
         EXPECT_EQ(t_killed.size(), t_full.size());
     }
     const std::size_t skip = t_full.size() - t_killed.size();
-    auto tail = [skip](std::vector<double> v) { return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(skip), v.end()); };
+    auto tail = [skip](std::vector<double> v) {
+        return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(skip), v.end());
+    };
     EXPECT_EQ(t_killed, tail(t_full));
     for (std::size_t k = 1; k < t_killed.size(); ++k) EXPECT_GT(t_killed[k], t_killed[k - 1]) << "row " << k;
     for (const char* q : {"/timeseries/kinetic_energy", "/timeseries/neighbour_rebuilds", "/timeseries/removed_count"})
@@ -289,7 +300,8 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
         std::snprintf(p, sizeof p, "/snapshots/%06zu/", k);
         char q[64];
         std::snprintf(q, sizeof q, "/snapshots/%06zu/", first + k);
-        for (const char* name : {"force", "torque", "contacts/id_i", "contacts/id_j", "contacts/force", "contacts/overlap"}) {
+        for (const char* name :
+             {"force", "torque", "contacts/id_i", "contacts/id_j", "contacts/force", "contacts/overlap"}) {
             const auto u = h5read::dataset(f, std::string(p) + name), w = h5read::dataset(g, std::string(q) + name);
             ASSERT_TRUE(w.ok) << q << name;
             EXPECT_TRUE(u.ok) << p << name;

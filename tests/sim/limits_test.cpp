@@ -38,7 +38,8 @@ kind = "fill"
 material = "glass"
 size = { kind = "monodisperse", radius = 0.001 }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.02, 0.02, 0.02] }
-)" + insertion + "[time]\n" + time_block + "end_time = 0.1\n";
+)" + insertion +
+           "[time]\n" + time_block + "end_time = 0.1\n";
 }
 
 /// Key and message of the InputError that setting `text` up throws ("" when it sets up).
@@ -74,16 +75,19 @@ TEST(SetupLimits, RateInsertionRegionInsideAClosedMeshIsRefused) {
     {
         std::ofstream f(dir / "cube.obj");
         const double a = 0.004, b = 0.016;
-        for (int k = 0; k < 8; ++k) f << "v " << ((k & 1) ? b : a) << " " << ((k & 2) ? b : a) << " " << ((k & 4) ? b : a) << "\n";
+        for (int k = 0; k < 8; ++k)
+            f << "v " << ((k & 1) ? b : a) << " " << ((k & 2) ? b : a) << " " << ((k & 4) ? b : a) << "\n";
         // 1-based vertex k+1 has bits (x, y, z) = (k&1, k&2, k&4); faces counter-clockwise seen from outside.
         f << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
     }
     std::string text = bed("dt = 1e-5\n");
-    text.replace(text.find("[[insertion]]"), 13, "[[mesh]]\nname = \"cube\"\nfile = \"" + (dir / "cube.obj").string() +
-                                                     "\"\nmaterial = \"glass\"\n[[insertion]]");
-    text += "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\nmass_rate = 0.01\n"
-            "size = { kind = \"monodisperse\", radius = 0.001 }\n"
-            "region = { kind = \"box\", lo = [0.007, 0.007, 0.007], hi = [0.013, 0.013, 0.013] }\n";
+    text.replace(text.find("[[insertion]]"), 13,
+                 "[[mesh]]\nname = \"cube\"\nfile = \"" + (dir / "cube.obj").string() +
+                     "\"\nmaterial = \"glass\"\n[[insertion]]");
+    text +=
+        "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\nmass_rate = 0.01\n"
+        "size = { kind = \"monodisperse\", radius = 0.001 }\n"
+        "region = { kind = \"box\", lo = [0.007, 0.007, 0.007], hi = [0.013, 0.013, 0.013] }\n";
     // The fill must avoid the cube too: keep it small, below the cube.
     text.replace(text.find("hi = [0.02, 0.02, 0.02] }"), 25, "hi = [0.02, 0.02, 0.004] }");
     text.replace(text.find("count = 50"), 10, "count = 10");

@@ -47,17 +47,21 @@ hi = [0.04, 0.03, 0.05]
 boundary = ["periodic", "walls", "walls"]
 wall_material = "glass"
 gravity = [0.0, 0.0, -9.81]
-)" + soft_glass + contact + R"([[interactions]]
+)" + soft_glass +
+           contact + R"([[interactions]]
 a = "glass"
 b = "glass"
 restitution = 0.5
 friction = 0.5
-)" + extra + R"([[insertion]]
+)" + extra +
+           R"([[insertion]]
 kind = "fill"
 material = "glass"
-size = { kind = "uniform", min_radius = )" + std::to_string(min_radius) + ", max_radius = " + std::to_string(max_radius) + R"( }
+size = { kind = "uniform", min_radius = )" +
+           std::to_string(min_radius) + ", max_radius = " + std::to_string(max_radius) + R"( }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.04, 0.03, 0.05] }
-count = )" + std::to_string(count) + R"(
+count = )" +
+           std::to_string(count) + R"(
 seed = 3
 [time]
 rayleigh_fraction = 0.2
@@ -86,9 +90,15 @@ std::size_t differing(const State& a, const State& b) {
     std::size_t n = 0;
     for (const auto& [id, st] : a) {
         auto it = b.find(id);
-        if (it == b.end()) { ++n; continue; }
+        if (it == b.end()) {
+            ++n;
+            continue;
+        }
         for (int q = 0; q < 3; ++q)
-            if (std::memcmp(&st[q], &it->second[q], sizeof(Vec3)) != 0) { ++n; break; }
+            if (std::memcmp(&st[q], &it->second[q], sizeof(Vec3)) != 0) {
+                ++n;
+                break;
+            }
     }
     for (const auto& [id, st] : b) n += a.count(id) == 0;
     return n;
@@ -118,21 +128,32 @@ struct Scenario {
 
 std::vector<Scenario> scenarios() {
     std::vector<Scenario> v;
-    v.push_back({"frictional bed (batched Hertz-Mindlin)", scene::load_case_from_string(bed(300), "bed.toml"), 1, 2500,
-                 800, {}});
+    v.push_back(
+        {"frictional bed (batched Hertz-Mindlin)", scene::load_case_from_string(bed(300), "bed.toml"), 1, 2500, 800, {}});
     v.push_back({"bed with rolling resistance (composed law)",
                  scene::load_case_from_string(bed(300, "rolling_friction = 0.1\n", "[contact]\nrolling = \"epsd\"\n"),
                                               "rolling.toml"),
-                 1, 2500, 800, {}});
+                 1,
+                 2500,
+                 800,
+                 {}});
     // Lands during the first 0.1 s; the screw starts at 0.1 s and spins up over the compared steps.
     v.push_back({"screw spinning up in a closed barrel", screw_spinning_up(), 1, 1750, 700, {}});
-    v.push_back({"rate insertion into an outlet", scene::load_case_from_string(feed_and_drain(), "drain.toml"), 1, 2000,
-                 1000, {}});
+    v.push_back(
+        {"rate insertion into an outlet", scene::load_case_from_string(feed_and_drain(), "drain.toml"), 1, 2000, 1000, {}});
     // The level controller decides from the state alone, so watching and restarts leave it unchanged.
     v.push_back({"level-controlled supply into an outlet",
-                 scene::load_case_from_string(test_scenes::level_feed_and_drain(), "level.toml"), 1, 2000, 1000, {}});
+                 scene::load_case_from_string(test_scenes::level_feed_and_drain(), "level.toml"),
+                 1,
+                 2000,
+                 1000,
+                 {}});
     v.push_back({"frictional bed on two threads",
-                 scene::load_case_from_string(bed(700, "", "", 0.001, 0.0015), "bed2.toml"), 2, 3000, 500, {}});
+                 scene::load_case_from_string(bed(700, "", "", 0.001, 0.0015), "bed2.toml"),
+                 2,
+                 3000,
+                 500,
+                 {}});
     for (auto& c : v) {
         sim::Simulation s(c.scene, c.threads);
         s.advance(c.landing);
@@ -172,8 +193,14 @@ TEST(Reproducibility, WatchingNeverChangesTheTrajectory) {
                 switch (k % 4) {
                     case 0: watched->request_energy(); break;
                     case 1: watched->request_contacts(); break;
-                    case 2: (void)watched->diagnostics(); (void)watched->particles(); break;
-                    default: (void)watched->checkpoint(); ++checkpoints; break;
+                    case 2:
+                        (void)watched->diagnostics();
+                        (void)watched->particles();
+                        break;
+                    default:
+                        (void)watched->checkpoint();
+                        ++checkpoints;
+                        break;
                 }
             }
             watched->step();
@@ -191,7 +218,8 @@ TEST(Reproducibility, WatchingNeverChangesTheTrajectory) {
 
 TEST(Reproducibility, RestartAtTwentyRandomStepsContinuesBitForBit) {
     // Per process: other builds' test runs on the same machine must not overwrite these files.
-    const auto dir = std::filesystem::temp_directory_path() / ("screwdem_reproducibility_test_" + std::to_string(::getpid()));
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("screwdem_reproducibility_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     for (const Scenario& c : all_scenarios()) {
         SCOPED_TRACE(c.name);

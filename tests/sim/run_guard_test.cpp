@@ -42,7 +42,8 @@ method = "lattice"
 material = "glass"
 size = { kind = "monodisperse", radius = 0.001 }
 region = { kind = "box", lo = [0.0, 0.0, 0.005], hi = [0.02, 0.02, 0.025] }
-count = )" + std::to_string(count) + R"(
+count = )" +
+           std::to_string(count) + R"(
 seed = 3
 [[mesh]]
 name = "floor"
@@ -50,7 +51,8 @@ file = "floor.stl"
 material = "glass"
 [time]
 dt = 2e-5
-end_time = )" + std::to_string(end_time) + R"(
+end_time = )" +
+           std::to_string(end_time) + R"(
 [output]
 checkpoint_interval = 4e-4
 )";
@@ -120,7 +122,8 @@ TEST(RunGuard, OutputFolderHoldingARunIsRefusedUnlessOverwriteWhichClearsIt) {
     const std::size_t before = checkpoint_count(out);
     ASSERT_GE(before, 10u);
     std::string what;
-    EXPECT_EQ(key_of_refusal(f.scene(30, 0.001), out, false, {}, &what), "--out") << "a second run wrote into the first's folder";
+    EXPECT_EQ(key_of_refusal(f.scene(30, 0.001), out, false, {}, &what), "--out")
+        << "a second run wrote into the first's folder";
     EXPECT_NE(what.find("already holds a run"), std::string::npos) << what;
     EXPECT_NE(what.find("--overwrite"), std::string::npos) << what;
     // --overwrite: the old checkpoints go, so a later --restart can only continue the new run.

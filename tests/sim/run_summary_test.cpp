@@ -79,7 +79,8 @@ void collect_unitless(const io::JsonObject& o, const std::string& where, std::ve
             const auto* unit = is_quantity ? std::get_if<std::string>(&o.find("unit")->storage()) : nullptr;
             if (key != "value" || !unit || unit->empty()) bad.push_back(where + key);
         }
-        if (const auto* p = std::get_if<std::shared_ptr<io::JsonObject>>(&v)) collect_unitless(**p, where + key + ".", bad, numbers);
+        if (const auto* p = std::get_if<std::shared_ptr<io::JsonObject>>(&v))
+            collect_unitless(**p, where + key + ".", bad, numbers);
     }
 }
 
@@ -208,7 +209,8 @@ TEST(RunSummary, EveryNumberHasAUnitAndTheProgramIsNamed) {
     EXPECT_NEAR(value_at(s, {"timing", "stages", "pair_forces", "fraction"}), 0.4, 1e-15);
     EXPECT_NEAR(value_at(s, {"timing", "stages", "other", "time"}), 1.0 - 0.4 - 0.3 - 0.1, 1e-15);
     double sum = 0.0;
-    for (const auto& [k, v] : object_at(s, {"timing", "stages"})->members()) sum += value_at(s, {"timing", "stages", k, "fraction"});
+    for (const auto& [k, v] : object_at(s, {"timing", "stages"})->members())
+        sum += value_at(s, {"timing", "stages", k, "fraction"});
     EXPECT_NEAR(sum, 1.0, 1e-14);
     EXPECT_NEAR(value_at(s, {"timing", "particle_steps_per_second"}), 1e6, 1e-6);
 }
@@ -242,7 +244,8 @@ TEST(RunSummary, CheckAndRunWarnWhenTheFeedRateWindowIsEmpty) {
     // The run says it at its start and again at its end (nothing was measured), and the summary
     // has a null mean.
     // A folder of this process's own: test suites of several checkouts may run at once.
-    const auto dir = std::filesystem::temp_directory_path() / ("screwdem_summary_empty_window." + std::to_string(getpid()));
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("screwdem_summary_empty_window." + std::to_string(getpid()));
     std::filesystem::remove_all(dir);
     sim::RunOptions opt;
     opt.out_dir = dir.string();
@@ -268,7 +271,8 @@ lo = [0.0, 0.0, 0.0]
 hi = [0.05, 0.05, 0.05]
 boundary = "periodic"
 gravity = [0.0, 0.0, 0.0]
-)" + test_scenes::soft_glass + R"([[interactions]]
+)" + test_scenes::soft_glass +
+                             R"([[interactions]]
 a = "glass"
 b = "glass"
 restitution = 0.5
@@ -340,9 +344,17 @@ TEST(Eta, ConstantCountIsCostTimesRemainingParticleSteps) {
     model.initial = 100;
     sim::EtaEstimate eta(model, 1e-3, 1.0);
     EXPECT_TRUE(std::isnan(eta.remaining()));
-    eta.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
+    eta.record(
+        {.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
     // 500 steps of 100 particles in 2 s: 4e-5 s per particle-step; 500 steps of 100 remain.
-    eta.record({.wall = 2.0, .cpu = 0, .t = 0.5, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 100.0 * 500, .steps = 500});
+    eta.record({.wall = 2.0,
+                .cpu = 0,
+                .t = 0.5,
+                .particles = 100,
+                .inserted = 0,
+                .removed = 0,
+                .particle_steps = 100.0 * 500,
+                .steps = 500});
     EXPECT_NEAR(eta.remaining(), 2.0, 1e-9);
 }
 
@@ -355,8 +367,10 @@ TEST(Eta, RemovalAndInsertionShapeTheParticlesAhead) {
     sim::EtaEstimate eta(model, dt, 1.0);
     double done = 0.0;
     for (int k = 1; k <= 500; ++k) done += 100.0 - 100.0 * k * dt;
-    eta.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
-    eta.record({.wall = 1.0, .cpu = 0, .t = 0.5, .particles = 50, .inserted = 0, .removed = 50, .particle_steps = done, .steps = 500});
+    eta.record(
+        {.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 100, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
+    eta.record(
+        {.wall = 1.0, .cpu = 0, .t = 0.5, .particles = 50, .inserted = 0, .removed = 50, .particle_steps = done, .steps = 500});
     EXPECT_NEAR(eta.remaining(), 1.0 / done * 12.5 / dt, 1e-6);
 
     // A rate insertion of 200 particles per s from t = 0.25 s of which half got in (a full hopper:
@@ -365,8 +379,16 @@ TEST(Eta, RemovalAndInsertionShapeTheParticlesAhead) {
     feed.initial = 75;
     feed.ramps.push_back({0.25, 1.0, 200.0});
     sim::EtaEstimate grow(feed, dt, 1.0);
-    grow.record({.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 75, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
-    grow.record({.wall = 1.0, .cpu = 0, .t = 0.5, .particles = 100, .inserted = 25, .removed = 0, .particle_steps = 100.0 * 500, .steps = 500});
+    grow.record(
+        {.wall = 0.0, .cpu = 0, .t = 0.0, .particles = 75, .inserted = 0, .removed = 0, .particle_steps = 0, .steps = 0});
+    grow.record({.wall = 1.0,
+                 .cpu = 0,
+                 .t = 0.5,
+                 .particles = 100,
+                 .inserted = 25,
+                 .removed = 0,
+                 .particle_steps = 100.0 * 500,
+                 .steps = 500});
     EXPECT_NEAR(grow.remaining(), 1.0 / (100.0 * 500) * 125.0 * 500, 1e-6);
 }
 
@@ -379,7 +401,14 @@ TEST(Eta, FollowsTheRecentSpeedNotTheAverage) {
     sim::EtaEstimate last(model, 1.0, 50000.0 + 1e5);
     double u = 0.0;
     for (int s = 0; s <= 20; ++s) {
-        last.record({.wall = static_cast<double>(s), .cpu = 0, .t = u, .particles = 1, .inserted = 0, .removed = 0, .particle_steps = u, .steps = u});
+        last.record({.wall = static_cast<double>(s),
+                     .cpu = 0,
+                     .t = u,
+                     .particles = 1,
+                     .inserted = 0,
+                     .removed = 0,
+                     .particle_steps = u,
+                     .steps = u});
         if (s < 20) u += s < 10 ? 1000.0 : 4000.0;
     }
     EXPECT_NEAR(last.remaining(), 1e5 / 4000.0, 1e-6);

@@ -34,11 +34,13 @@ a = "glass"
 b = "glass"
 restitution = 0.5
 friction = 0.0
-)" + body + "[time]\n" + time + "end_time = 0.01\n";
+)" + body + "[time]\n" +
+           time + "end_time = 0.01\n";
 }
 
-const std::string open_box = "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.05, 0.05, 0.05]\nboundary = \"open\"\n"
-                             "gravity = [0.0, 0.0, 0.0]\n";
+const std::string open_box =
+    "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.05, 0.05, 0.05]\nboundary = \"open\"\n"
+    "gravity = [0.0, 0.0, 0.0]\n";
 
 std::filesystem::path scratch(const std::string& name) {
     const auto dir = std::filesystem::temp_directory_path() / "screwdem_setup_stages_test";
@@ -82,7 +84,8 @@ std::string cube_off(double lo, double a) {
     std::ofstream f(path);
     f.precision(17);
     f << "OFF\n8 12 0\n";
-    for (int k = 0; k < 8; ++k) f << lo + a * (k & 1) << " " << lo + a * ((k >> 1) & 1) << " " << lo + a * ((k >> 2) & 1) << "\n";
+    for (int k = 0; k < 8; ++k)
+        f << lo + a * (k & 1) << " " << lo + a * ((k >> 1) & 1) << " " << lo + a * ((k >> 2) & 1) << "\n";
     const int tri[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
     for (const auto& t : tri) f << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
@@ -159,20 +162,26 @@ TEST(SetupStages, WallsStageKeepsParticlesOutOfAClosedMesh) {
     // A closed cube [0.01, 0.03]^3 and a rate insertion: the walls stage reads the mesh and its
     // inside test; a sphere inside it, or one touching its faces, is not clear; one apart is.
     const std::string mesh = "[[mesh]]\nname = \"cube\"\nfile = \"" + cube_off(0.01, 0.02) + "\"\nmaterial = \"glass\"\n";
-    const std::string rate = "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\n"
-                             "size = { kind = \"monodisperse\", radius = 0.001 }\nmass_rate = 0.01\n";
-    auto s = state_of(case_text(open_box, mesh + rate + "region = { kind = \"box\", lo = [0.035, 0.0, 0.0], hi = [0.05, 0.05, 0.05] }\n", "dt = 1e-6\n"));
+    const std::string rate =
+        "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\n"
+        "size = { kind = \"monodisperse\", radius = 0.001 }\nmass_rate = 0.01\n";
+    auto s = state_of(
+        case_text(open_box, mesh + rate + "region = { kind = \"box\", lo = [0.035, 0.0, 0.0], hi = [0.05, 0.05, 0.05] }\n",
+                  "dt = 1e-6\n"));
     sim::radii_stage(*s, nullptr);
     sim::walls_stage(*s, false);
     ASSERT_EQ(s->meshes.size(), 1u);
     ASSERT_EQ(s->mesh_solids.size(), 1u);
     ASSERT_TRUE(s->mesh_solids[0].has_value());
-    EXPECT_FALSE(sim::clear_of_meshes(*s, {0.02, 0.02, 0.02}, 0.001));      // centre inside, far from faces
-    EXPECT_FALSE(sim::clear_of_meshes(*s, {0.0305, 0.02, 0.02}, 0.001));    // outside, touching a face
-    EXPECT_TRUE(sim::clear_of_meshes(*s, {0.0315, 0.02, 0.02}, 0.001));     // 0.5 mm from the face
+    EXPECT_FALSE(sim::clear_of_meshes(*s, {0.02, 0.02, 0.02}, 0.001));    // centre inside, far from faces
+    EXPECT_FALSE(sim::clear_of_meshes(*s, {0.0305, 0.02, 0.02}, 0.001));  // outside, touching a face
+    EXPECT_TRUE(sim::clear_of_meshes(*s, {0.0315, 0.02, 0.02}, 0.001));   // 0.5 mm from the face
     EXPECT_TRUE(sim::clear_of_meshes(*s, {0.04, 0.04, 0.04}, 0.001));
     // A rate region inside the solid can place no particle: the insertion stage refuses it.
-    auto inside = state_of(case_text(open_box, mesh + rate + "region = { kind = \"box\", lo = [0.015, 0.015, 0.015], hi = [0.025, 0.025, 0.025] }\n", "dt = 1e-6\n"));
+    auto inside = state_of(
+        case_text(open_box,
+                  mesh + rate + "region = { kind = \"box\", lo = [0.015, 0.015, 0.015], hi = [0.025, 0.025, 0.025] }\n",
+                  "dt = 1e-6\n"));
     sim::radii_stage(*inside, nullptr);
     sim::walls_stage(*inside, false);
     try {
@@ -184,9 +193,10 @@ TEST(SetupStages, WallsStageKeepsParticlesOutOfAClosedMesh) {
 }
 
 TEST(SetupStages, InsertionStageFillsWithoutOverlapAndRefusesAnUnreachableLevel) {
-    const std::string fill = "[[insertion]]\nkind = \"fill\"\nmaterial = \"glass\"\n"
-                             "size = { kind = \"monodisperse\", radius = 0.002 }\n"
-                             "region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.05, 0.05, 0.02] }\ncount = 60\nseed = 3\n";
+    const std::string fill =
+        "[[insertion]]\nkind = \"fill\"\nmaterial = \"glass\"\n"
+        "size = { kind = \"monodisperse\", radius = 0.002 }\n"
+        "region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.05, 0.05, 0.02] }\ncount = 60\nseed = 3\n";
     auto s = state_of(case_text(open_box, fill, "dt = 1e-6\n"));
     sim::radii_stage(*s, nullptr);
     sim::walls_stage(*s, false);
@@ -201,12 +211,15 @@ TEST(SetupStages, InsertionStageFillsWithoutOverlapAndRefusesAnUnreachableLevel)
     }
     // level_mass above what random close packing (0.64) of level_region can hold: 0.64 ρ V.
     const double capacity = 0.64 * rho * 0.05 * 0.05 * 0.01;
-    auto level = state_of(case_text(open_box,
-                                    "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\nsize = { kind = \"monodisperse\", radius = 0.002 }\n"
-                                    "region = { kind = \"box\", lo = [0.0, 0.0, 0.03], hi = [0.05, 0.05, 0.05] }\nmass_rate = 0.1\n"
-                                    "level_mass = " + std::to_string(1.01 * capacity) + "\n"
-                                    "level_region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.05, 0.05, 0.01] }\n",
-                                    "dt = 1e-6\n"));
+    auto level = state_of(
+        case_text(open_box,
+                  "[[insertion]]\nkind = \"rate\"\nmaterial = \"glass\"\nsize = { kind = \"monodisperse\", radius = 0.002 }\n"
+                  "region = { kind = \"box\", lo = [0.0, 0.0, 0.03], hi = [0.05, 0.05, 0.05] }\nmass_rate = 0.1\n"
+                  "level_mass = " +
+                      std::to_string(1.01 * capacity) +
+                      "\n"
+                      "level_region = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.05, 0.05, 0.01] }\n",
+                  "dt = 1e-6\n"));
     sim::radii_stage(*level, nullptr);
     sim::walls_stage(*level, false);
     try {
@@ -218,8 +231,9 @@ TEST(SetupStages, InsertionStageFillsWithoutOverlapAndRefusesAnUnreachableLevel)
 }
 
 TEST(SetupStages, ThreadsStageSetsTheInsertionCadenceAndTheOutlets) {
-    auto s = state_of(import_case({{{0.01, 0.01, 0.01, 0.002}}}, "dt = 3e-6\n") +
-                      "[[outlet]]\nname = \"hole\"\nregion = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.01, 0.01, 0.005] }\n");
+    auto s = state_of(
+        import_case({{{0.01, 0.01, 0.01, 0.002}}}, "dt = 3e-6\n") +
+        "[[outlet]]\nname = \"hole\"\nregion = { kind = \"box\", lo = [0.0, 0.0, 0.0], hi = [0.01, 0.01, 0.005] }\n");
     s->scales.dt = 3e-6;
     sim::threads_stage(*s, 0, 1);
     EXPECT_EQ(s->insert_every, 333u);  // every ~1 ms: floor(1e-3 / 3e-6)

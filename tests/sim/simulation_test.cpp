@@ -43,20 +43,24 @@ hi = [0.04, 0.03, 0.06]
 boundary = ["periodic", "walls", "walls"]
 wall_material = "glass"
 gravity = [0.0, 0.0, -9.81]
-)" + soft_glass + R"([[interactions]]
+)" + soft_glass +
+           R"([[interactions]]
 a = "glass"
 b = "glass"
 restitution = 0.5
-friction = )" + std::to_string(friction) + R"(
+friction = )" +
+           std::to_string(friction) + R"(
 [[insertion]]
 kind = "fill"
 material = "glass"
 size = { kind = "uniform", min_radius = 0.0015, max_radius = 0.0025 }
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.04, 0.03, 0.06] }
-count = )" + std::to_string(count) + R"(
+count = )" +
+           std::to_string(count) + R"(
 seed = 7
 [time]
-)" + time_block + R"(
+)" + time_block +
+           R"(
 end_time = 1.0
 )";
 }
@@ -409,7 +413,8 @@ region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.04, 0.04, 0.04] }
 volume_fraction = 0.25
 seed = 3
 [time]
-rayleigh_fraction = )" + std::to_string(rayleigh_fraction) + R"(
+rayleigh_fraction = )" + std::to_string(rayleigh_fraction) +
+                             R"(
 end_time = 1.0
 )";
     return sim::Simulation(scene::load_case_from_string(text, "gas.toml"), 1);
@@ -606,8 +611,10 @@ TEST(Simulation, RecordedContactsAccountForEveryContactForce) {
     std::size_t wall = 0;
     for (const auto& r : rec) {
         sum[r.i] += r.force_on_i;
-        if (r.j >= 0) sum[static_cast<std::size_t>(r.j)] -= r.force_on_i;
-        else ++wall;
+        if (r.j >= 0)
+            sum[static_cast<std::size_t>(r.j)] -= r.force_on_i;
+        else
+            ++wall;
     }
     ASSERT_GT(rec.size(), 50u);
     ASSERT_GT(wall, 10u);
@@ -729,7 +736,8 @@ count = 2
 [time]
 rayleigh_fraction = 0.1
 end_time = 1.0
-)", "runaway.toml");
+)",
+                                                 "runaway.toml");
     sim::Simulation s(sc, 1);
     ASSERT_EQ(s.particles().size(), 2u);
     auto& p = s.mutable_particles();

@@ -105,7 +105,8 @@ struct TempFolders {
 TempFolders temp_folders;
 
 fs::path temp(const std::string& name) {
-    const fs::path p = fs::temp_directory_path() / ("screwdem_snapshot_output_" + name + "_" + std::to_string(::getpid()));
+    const fs::path p = fs::temp_directory_path() /
+                       ("screwdem_snapshot_output_" + name + "_" + std::to_string(::getpid()));
     temp_folders.made.insert(p);
     return p;
 }
@@ -154,13 +155,15 @@ hi = [0.1, 0.1, 0.1]
 boundary = "walls"
 wall_material = "glass"
 gravity = [0.0, 0.0, 0.0]
-)" + test_scenes::soft_glass + R"([[interactions]]
+)" + test_scenes::soft_glass +
+                             R"([[interactions]]
 a = "glass"
 b = "glass"
 restitution = 1.0
 friction = 0.0
 [[import]]
-file = ")" + (dir / "pair.csv").string() + R"("
+file = ")" + (dir / "pair.csv").string() +
+                             R"("
 material = "glass"
 [time]
 dt = 2e-5
@@ -274,7 +277,7 @@ void check_contact_sums(const Snap& s, const Vec3& box_hi, ContactCounts& n) {
             EXPECT_LE(norm(x - b - xi), 1e-15);  // the contact point is where both levers end
             EXPECT_LE(norm(x - bj - xj), 1e-15);
             EXPECT_LE(norm(b - bj - (xj - xi)), 1e-15);  // the branch vector x_j − x_i
-            force[j] -= f;  // Newton's third law: the partner gets the reaction
+            force[j] -= f;                               // Newton's third law: the partner gets the reaction
             torque[j] += cross(bj, -f);
             scale[j] += norm(f);
             torque_scale[j] += norm(bj) * norm(f);
@@ -309,8 +312,9 @@ TEST(SnapshotOutput, MeshContactsNameTheirMeshAndSumToTheWrittenForces) {
     // Beads landing in a closed barrel around a screw that turns from the start: contacts with
     // both meshes (indices 6 and 7 after the six box faces), friction on the rotating flights.
     const auto sc = scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_closed_barrel.toml",
-                                     {"insertion.0.count=250", "time.end_time=0.12", "output.snapshot_interval=0", "output.snapshot_times=[0.1]",
-                                      "output.snapshot_fields=[\"force\", \"torque\"]", "output.snapshot_contacts=true"});
+                                     {"insertion.0.count=250", "time.end_time=0.12", "output.snapshot_interval=0",
+                                      "output.snapshot_times=[0.1]", "output.snapshot_fields=[\"force\", \"torque\"]",
+                                      "output.snapshot_contacts=true"});
     run(sc, temp("screw"));
     const auto snaps = read_snapshots(temp("screw"));
     ASSERT_EQ(snaps.size(), 3u);  // t = 0, 0.1 s, the end
@@ -381,8 +385,9 @@ checkpoint_interval = 0.002
     // run.h5 is cut back to step 400 and the snapshots 440 .. 625 are written again.
     // (The first part's case lists only the times up to its end: listed times must lie within
     // time.end_time, and [output] may change on a restart.)
-    run(drain(0.0125, "snapshot_every_steps = 40\nsnapshot_times = [0.0031, 0.008, 0.01, 0.01012]\n"
-                      "snapshot_fields = [\"force\", \"torque\"]\nsnapshot_contacts = true\ncheckpoint_interval = 0.002\n"),
+    run(drain(0.0125,
+              "snapshot_every_steps = 40\nsnapshot_times = [0.0031, 0.008, 0.01, 0.01012]\n"
+              "snapshot_fields = [\"force\", \"torque\"]\nsnapshot_contacts = true\ncheckpoint_interval = 0.002\n"),
         cut);
     for (const auto& e : fs::directory_iterator(cut / "checkpoints"))
         if (e.path().filename().string() > "step000000000400.ckpt") fs::remove(e.path());

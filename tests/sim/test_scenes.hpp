@@ -23,7 +23,8 @@ hi = [0.03, 0.03, 0.05]
 boundary = "walls"
 wall_material = "glass"
 gravity = [0.0, 0.0, -9.81]
-)" + soft_glass + R"([[interactions]]
+)" + soft_glass +
+           R"([[interactions]]
 a = "glass"
 b = "glass"
 restitution = 0.5
@@ -47,7 +48,8 @@ name = "corner"
 region = { kind = "box", lo = [0.0, 0.0, 0.0], hi = [0.012, 0.012, 0.005] }
 [time]
 rayleigh_fraction = 0.2
-end_time = )" + std::to_string(end_time) + "\n";
+end_time = )" +
+           std::to_string(end_time) + "\n";
 }
 
 /// feed_and_drain with a level-controlled supply: the rate insertion (0.2 kg/s at most) refills

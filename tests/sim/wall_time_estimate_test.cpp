@@ -67,7 +67,6 @@ TEST(ParticleCount, RateFromMassRateAndMeanParticleMass) {
     EXPECT_DOUBLE_EQ(m.initial, 1300.0);
 }
 
-
 /// A steady stream: beads rained in at the top of a tall periodic column fall freely into an outlet
 /// 0.135 m below; after the fall time sqrt(2·0.135/g) = 0.17 s as many leave as enter, so N stays
 /// at rate × fall time (≈ 0.17 × 1900 ≈ 320) instead of growing to 1900 by the end.

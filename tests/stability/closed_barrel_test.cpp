@@ -98,19 +98,21 @@ TEST(StabilityClosedBarrel, NoBeadLeavesTheBarrelOrEntersTheScrewInThreeRevoluti
             // exact screw; a wrong sense would put them ~2 R_f sin(a) = cm off.
             const auto world = s.mesh_in_world(screw);
             for (std::size_t v = 0; v < world.vertices.size(); v += 37)
-                vertex_error = std::max(vertex_error, std::abs(geometry::screw_signed_distance(p, to_body_x(world.vertices[v], a))));
+                vertex_error = std::max(vertex_error,
+                                        std::abs(geometry::screw_signed_distance(p, to_body_x(world.vertices[v], a))));
         }
     }
-    std::printf("[closed barrel] %llu steps (%.3f s, %.2f rev), %zu beads kept of %zu, max overlap/R %.4f, "
-                "min exact distance / R: barrel %.4f, screw %.4f, min margin over bound / R %.4f, below bound %zu, "
-                "mapped vertex error %.2e m\n",
-                static_cast<unsigned long long>(n_steps), s.time(), omega * s.time() / (2 * pi), s.particles().size(), n0,
-                max_overlap, min_barrel, min_screw, min_margin, below, vertex_error);
-    EXPECT_LT(vertex_error, 1e-4);  // mesh vertices on the exact surface within the generator's deviation
-    EXPECT_EQ(s.particles().size(), n0);   // mass conservation: nothing removed
+    std::printf(
+        "[closed barrel] %llu steps (%.3f s, %.2f rev), %zu beads kept of %zu, max overlap/R %.4f, "
+        "min exact distance / R: barrel %.4f, screw %.4f, min margin over bound / R %.4f, below bound %zu, "
+        "mapped vertex error %.2e m\n",
+        static_cast<unsigned long long>(n_steps), s.time(), omega * s.time() / (2 * pi), s.particles().size(), n0,
+        max_overlap, min_barrel, min_screw, min_margin, below, vertex_error);
+    EXPECT_LT(vertex_error, 1e-4);        // mesh vertices on the exact surface within the generator's deviation
+    EXPECT_EQ(s.particles().size(), n0);  // mass conservation: nothing removed
     EXPECT_EQ(s.remover().removed_count(), 0u);
-    EXPECT_LT(max_overlap, 0.5);    // the engine's own runaway threshold (check_health)
-    EXPECT_EQ(below, 0u);           // no bead deeper in a wall than its contact overlap
-    EXPECT_GT(min_barrel, 0.5);     // every centre well inside the exact barrel ...
-    EXPECT_GT(min_screw, 0.5);      // ... and well outside the exact screw
+    EXPECT_LT(max_overlap, 0.5);  // the engine's own runaway threshold (check_health)
+    EXPECT_EQ(below, 0u);         // no bead deeper in a wall than its contact overlap
+    EXPECT_GT(min_barrel, 0.5);   // every centre well inside the exact barrel ...
+    EXPECT_GT(min_screw, 0.5);    // ... and well outside the exact screw
 }

@@ -58,12 +58,14 @@ TEST(StabilityDenseColumn, StiffColumnUnderFastScrewAtStabilityLimitStaysBounded
     }
     s.check_health(0.05);  // throws on NaN/Inf or an overlap above 5 % of R
     ASSERT_EQ(s.particles().size(), n0);
-    for (const Vec3& x : s.particles().position) min_barrel = std::min(min_barrel, geometry::barrel_signed_distance(b, x));
+    for (const Vec3& x : s.particles().position)
+        min_barrel = std::min(min_barrel, geometry::barrel_signed_distance(b, x));
     const double R = s.particles().radius[0];
-    std::printf("[dense column] %zu beads, %llu steps at dt = %.4g s (stability limit), %.2f rev: max KE+rot %.3e J "
-                "(bound %.3e J), last quarter %.3e J, max overlap/R %.4f, min exact barrel distance/R %.4f\n",
-                n0, static_cast<unsigned long long>(n_steps), s.dt(), omega * s.time() / (2 * pi), max_energy, e_bound,
-                energy_last_quarter, max_overlap, min_barrel / R);
+    std::printf(
+        "[dense column] %zu beads, %llu steps at dt = %.4g s (stability limit), %.2f rev: max KE+rot %.3e J "
+        "(bound %.3e J), last quarter %.3e J, max overlap/R %.4f, min exact barrel distance/R %.4f\n",
+        n0, static_cast<unsigned long long>(n_steps), s.dt(), omega * s.time() / (2 * pi), max_energy, e_bound,
+        energy_last_quarter, max_overlap, min_barrel / R);
     EXPECT_LT(max_energy, e_bound);
     EXPECT_LT(max_overlap, 0.05);
     EXPECT_GT(min_barrel, 0.9 * R);  // stiff: overlaps tiny, every centre ~R inside the exact barrel

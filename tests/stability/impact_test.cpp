@@ -73,8 +73,8 @@ ShotResult fire(const Shot& shot) {
     std::snprintf(buf[0], sizeof buf[0], "time.max_impact_speed=%.17g", v);
     std::snprintf(buf[1], sizeof buf[1], "time.dt=%.17g", dt);
     // The shot is stepped here, not run: no outputs (their intervals could fall below this dt).
-    const auto sc = load_stability_case(shot.case_file, {buf[0], buf[1], "output.snapshot_interval=0",
-                                                         "output.timeseries_interval=0"});
+    const auto sc = load_stability_case(shot.case_file,
+                                        {buf[0], buf[1], "output.snapshot_interval=0", "output.timeseries_interval=0"});
     sim::Simulation s(sc, 1);  // throws if dt were above the stability limit at v
     ShotResult r;
     r.speed = v;
@@ -122,10 +122,11 @@ TEST(StabilityImpact, NoTunnellingThroughThinFlightFaceEdgeOrVertex) {
         // The target must lie on the exact surface (else the test would aim at nothing).
         ASSERT_LT(std::abs(geometry::screw_signed_distance(p, shot.target)), 1e-9) << shot.name;
         const auto r = fire(shot);
-        std::printf("[impact %s] v = %.4g m/s, dt = %.4g s (limit %.4g s), v dt / R = %.4f, max overlap/R %.4f, "
-                    "min centre distance to exact screw / R %.4f, end side %.4g m, end normal speed %.4g m/s\n",
-                    shot.name, r.speed, r.dt, r.limit, r.speed * r.dt / R, r.max_overlap, r.min_distance / R, r.end_side,
-                    r.end_normal_speed);
+        std::printf(
+            "[impact %s] v = %.4g m/s, dt = %.4g s (limit %.4g s), v dt / R = %.4f, max overlap/R %.4f, "
+            "min centre distance to exact screw / R %.4f, end side %.4g m, end normal speed %.4g m/s\n",
+            shot.name, r.speed, r.dt, r.limit, r.speed * r.dt / R, r.max_overlap, r.min_distance / R, r.end_side,
+            r.end_normal_speed);
         EXPECT_GT(r.dt, 0.99 * r.limit) << shot.name << ": dt must be at the stability limit";
         EXPECT_NEAR(r.speed * r.dt / R, 0.2, 0.002) << shot.name;
         // No tunnelling: the centre never reaches the exact surface (a tunnelling bead crosses

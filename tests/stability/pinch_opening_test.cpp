@@ -57,7 +57,8 @@ TEST(StabilityPinchOpening, CheckWarnsOnlyForSmallClearanceAtAnOpening) {
     // The periodic screw case: c = 0.5 mm < d with an open barrel whose ends lie beyond the
     // periodic box; no particle reaches them.
     std::ostringstream periodic;
-    sim::check_case(scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_periodic_frictional.toml"), periodic);
+    sim::check_case(scene::load_case(std::string(SCREWDEM_SOURCE_DIR) + "/cases/screw_periodic_frictional.toml"),
+                    periodic);
     EXPECT_EQ(periodic.str().find("warning:"), std::string::npos) << periodic.str();
 }
 
@@ -95,10 +96,11 @@ TEST(StabilityPinchOpening, BeadsPinchedAtTheInletKeepOverlapBelowATenthOfTheRad
         }
         pinch_steps += pinched;
     }
-    std::printf("[pinch_opening] steps %llu, max overlap/R %.4f, sampled steps with a bead hanging out of an opening "
-                "on the flight %llu, their max flight overlap/R %.4f, lost %zu\n",
-                static_cast<unsigned long long>(steps), max_overlap, static_cast<unsigned long long>(pinch_steps),
-                max_pinch_overlap, static_cast<std::size_t>(sim.remover().lost_count()));
+    std::printf(
+        "[pinch_opening] steps %llu, max overlap/R %.4f, sampled steps with a bead hanging out of an opening "
+        "on the flight %llu, their max flight overlap/R %.4f, lost %zu\n",
+        static_cast<unsigned long long>(steps), max_overlap, static_cast<unsigned long long>(pinch_steps),
+        max_pinch_overlap, static_cast<std::size_t>(sim.remover().lost_count()));
     EXPECT_GT(pinch_steps, 10u) << "the case must really put beads between the flight edge and an opening";
     EXPECT_LT(max_overlap, 0.1);
     EXPECT_EQ(sim.remover().lost_count(), 0u) << "no bead may leave the barrel but through the slot";

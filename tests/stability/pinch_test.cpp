@@ -86,7 +86,8 @@ TEST(StabilityPinch, BeadInTipClearanceIsCarriedOrSqueezedWithBoundedOverlap) {
     const double e_bound = 1.4 * 0.5 * m * (2 * u_max) * (2 * u_max) + m * 9.81 * 2 * b.radius;
     // Exact-surface bound: contact overlap < 0.05 R, and the mesh chords lie at most one sagitta
     // inside the exact convex surfaces (barrel wall inscribed polygon; flight rim / shaft chords).
-    const double tol = 0.05 * R + std::max(chord_sagitta(b.radius, b.segments), chord_sagitta(p.flight_radius, p.segments_per_turn));
+    const double tol = 0.05 * R + std::max(chord_sagitta(b.radius, b.segments),
+                                           chord_sagitta(p.flight_radius, p.segments_per_turn));
 
     double max_overlap = 0.0, max_energy = 0.0, min_barrel = 1e300, min_screw = 1e300;
     std::uint64_t steps_in_wall_contact = 0;
@@ -107,16 +108,17 @@ TEST(StabilityPinch, BeadInTipClearanceIsCarriedOrSqueezedWithBoundedOverlap) {
     const double s_end = offset_from_flight(p, to_body_x(x_end, omega * s.time()));
     const double carried = x_end.x - x_start;
     RecordProperty("max_overlap_ratio", std::to_string(max_overlap));
-    std::printf("[pinch] steps %llu dt %.3e: max overlap/R %.4g, max energy %.3e J (bound %.3e), "
-                "min exact distance/R barrel %.4f screw %.4f, steps touching both walls %llu, carried %.4f m, "
-                "end offset from flight %.4f m\n",
-                static_cast<unsigned long long>(n_steps), s.dt(), max_overlap, max_energy, e_bound, min_barrel / R,
-                min_screw / R, static_cast<unsigned long long>(steps_in_wall_contact), carried, s_end);
+    std::printf(
+        "[pinch] steps %llu dt %.3e: max overlap/R %.4g, max energy %.3e J (bound %.3e), "
+        "min exact distance/R barrel %.4f screw %.4f, steps touching both walls %llu, carried %.4f m, "
+        "end offset from flight %.4f m\n",
+        static_cast<unsigned long long>(n_steps), s.dt(), max_overlap, max_energy, e_bound, min_barrel / R,
+        min_screw / R, static_cast<unsigned long long>(steps_in_wall_contact), carried, s_end);
 
-    EXPECT_LT(max_overlap, 0.05);                 // issue 3: overlap below 5 % of R at the case's dt
-    EXPECT_LT(max_energy, e_bound);               // no energy created by the pinch
-    EXPECT_GT(min_barrel, R - tol);               // never pushed into / through the barrel wall
-    EXPECT_GT(min_screw, R - tol);                // nor into the screw
+    EXPECT_LT(max_overlap, 0.05);    // issue 3: overlap below 5 % of R at the case's dt
+    EXPECT_LT(max_energy, e_bound);  // no energy created by the pinch
+    EXPECT_GT(min_barrel, R - tol);  // never pushed into / through the barrel wall
+    EXPECT_GT(min_screw, R - tol);   // nor into the screw
     EXPECT_GT(steps_in_wall_contact, 0u) << "the case must actually pinch the bead (flight and barrel at once)";
     // Carried: still ahead of the flight and moved along +x with it (the flight advances
     // pitch x |omega| / 2 pi x 0.25 s = 25 mm; require a fifth of that); or squeezed: now behind it.

@@ -147,14 +147,15 @@ TEST(StabilityRollingPlane, NormalForceOnIrregularTriangulationEqualsWeightWitho
         last = q;
     }
     const Vec3 x_end = s.particles().position[0];
-    std::printf("[rolling plane] %zu triangles (area %.2e..%.2e m^2), %llu steps: %d triangle changes under the "
-                "contact, travelled %.4f m, normal force %.9g..%.9g N vs m g = %.9g N, max |F - m g|/(m g) = %.3e, "
-                "steps without exactly one contact %llu\n",
-                plane.t.size(), a_min, a_max, static_cast<unsigned long long>(n_steps), crossings,
-                std::hypot(x_end.x - 0.02, x_end.y - 0.01), min_fz, max_fz, m * g, max_dev,
-                static_cast<unsigned long long>(not_one_contact));
+    std::printf(
+        "[rolling plane] %zu triangles (area %.2e..%.2e m^2), %llu steps: %d triangle changes under the "
+        "contact, travelled %.4f m, normal force %.9g..%.9g N vs m g = %.9g N, max |F - m g|/(m g) = %.3e, "
+        "steps without exactly one contact %llu\n",
+        plane.t.size(), a_min, a_max, static_cast<unsigned long long>(n_steps), crossings,
+        std::hypot(x_end.x - 0.02, x_end.y - 0.01), min_fz, max_fz, m * g, max_dev,
+        static_cast<unsigned long long>(not_one_contact));
     EXPECT_GT(crossings, 15) << "the test must cross many triangle edges";
-    EXPECT_EQ(not_one_contact, 0u);   // one contact per smooth patch: a flat floor is one patch
+    EXPECT_EQ(not_one_contact, 0u);  // one contact per smooth patch: a flat floor is one patch
     // Rolling on a flat floor: F_n = m g. The bound 1e-8 leaves room for round-off in the Hertz
     // force of a ~1e-5 m overlap (relative ~1e-10 measured) and the settling residue; a spike at an
     // edge (two contacts, or a jump of the contact point between triangles) would be O(1).

@@ -51,8 +51,8 @@ TEST(CouetteUnsteady, MassConservedToSolverTolerance) {
         EXPECT_LT(s.max_relative_mass_drift, 1e-12);
         EXPECT_LT(s.max_newton_residual, 1e-10);
         // The mass must be the one of phi_0, and phi must actually have moved.
-        EXPECT_NEAR(s.mass.front(), p.steady.phi_mean * 0.5 * (p.steady.r_o * p.steady.r_o - p.steady.r_i * p.steady.r_i),
-                    1e-14);
+        EXPECT_NEAR(s.mass.front(),
+                    p.steady.phi_mean * 0.5 * (p.steady.r_o * p.steady.r_o - p.steady.r_i * p.steady.r_i), 1e-14);
         EXPECT_GT(std::abs(s.phi_inner.back() - s.phi_inner.front()), 0.02);
     }
 }
@@ -82,8 +82,8 @@ TEST(CouetteUnsteady, WallConditionsOfPhi) {
 // (Euler) or quarter (BDF2). Measured at N = 16, t_hat = 0.8: Euler 0.85, 0.99 (dt = 0.04..0.01);
 // BDF2 1.73, 1.82 (dt = 0.02..0.005; pre-asymptotic, the first step is backward Euler).
 TEST(CouetteUnsteady, ObservedOrderInTime) {
-    for (auto [scheme, order, dt0] : {std::tuple{TimeScheme::backward_euler, 1.0, 0.04},
-                                      std::tuple{TimeScheme::bdf2, 2.0, 0.02}}) {
+    for (auto [scheme, order, dt0] :
+         {std::tuple{TimeScheme::backward_euler, 1.0, 0.04}, std::tuple{TimeScheme::bdf2, 2.0, 0.02}}) {
         std::vector<std::vector<double>> phi;
         for (double dt : {dt0, dt0 / 2, dt0 / 4}) {
             auto p = small_case(16);
@@ -171,8 +171,11 @@ TEST(CouetteUnsteady, CommandLine) {
     const std::string path = std::string(SCREWDEM_BINARY_DIR) + "/theory_cli_couette_unsteady.csv";
     std::ostringstream out, err;
     const int rc = run_theory_command("couette-unsteady",
-                                      {{"intervals", "16"}, {"mu_base_over_mu", "0.5"}, {"end_time", "0.2"},
-                                       {"time_step", "0.05"}, {"output_times", "0,0.1,0.2"},
+                                      {{"intervals", "16"},
+                                       {"mu_base_over_mu", "0.5"},
+                                       {"end_time", "0.2"},
+                                       {"time_step", "0.05"},
+                                       {"output_times", "0,0.1,0.2"},
                                        {"initial_amplitude", "0.01"}},
                                       path, out, err);
     ASSERT_EQ(rc, 0) << err.str();

@@ -32,8 +32,7 @@ TEST(PlaneShear, AsymmetricWallsBreakSymmetry) {
     p.phi_top = 0.74;
     const auto s = solve_plane_shear(p);
     double asym = 0.0;
-    for (int j = 0; j <= p.intervals; ++j)
-        asym = std::max(asym, std::abs(s.u[j] + s.u[p.intervals - j]) / p.u_w);
+    for (int j = 0; j <= p.intervals; ++j) asym = std::max(asym, std::abs(s.u[j] + s.u[p.intervals - j]) / p.u_w);
     EXPECT_GT(asym, 1e-6);
 }
 

@@ -91,9 +91,15 @@ struct Manufactured {
     }
     double rho(double r) const { return (r - p.shaft_radius) / (p.barrel_radius - p.shaft_radius); }
     double s(double r) const { return std::sqrt(r * r + c * c); }
-    double U(double r, double z) const { return p.omega * (0.4 + 0.1 * std::sin(2.0 * rho(r) + 0.3) * std::cos(1.5 * z / W + 0.2)); }
-    double wr(double r, double z) const { return p.omega * (0.5 + 0.3 * std::cos(1.7 * rho(r)) * std::sin(z / W + 0.4)); }
-    double we(double r, double z) const { return p.omega * (0.2 + 0.25 * std::sin(1.3 * rho(r) + 0.1) * std::cos(2.0 * z / W)); }
+    double U(double r, double z) const {
+        return p.omega * (0.4 + 0.1 * std::sin(2.0 * rho(r) + 0.3) * std::cos(1.5 * z / W + 0.2));
+    }
+    double wr(double r, double z) const {
+        return p.omega * (0.5 + 0.3 * std::cos(1.7 * rho(r)) * std::sin(z / W + 0.4));
+    }
+    double we(double r, double z) const {
+        return p.omega * (0.2 + 0.25 * std::sin(1.3 * rho(r) + 0.1) * std::cos(2.0 * z / W));
+    }
     double tr(double r, double z) const { return pref * (0.3 + 0.2 * std::cos(rho(r) + z / W)); }
     double te(double r, double z) const { return pref * (0.1 + 0.15 * std::sin(2.0 * rho(r) - z / W)); }
     double pressure(double, double z) const { return pref * (1.0 - 0.3 * z / W); }
@@ -120,9 +126,12 @@ struct Manufactured {
         const double g = std::sqrt(wr(r, z) * wr(r, z) + we(r, z) * we(r, z) + std::pow(eps * p.omega, 2));
         switch (e) {
             case ScrewEquation::definition_r: return wr(r, z) - s(r) * d([&](double x) { return U(x, z); }, r, hr);
-            case ScrewEquation::definition_eta: return we(r, z) - s(r) * s(r) / r * d([&](double x) { return U(r, x); }, z, hz);
-            case ScrewEquation::constitutive_r: return g * tr(r, z) - ph * wr(r, z) + ell2 * pi_field(r, z) * lap(&Manufactured::wr, r, z);
-            case ScrewEquation::constitutive_eta: return g * te(r, z) - ph * we(r, z) + ell2 * pi_field(r, z) * lap(&Manufactured::we, r, z);
+            case ScrewEquation::definition_eta:
+                return we(r, z) - s(r) * s(r) / r * d([&](double x) { return U(r, x); }, z, hz);
+            case ScrewEquation::constitutive_r:
+                return g * tr(r, z) - ph * wr(r, z) + ell2 * pi_field(r, z) * lap(&Manufactured::wr, r, z);
+            case ScrewEquation::constitutive_eta:
+                return g * te(r, z) - ph * we(r, z) + ell2 * pi_field(r, z) * lap(&Manufactured::we, r, z);
             case ScrewEquation::balance:
                 return d([&](double x) { return x * s(x) * tr(x, z); }, r, hr) / r +
                        s(r) * s(r) / r * d([&](double x) { return te(r, x); }, z, hz);
@@ -137,7 +146,8 @@ struct Manufactured {
             }
             case ScrewEquation::kinematic:
                 if (shaft) return wr(r, z);  // free
-                if (barrel) return s(r) * U(r, z) - p.omega * r * r / s(r) + p.barrel.slip_coefficient * p.d_p * wr(r, z);
+                if (barrel)
+                    return s(r) * U(r, z) - p.omega * r * r / s(r) + p.barrel.slip_coefficient * p.d_p * wr(r, z);
                 return s(r) * U(r, z) - (f0 ? 1.0 : -1.0) * p.flight.slip_coefficient * p.d_p * we(r, z);
         }
         (void)fW;
@@ -235,7 +245,8 @@ TEST(ScrewChannel, RadialClosureHoldsTheRadialBalance) {
     p.intervals_r = p.intervals_zeta = 16;
     const auto s = solve_screw_channel(p);
     const int Nr = p.intervals_r, Nz = p.intervals_zeta;
-    const double hr = (p.barrel_radius - p.shaft_radius) / Nr, A = 0.5 * (std::pow(p.barrel_radius, 2) - std::pow(p.shaft_radius, 2));
+    const double hr = (p.barrel_radius - p.shaft_radius) / Nr,
+                 A = 0.5 * (std::pow(p.barrel_radius, 2) - std::pow(p.shaft_radius, 2));
     auto at = [&](const std::vector<double>& f, int i, int j) { return f[i * (Nz + 1) + j]; };
     double largest = 0.0;
     for (int j = 1; j < Nz; ++j) {
@@ -295,7 +306,8 @@ double thin_annulus_difference(double R) {
     p.flight = {0.0, WallSlip::free, 0.0};
     p.shaft = {0.7 * p.mu, WallSlip::slip_law, ps.slip_coefficient};
     const double vt = pl.slip_velocity_top, vn = p.omega * R * c / sb;
-    p.barrel = {0.7 * p.mu * ((R - H) * ss) / (R * sb) * std::hypot(vt, vn) / vt, WallSlip::slip_law, ps.slip_coefficient};
+    p.barrel = {0.7 * p.mu * ((R - H) * ss) / (R * sb) * std::hypot(vt, vn) / vt, WallSlip::slip_law,
+                ps.slip_coefficient};
     p.phi_model = ScrewPhiModel::local;
     p.intervals_r = ps.intervals;
     p.intervals_zeta = 4;
@@ -331,8 +343,13 @@ TEST(ScrewChannel, CommandPrintsPlugValueWritesCsvAndRejectsBadKeys) {
     const std::string path = std::string(SCREWDEM_BINARY_DIR) + "/theory_screw.csv";
     std::ostringstream out, err;
     const int rc = run_theory_command("screw",
-                                      {{"pitch", "0.08"}, {"mu_flight", "0"}, {"slip_flight", "free"}, {"mu_shaft", "0"},
-                                       {"slip_shaft", "free"}, {"intervals_r", "6"}, {"intervals_zeta", "6"}},
+                                      {{"pitch", "0.08"},
+                                       {"mu_flight", "0"},
+                                       {"slip_flight", "free"},
+                                       {"mu_shaft", "0"},
+                                       {"slip_shaft", "free"},
+                                       {"intervals_r", "6"},
+                                       {"intervals_zeta", "6"}},
                                       path, out, err);
     ASSERT_EQ(rc, 0) << err.str();
     const std::string text = out.str();

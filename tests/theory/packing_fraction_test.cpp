@@ -29,7 +29,10 @@ TEST(PackingFraction, UniformWhenWallsEqualMean) {
     for (auto geom : {Geometry::cylindrical, Geometry::planar}) {
         PackingFractionProblem pb;
         pb.geometry = geom;
-        if (geom == Geometry::planar) { pb.x_begin = 0.0; pb.x_end = 0.3; }
+        if (geom == Geometry::planar) {
+            pb.x_begin = 0.0;
+            pb.x_end = 0.3;
+        }
         pb.phi_begin = pb.phi_end = pb.phi_mean = 0.76;
         const auto s = solve_packing_fraction(pb);
         for (double p : s.phi) EXPECT_NEAR(p, 0.76, 1e-12);
@@ -95,7 +98,10 @@ TEST(PackingFraction, SecondOrderAgainstClosedForm) {
         pb.law.n1 = 1.0;
         pb.law.n2 = 0.0;
         pb.ell = 0.03;  // curved profile across the 0.11 m gap
-        if (geom == Geometry::planar) { pb.x_begin = 0.0; pb.x_end = 0.11; }
+        if (geom == Geometry::planar) {
+            pb.x_begin = 0.0;
+            pb.x_end = 0.11;
+        }
         const Exact ex = exact_linear(pb);
         double e[3];
         for (int k = 0; k < 3; ++k) {

@@ -52,12 +52,11 @@ TEST(TheoryCli, PlugFlowPrintsScalarsAndWritesCsv) {
 
 TEST(TheoryCli, CouetteAndPlaneShearRun) {
     std::ostringstream out, err;
-    ASSERT_EQ(run_theory_command("couette", {{"intervals", "50"}, {"shear_operator", "tensor_laplacian"}}, "",
-                                 out, err), 0) << err.str();
+    ASSERT_EQ(run_theory_command("couette", {{"intervals", "50"}, {"shear_operator", "tensor_laplacian"}}, "", out, err), 0)
+        << err.str();
     EXPECT_NE(out.str().find("p_c="), std::string::npos);
     EXPECT_NE(out.str().find("slip_velocity="), std::string::npos);
-    ASSERT_EQ(run_theory_command("plane-shear", {{"closure", "pressure"}, {"p_c", "12"}}, "", out, err), 0)
-        << err.str();
+    ASSERT_EQ(run_theory_command("plane-shear", {{"closure", "pressure"}, {"p_c", "12"}}, "", out, err), 0) << err.str();
     EXPECT_NE(out.str().find("p_c=12\n"), std::string::npos) << out.str();
 }
 
@@ -79,7 +78,10 @@ TEST(TheoryCli, ParameterListing) {
     EXPECT_EQ(theory_command_names().size(), 6u);
     bool found = false;
     for (const auto& i : theory_parameters("couette"))
-        if (i.key == "ell_over_dp") { found = true; EXPECT_EQ(i.default_value, "10"); }
+        if (i.key == "ell_over_dp") {
+            found = true;
+            EXPECT_EQ(i.default_value, "10");
+        }
     EXPECT_TRUE(found);
     EXPECT_TRUE(theory_parameters("nope").empty());
 }

@@ -83,8 +83,8 @@ void expect_hertz(const NormalImpact& m, const Theory& t, const char* what) {
 
 TEST(ChungOoi, Test1_HertzImpactOfIdenticalSpheres) {
     const double R = 0.01, v = 10.0;
-    for (const auto& [name, mat] : {std::pair{"glass", Mat{4.8e10, 0.20, 2800}},
-                                    std::pair{"limestone", Mat{2.0e10, 0.25, 2500}}}) {
+    for (const auto& [name, mat] :
+         {std::pair{"glass", Mat{4.8e10, 0.20, 2800}}, std::pair{"limestone", Mat{2.0e10, 0.25, 2500}}}) {
         Rig r = make_rig(false, mat, mat, 1.0, 0.0);
         const double gap = 1e-6;
         r.store.add(0, {-R - gap, 0, 0}, {v, 0, 0}, {}, R, mat.rho, 0);
@@ -99,8 +99,8 @@ TEST(ChungOoi, Test1_HertzImpactOfIdenticalSpheres) {
 
 TEST(ChungOoi, Test2_SphereOnRigidPlane) {
     const double R = 0.1, v = 0.2, inf = std::numeric_limits<double>::infinity();
-    for (const auto& [name, mat] : {std::pair{"aluminium", Mat{7.0e10, 0.30, 2699}},
-                                    std::pair{"magnesium", Mat{4.0e10, 0.35, 1800}}}) {
+    for (const auto& [name, mat] :
+         {std::pair{"aluminium", Mat{7.0e10, 0.30, 2699}}, std::pair{"magnesium", Mat{4.0e10, 0.35, 1800}}}) {
         Rig r = make_rig(true, mat, Mat{inf, mat.nu, 1.0}, 1.0, 0.0);
         r.store.add(0, {0, 0, R + 1e-7}, {0, 0, -v}, {}, R, mat.rho, 0);
         r.wall_history.prepare<FrictionlessHertz>(box_faces);
@@ -111,8 +111,8 @@ TEST(ChungOoi, Test2_SphereOnRigidPlane) {
 
 TEST(ChungOoi, Test3_RestitutionOverTheRange) {
     const double R = 2.5e-3, v = 3.9;
-    for (const auto& [name, mat] : {std::pair{"alumina", Mat{3.8e11, 0.23, 4000}},
-                                    std::pair{"cast iron", Mat{1.0e11, 0.25, 7000}}}) {
+    for (const auto& [name, mat] :
+         {std::pair{"alumina", Mat{3.8e11, 0.23, 4000}}, std::pair{"cast iron", Mat{1.0e11, 0.25, 7000}}}) {
         for (double e = 0.1; e < 0.95; e += 0.1) {
             // The independent ODE solution first: the law's restitution is e (exact).
             EXPECT_NEAR(hertz_tsuji_impulse(e).restitution / e, 1.0, 1e-4);

@@ -35,8 +35,8 @@ struct Rebound {
 };
 
 /// Sphere on the floor: runs one contact with dt = t_H / 2000.
-Rebound run_oblique(const Mat& mat, double R, double e, double mu, double v_n, double v_t, double omega,
-                    double lever, double tangential_damping = 1.0) {
+Rebound run_oblique(const Mat& mat, double R, double e, double mu, double v_n, double v_t, double omega, double lever,
+                    double tangential_damping = 1.0) {
     Rig r = make_rig(true, mat, mat, e, mu);
     r.params.half_overlap_lever = lever;
     r.params.tangential_damping = tangential_damping;
@@ -77,15 +77,15 @@ TEST(ChungOoi, Test5_SmallSphereVaryingTangentialSpeed) {
     // R = 10 µm, v_n = 5 m/s, μ = 0.3, elastic; ψ = v_t0 / (μ (1+e) v_n) > 7/2 slides throughout.
     // Normalised rebound: v_t'/v_t0 = 1 - 1/ψ, ω' R / (μ (1+e) v_n) = 5/2.
     const double R = 1e-5, vn = 5.0, mu = 0.3;
-    for (const auto& [name, mat] : {std::pair{"steel", Mat{2.08e11, 0.30, 7850}},
-                                    std::pair{"polyethylene", Mat{1.0e9, 0.40, 1400}}}) {
+    for (const auto& [name, mat] :
+         {std::pair{"steel", Mat{2.08e11, 0.30, 7850}}, std::pair{"polyethylene", Mat{1.0e9, 0.40, 1400}}}) {
         for (double psi : {4.0, 6.0, 10.0}) {
             const double vt = psi * mu * 2 * vn;
             const Rebound b = run_oblique(mat, R, 1.0, mu, vn, vt, 0.0, 0.0);
             EXPECT_NEAR(b.v_t / vt, 1 - 1 / psi, 0.01 * (1 - 1 / psi)) << name << " psi " << psi;
             EXPECT_NEAR(b.omega * R / (mu * 2 * vn), 2.5, 0.025) << name << " psi " << psi;
-            std::printf("[test5] %s psi %4.1f  v_t'/v_t0 %.5f (theory %.5f)  w'R/(mu(1+e)v_n) %.5f (2.5)\n", name,
-                        psi, b.v_t / vt, 1 - 1 / psi, b.omega * R / (mu * 2 * vn));
+            std::printf("[test5] %s psi %4.1f  v_t'/v_t0 %.5f (theory %.5f)  w'R/(mu(1+e)v_n) %.5f (2.5)\n", name, psi,
+                        b.v_t / vt, 1 - 1 / psi, b.omega * R / (mu * 2 * vn));
         }
     }
 }
@@ -95,8 +95,8 @@ TEST(ChungOoi, Test6_SpinOnlyImpact) {
     const double R = 0.1, vn = 0.2, mu = 0.4, e = 0.5;
     const NormalImpulse ni = hertz_tsuji_impulse(e);
     EXPECT_NEAR(ni.impulse_ratio, 1.6006, 2e-4);  // scipy solve_ivp (rtol 1e-11) gave 1.600566
-    for (const auto& [name, mat] : {std::pair{"aluminium", Mat{7.0e10, 0.33, 2700}},
-                                    std::pair{"nylon", Mat{2.5e9, 0.40, 1000}}}) {
+    for (const auto& [name, mat] :
+         {std::pair{"aluminium", Mat{7.0e10, 0.33, 2700}}, std::pair{"nylon", Mat{2.5e9, 0.40, 1000}}}) {
         for (double x : {1.5, 2.0, 4.0}) {  // v_c0 in units of 3.5 μ (1+e) v_n
             const double vc0 = x * 3.5 * mu * (1 + e) * vn;
             const double theory = 1 - 3.5 * mu * ni.impulse_ratio * vn / vc0;
@@ -113,9 +113,10 @@ TEST(ChungOoi, Test6_SpinOnlyImpact) {
             const Rebound l = run_oblique(mat, R, e, mu, vn, 0.0, -vc0 / R, 1.0, 1.0);
             const double vl = l.v_t - l.omega * R;
             EXPECT_LT(vl / vc0, theory) << name << " x " << x;
-            std::printf("[test6] %s v_c0 %.4f  v_c'/v_c0 %.5f undamped, %.5f LIGGGHTS-damped "
-                        "(theory with J=%.4f: %.5f; with 1+e: %.5f)\n",
-                        name, vc0, vc / vc0, vl / vc0, ni.impulse_ratio, theory, 1 - 3.5 * mu * (1 + e) * vn / vc0);
+            std::printf(
+                "[test6] %s v_c0 %.4f  v_c'/v_c0 %.5f undamped, %.5f LIGGGHTS-damped "
+                "(theory with J=%.4f: %.5f; with 1+e: %.5f)\n",
+                name, vc0, vc / vc0, vl / vc0, ni.impulse_ratio, theory, 1 - 3.5 * mu * (1 + e) * vn / vc0);
         }
     }
 }

@@ -113,7 +113,6 @@ TEST(ChungOoi, Test8_SpinningSphereOnLargerFreeSphere) {
     const screwdem::Vec3 P1 = r.store.velocity[0] * m1 + r.store.velocity[1] * m2;
     EXPECT_LT(norm(P1 - P0), 1e-12 * norm(P0));
     EXPECT_LT(norm(angular_momentum(r) - L0), 1e-10 * norm(L0));
-    std::printf("[test8] omega1' %.5f (theory %.5f), omega2' %.5f (theory %.5f) rad/s\n",
-                r.store.angular_velocity[0].y, W - 2.5 * J_t / (m1 * R1), r.store.angular_velocity[1].y,
-                -2.5 * J_t / (m2 * R2));
+    std::printf("[test8] omega1' %.5f (theory %.5f), omega2' %.5f (theory %.5f) rad/s\n", r.store.angular_velocity[0].y,
+                W - 2.5 * J_t / (m1 * R1), r.store.angular_velocity[1].y, -2.5 * J_t / (m2 * R2));
 }

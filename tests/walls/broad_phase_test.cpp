@@ -110,8 +110,7 @@ TEST(BroadPhase, ListStaysValidWhileDisplacementsStayBelowSkin) {
 }
 
 /// The contacts of every particle from its candidate row against those from all triangles.
-std::size_t expect_contacts_of_all_triangles(const MeshWall& wall, const WallCandidates& rows, const Cloud& c,
-                                             int step) {
+std::size_t expect_contacts_of_all_triangles(const MeshWall& wall, const WallCandidates& rows, const Cloud& c, int step) {
     const WallCandidates all = all_pairs_candidates(wall, c.x, c.r, 0.0);
     std::vector<WallContact> a, b;
     std::size_t contacts = 0;

@@ -13,7 +13,8 @@ TEST(DegenerateTriangles, AFarStrayTriangleDoesNotDropTheFloor) {
     m.name = "floor";
     // Floor: a 1 cm square (twice-area 1e-4 m^2 per triangle); stray: a 1000 km triangle
     // (twice-area 1e12 m^2). The floor is 1e-16 of the largest, below the old cut of 1e-14.
-    m.vertices = {{0, 0, 0}, {0.01, 0, 0}, {0.01, 0.01, 0}, {0, 0.01, 0}, {1e6, 0, 1e3}, {2e6, 0, 1e3}, {1e6, 1e6, 1e3}};
+    m.vertices = {{0, 0, 0},     {0.01, 0, 0},  {0.01, 0.01, 0}, {0, 0.01, 0},
+                  {1e6, 0, 1e3}, {2e6, 0, 1e3}, {1e6, 1e6, 1e3}};
     m.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}};
     const walls::MeshWall w(m, 0);
     EXPECT_EQ(w.dropped_triangles(), 0u);

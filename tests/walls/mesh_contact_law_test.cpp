@@ -32,9 +32,8 @@ contact::InteractionTable glass_on_steel() {
 }
 
 void expect_close(const Vec3& mesh, const Vec3& box, double scale, std::uint64_t step, const char* what) {
-    ASSERT_LT(norm(mesh - box), 1e-9 * scale) << what << " at step " << step << ": mesh " << mesh.x << " "
-                                              << mesh.y << " " << mesh.z << ", box " << box.x << " " << box.y
-                                              << " " << box.z;
+    ASSERT_LT(norm(mesh - box), 1e-9 * scale) << what << " at step " << step << ": mesh " << mesh.x << " " << mesh.y
+                                              << " " << mesh.z << ", box " << box.x << " " << box.y << " " << box.z;
 }
 
 }  // namespace

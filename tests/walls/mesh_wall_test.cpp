@@ -75,8 +75,8 @@ TEST(MeshWall, RotationPoseAndVelocityAreRigidBodyMotion) {
     // Analytic pose: rotation by θ = ω (t - t0) about z through the axis point, plus v (t - t0).
     const double th = 3.0 * (t - 0.1);
     const Vec3 r = xb - m.axis_point;
-    const Vec3 expected = m.axis_point + Vec3{r.x * std::cos(th) - r.y * std::sin(th),
-                                              r.x * std::sin(th) + r.y * std::cos(th), r.z} +
+    const Vec3 expected = m.axis_point +
+                          Vec3{r.x * std::cos(th) - r.y * std::sin(th), r.x * std::sin(th) + r.y * std::cos(th), r.z} +
                           m.velocity * (t - 0.1);
     const Vec3 x = w.pose().to_world(xb);
     EXPECT_LT(norm(x - expected), 1e-14);

@@ -93,8 +93,14 @@ TEST(ScrewMeshEdges, ShaftConvexEdgeGivesOneContactWithTheExactDistanceForce) {
                 double c1y, c1z, c2y, c2z;
                 const double d1 = segment_distance(py, pz, y0, z0, y1, z1, c1y, c1z);
                 const double d2 = segment_distance(py, pz, y1, z1, y2, z2, c2y, c2z);
-                if (d1 <= d2) { cy = c1y; cz = c1z; return d1; }
-                cy = c2y; cz = c2z; return d2;
+                if (d1 <= d2) {
+                    cy = c1y;
+                    cz = c1z;
+                    return d1;
+                }
+                cy = c2y;
+                cz = c2z;
+                return d2;
             };
             double cy = 0, cz = 0;
             for (int it = 0; it < 200; ++it) {

@@ -63,14 +63,16 @@ TEST(Tunnelling, FastSphereBouncesOffThinPlateFacesEdgesAndVertices) {
     const Vec3 lo{0, 0, -t}, hi{L, L, 0};
     MeshWall plate(box(lo, hi), 0);
     const double v0 = 0.2 * R / dt;
-    struct Shot { Vec3 target, direction; };
+    struct Shot {
+        Vec3 target, direction;
+    };
     const Shot shots[] = {
-        {{0.013, 0.021, 0.0}, {0, 0, -1}},                 // top face
-        {{0.02, 0.02, 0.0}, {0.1, -0.05, -1}},             // on the top face's diagonal
-        {{0.02, 0.02, -t}, {0, 0, 1}},                     // bottom face, from below
-        {{L, 0.02, -0.5 * t}, {-1, 0, 0}},                 // rim edge face-on (1 mm tall side face)
-        {{L, 0.02, 0.0}, {-1, 0, -1}},                     // convex rim edge, 45°
-        {{L, L, 0.0}, {-1, -1, -1}},                       // corner vertex
+        {{0.013, 0.021, 0.0}, {0, 0, -1}},      // top face
+        {{0.02, 0.02, 0.0}, {0.1, -0.05, -1}},  // on the top face's diagonal
+        {{0.02, 0.02, -t}, {0, 0, 1}},          // bottom face, from below
+        {{L, 0.02, -0.5 * t}, {-1, 0, 0}},      // rim edge face-on (1 mm tall side face)
+        {{L, 0.02, 0.0}, {-1, 0, -1}},          // convex rim edge, 45°
+        {{L, L, 0.0}, {-1, -1, -1}},            // corner vertex
     };
     for (const Shot& s : shots) {
         const Vec3 d = normalized(s.direction);
@@ -82,7 +84,7 @@ TEST(Tunnelling, FastSphereBouncesOffThinPlateFacesEdgesAndVertices) {
         EXPECT_GT(norm(o.x - clamp_to_box(o.x, lo, hi)), R);
         EXPECT_LE(norm(o.v), v0 * 1.02);
         EXPECT_GT(norm(o.v), v0 * 0.9);  // it bounced rather than got stuck
-        EXPECT_LT(o.max_overlap, 0.75);   // analytic peak v0/ω = 0.7 R (face-on)
+        EXPECT_LT(o.max_overlap, 0.75);  // analytic peak v0/ω = 0.7 R (face-on)
         EXPECT_GT(o.rebuilds, 5);
     }
 }

@@ -176,7 +176,6 @@ TEST(MeshContactLaw, CoulombSlidingForceIsCarriedAcrossTriangles) {
     EXPECT_GT(sliding_steps, 19000);
 }
 
-
 TEST(MeshContactLaw, RollingWithoutSlipOverIrregularPlaneHasConstantNormalAndNoTangentialForce) {
     // Rolling without slip: ω = v / c with the lever c = R - δ/2 of the law, so the contact-point
     // velocity v + c (n × ω) vanishes. Then F_t = 0 and F_n = 4/3 Y* sqrt(R δ) δ (Hertz, no

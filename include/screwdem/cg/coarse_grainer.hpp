@@ -36,15 +36,15 @@ namespace screwdem::cg {
 
 /// One contact of the current step, as the sim hands it to the coarse-grainer.
 struct ContactSample {
-    std::uint32_t i = 0;   ///< slot of the first particle
-    std::int64_t j = -1;   ///< slot of the second particle, -1 for a wall
-    Vec3 contact_point;    ///< contact point [m] (used for walls; pairs use the centres)
-    Vec3 force_on_i;       ///< total contact force on i from j or the wall [N]
+    std::uint32_t i = 0;  ///< slot of the first particle
+    std::int64_t j = -1;  ///< slot of the second particle, -1 for a wall
+    Vec3 contact_point;   ///< contact point [m] (used for walls; pairs use the centres)
+    Vec3 force_on_i;      ///< total contact force on i from j or the wall [N]
 };
 
 /// Optional, more expensive fields.
 struct FieldOptions {
-    bool fabric = false;   ///< also compute coordination number and fabric tensor
+    bool fabric = false;  ///< also compute coordination number and fabric tensor
 };
 
 /// Accumulates time-averaged coarse-grained fields on a fixed grid.
@@ -93,27 +93,27 @@ private:
     bool point_weights(const LocalPoint& lp);
     void line_weights(int a, double q, double beta, double s0, double s1, WeightList& out) const;
     bool exact_line(const Vec3& x, const Vec3& b, double& s0, double& s1) const;
-    void deposit(const std::array<WeightList, 3>& w, const double* values, std::size_t n,
-                 std::vector<double>& acc, std::size_t stride) const;
+    void deposit(const std::array<WeightList, 3>& w, const double* values, std::size_t n, std::vector<double>& acc,
+                 std::size_t stride) const;
     void add_particles(const particles::ParticleStore& particles);
     void add_contact(const Vec3& x, const Vec3& b, const Vec3& f);
-    void count_contacts(const particles::ParticleStore& particles,
-                        std::span<const ContactSample> contacts, const domain::Box& box);
+    void count_contacts(const particles::ParticleStore& particles, std::span<const ContactSample> contacts,
+                        const domain::Box& box);
 
     Grid grid_;
     Kernel1D kernel_;
     FieldOptions options_;
-    std::size_t stride_;                 // accumulated values per cell for particle fields
-    std::vector<double> particle_acc_;   // Σ_samples Σ_i value_i · (cell weight)
-    std::vector<double> contact_acc_;    // Σ_samples Σ_c (-f ⊗ b, local frame) · (cell weight)
+    std::size_t stride_;                // accumulated values per cell for particle fields
+    std::vector<double> particle_acc_;  // Σ_samples Σ_i value_i · (cell weight)
+    std::vector<double> contact_acc_;   // Σ_samples Σ_c (-f ⊗ b, local frame) · (cell weight)
     std::uint64_t samples_ = 0;
-    std::array<double, 3> period_{};     // period of each grid coordinate, 0 if not periodic
-    int resolved_axis_ = -1;             // the single smoothed Cartesian axis, else -1
+    std::array<double, 3> period_{};  // period of each grid coordinate, 0 if not periodic
+    int resolved_axis_ = -1;          // the single smoothed Cartesian axis, else -1
     std::array<WeightList, 3> scratch_;
-    std::vector<double> line_weight_;    // per cell Σ_nodes weight of one contact (Cartesian)
-    std::vector<std::uint32_t> touched_; // cells with a non-zero line_weight_
-    std::vector<double> contact_count_;  // per particle, for coordination number and fabric
-    std::vector<double> contact_fabric_; // per particle Σ n⊗n (6 symmetric components)
+    std::vector<double> line_weight_;     // per cell Σ_nodes weight of one contact (Cartesian)
+    std::vector<std::uint32_t> touched_;  // cells with a non-zero line_weight_
+    std::vector<double> contact_count_;   // per particle, for coordination number and fabric
+    std::vector<double> contact_fabric_;  // per particle Σ n⊗n (6 symmetric components)
 };
 
 }  // namespace screwdem::cg

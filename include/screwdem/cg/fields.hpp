@@ -18,29 +18,29 @@ namespace screwdem::cg {
 /// One field on the grid: `components` values per cell, cell-major (values[cell * components + c]),
 /// cells in C order (axis 0 slowest). Tensors are row-major 3×3 in the local frame of the grid.
 struct Field {
-    std::string name;        ///< e.g. "density"
-    std::string unit;        ///< SI unit, e.g. "kg/m^3"
-    std::size_t components;  ///< 1 (scalar), 3 (vector) or 9 (tensor)
+    std::string name;            ///< e.g. "density"
+    std::string unit;            ///< SI unit, e.g. "kg/m^3"
+    std::size_t components;      ///< 1 (scalar), 3 (vector) or 9 (tensor)
     std::vector<double> values;  ///< size() = cells × components
 };
 
 /// The averaged fields of a CoarseGrainer and what is needed to interpret them.
 struct Fields {
     CoordinateSystem system = CoordinateSystem::cartesian;  ///< grid coordinates
-    std::array<std::string, 3> axis_names;        ///< e.g. {"r", "zeta", "phi"}
-    std::array<std::string, 3> axis_units;        ///< "m" or "rad"
-    std::array<std::size_t, 3> shape{};          ///< cells per axis
-    std::array<bool, 3> averaged{};               ///< axes averaged out (one cell)
-    std::array<std::vector<double>, 3> centres;   ///< cell centres per axis
-    std::array<std::vector<double>, 3> edges;     ///< cell edges per axis (cells + 1)
-    std::vector<double> cell_volume;              ///< [m³] per cell
-    std::vector<double> nodes;                    ///< Cartesian node positions [m], (n0+1)(n1+1)(n2+1)×3
-    std::vector<Field> fields;                    ///< the fields, see CoarseGrainer::fields()
-    KernelType kernel = KernelType::gaussian;     ///< kernel shape
-    double width = 0.0;                           ///< kernel width w [m]
-    double cutoff = 0.0;                          ///< kernel support half-width [m]
-    std::uint64_t samples = 0;                    ///< number of samples averaged
-    double pitch = 0.0;                           ///< helix pitch [m] (helical grids)
+    std::array<std::string, 3> axis_names;                  ///< e.g. {"r", "zeta", "phi"}
+    std::array<std::string, 3> axis_units;                  ///< "m" or "rad"
+    std::array<std::size_t, 3> shape{};                     ///< cells per axis
+    std::array<bool, 3> averaged{};                         ///< axes averaged out (one cell)
+    std::array<std::vector<double>, 3> centres;             ///< cell centres per axis
+    std::array<std::vector<double>, 3> edges;               ///< cell edges per axis (cells + 1)
+    std::vector<double> cell_volume;                        ///< [m³] per cell
+    std::vector<double> nodes;                              ///< Cartesian node positions [m], (n0+1)(n1+1)(n2+1)×3
+    std::vector<Field> fields;                              ///< the fields, see CoarseGrainer::fields()
+    KernelType kernel = KernelType::gaussian;               ///< kernel shape
+    double width = 0.0;                                     ///< kernel width w [m]
+    double cutoff = 0.0;                                    ///< kernel support half-width [m]
+    std::uint64_t samples = 0;                              ///< number of samples averaged
+    double pitch = 0.0;                                     ///< helix pitch [m] (helical grids)
 
     /// Number of cells.
     std::size_t size() const { return shape[0] * shape[1] * shape[2]; }

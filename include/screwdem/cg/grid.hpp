@@ -36,31 +36,31 @@ enum class CoordinateSystem { cartesian, cylindrical, helical };
 
 /// One grid axis: the range [lo, hi] of its coordinate (m, or rad for angles) and its cells.
 struct GridAxis {
-    double lo = 0.0;          ///< lower bound of the coordinate [m or rad]
-    double hi = 1.0;          ///< upper bound [m or rad]
-    std::size_t cells = 1;    ///< number of cells (1 when averaged)
-    bool averaged = false;    ///< true: no smoothing, the field is the average over [lo, hi)
+    double lo = 0.0;        ///< lower bound of the coordinate [m or rad]
+    double hi = 1.0;        ///< upper bound [m or rad]
+    std::size_t cells = 1;  ///< number of cells (1 when averaged)
+    bool averaged = false;  ///< true: no smoothing, the field is the average over [lo, hi)
 };
 
 /// Everything that defines a grid; plain data, validated by Grid.
 struct GridSpec {
     CoordinateSystem system = CoordinateSystem::cartesian;  ///< coordinate system
-    std::array<GridAxis, 3> axes{};   ///< (x, y, z) | (r, θ, z) | (r, ζ, φ)
-    Vec3 origin{0, 0, 0};             ///< a point on the symmetry axis [m] (curvilinear only)
-    Vec3 axis{0, 0, 1};               ///< direction of the symmetry axis (normalised by Grid)
-    Vec3 reference{1, 0, 0};          ///< direction of θ = 0 (its part normal to `axis` is used)
-    double pitch = 0.0;               ///< helix pitch p [m], axial advance per turn (helical only)
-    double phase = 0.0;               ///< angle of the reference helix at ζ = 0 [rad] (helical)
+    std::array<GridAxis, 3> axes{};                         ///< (x, y, z) | (r, θ, z) | (r, ζ, φ)
+    Vec3 origin{0, 0, 0};                                   ///< a point on the symmetry axis [m] (curvilinear only)
+    Vec3 axis{0, 0, 1};                                     ///< direction of the symmetry axis (normalised by Grid)
+    Vec3 reference{1, 0, 0};                                ///< direction of θ = 0 (its part normal to `axis` is used)
+    double pitch = 0.0;  ///< helix pitch p [m], axial advance per turn (helical only)
+    double phase = 0.0;  ///< angle of the reference helix at ζ = 0 [rad] (helical)
 
     /// Cartesian grid on the box [lo, hi] with the given cells per axis; averaged axes get 1 cell.
     static GridSpec cartesian(const Vec3& lo, const Vec3& hi, std::array<std::size_t, 3> cells,
                               std::array<bool, 3> averaged = {false, false, false});
     /// Cylindrical grid (r, θ, z) about the line origin + t·axis.
-    static GridSpec cylindrical(const Vec3& origin, const Vec3& axis, const Vec3& reference,
-                                GridAxis r, GridAxis theta, GridAxis z);
+    static GridSpec cylindrical(const Vec3& origin, const Vec3& axis, const Vec3& reference, GridAxis r, GridAxis theta,
+                                GridAxis z);
     /// Helical grid (r, ζ, φ) about the line origin + t·axis with pitch p [m].
-    static GridSpec helical(const Vec3& origin, const Vec3& axis, const Vec3& reference,
-                            double pitch, GridAxis r, GridAxis zeta, GridAxis phi);
+    static GridSpec helical(const Vec3& origin, const Vec3& axis, const Vec3& reference, double pitch, GridAxis r,
+                            GridAxis zeta, GridAxis phi);
 };
 
 /// Printable coordinate-system name ("cartesian", "cylindrical", "helical").
@@ -69,8 +69,8 @@ const char* coordinate_system_name(CoordinateSystem system);
 /// A point expressed in grid coordinates, with the local orthonormal frame (rows of the rotation
 /// from Cartesian to local components).
 struct LocalPoint {
-    std::array<double, 3> q{};     ///< coordinates [m or rad]
-    std::array<Vec3, 3> frame{};   ///< unit vectors of the local components
+    std::array<double, 3> q{};    ///< coordinates [m or rad]
+    std::array<Vec3, 3> frame{};  ///< unit vectors of the local components
 };
 
 /// A validated grid: coordinate map, cell edges and cell volumes.

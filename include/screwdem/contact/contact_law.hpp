@@ -36,8 +36,8 @@ struct ContactLaw {
 
     /// "hertz + incremental + none + none" etc.
     static std::string describe() {
-        return std::string(Normal::name) + " + " + Tangential::name + " + rolling " + Rolling::name +
-               " + cohesion " + Cohesion::name;
+        return std::string(Normal::name) + " + " + Tangential::name + " + rolling " + Rolling::name + " + cohesion " +
+               Cohesion::name;
     }
 
     /// Evaluates one contact with δ > 0. `tangential_history` / `rolling_history` point at this
@@ -47,8 +47,8 @@ struct ContactLaw {
                                   Vec3* tangential_history, Vec3* rolling_history) {
         const Vec3& n = s.normal;
         const double v_n = dot(s.relative_velocity, n);
-        const NormalOutput no =
-            Normal::evaluate(c, s.overlap, s.effective_radius, s.effective_mass, v_n, p.clamp_normal_force);
+        const NormalOutput no = Normal::evaluate(c, s.overlap, s.effective_radius, s.effective_mass, v_n,
+                                                 p.clamp_normal_force);
         double f_n = no.force;
         if constexpr (Cohesion::enabled) f_n += Cohesion::force(c, s, no);
         ContactResult r;
@@ -67,8 +67,8 @@ struct ContactLaw {
             const Vec3& v = s.relative_velocity;
             const Vec3 v_t{v.x - n.x * v_n + (n.y * a.z - n.z * a.y), v.y - n.y * v_n + (n.z * a.x - n.x * a.z),
                            v.z - n.z * v_n + (n.x * a.y - n.y * a.x)};
-            const Vec3 f_t = Tangential::template force<Normal, WantEnergy>(
-                c, no, s.effective_mass, std::fabs(f_n), n, v_t, p, *tangential_history, r.energy);
+            const Vec3 f_t = Tangential::template force<Normal, WantEnergy>(c, no, s.effective_mass, std::fabs(f_n), n,
+                                                                            v_t, p, *tangential_history, r.energy);
             r.force = Vec3{n.x * f_n + f_t.x, n.y * f_n + f_t.y, n.z * f_n + f_t.z};  // = n f_n + f_t
             const Vec3 nxf = cross(n, f_t);
             r.torque_i = nxf * (-c_i);

@@ -14,13 +14,13 @@ namespace screwdem::contact {
 /// wall). For a wall: radius_j = 0, omega_j = 0, effective_radius = R_i, effective_mass = m_i, and
 /// relative_velocity = v_i - v_wall(contact point).
 struct ContactState {
-    Vec3 normal;              ///< unit normal, from j (or the wall) towards i
-    double overlap = 0.0;     ///< δ > 0 [m]
-    double distance = 0.0;    ///< centre distance |x_i - x_j| (wall: distance centre to surface) [m]
-    Vec3 relative_velocity;   ///< v_i - v_j of the centres [m/s]
-    Vec3 omega_i, omega_j;    ///< angular velocities [rad/s]
-    double radius_i = 0.0;    ///< R_i [m]
-    double radius_j = 0.0;    ///< R_j [m]; 0 marks a wall
+    Vec3 normal;                    ///< unit normal, from j (or the wall) towards i
+    double overlap = 0.0;           ///< δ > 0 [m]
+    double distance = 0.0;          ///< centre distance |x_i - x_j| (wall: distance centre to surface) [m]
+    Vec3 relative_velocity;         ///< v_i - v_j of the centres [m/s]
+    Vec3 omega_i, omega_j;          ///< angular velocities [rad/s]
+    double radius_i = 0.0;          ///< R_i [m]
+    double radius_j = 0.0;          ///< R_j [m]; 0 marks a wall
     double effective_radius = 0.0;  ///< R* [m]
     double effective_mass = 0.0;    ///< m* [kg]
     double rolling_inertia = 0.0;   ///< I_r (Ai et al. 2011, eq. 32) [kg m^2]; read only by EPSD rolling
@@ -37,11 +37,11 @@ struct LawParams {
 
 /// Result of one contact evaluation.
 struct ContactResult {
-    Vec3 force;              ///< force on i [N] (on j: -force)
-    Vec3 torque_i;           ///< torque on i about its centre [N m]
-    Vec3 torque_j;           ///< torque on j about its centre [N m] (ignored for walls)
+    Vec3 force;                 ///< force on i [N] (on j: -force)
+    Vec3 torque_i;              ///< torque on i about its centre [N m]
+    Vec3 torque_j;              ///< torque on j about its centre [N m] (ignored for walls)
     double normal_force = 0.0;  ///< signed normal force F_n (positive = repulsive) [N]
-    double energy = 0.0;     ///< elastic energy stored in the contact [J] (only when requested)
+    double energy = 0.0;        ///< elastic energy stored in the contact [J] (only when requested)
 };
 
 /// Fills the geometry of the ContactState of touching particles i, j with separation d = x_i − x_j

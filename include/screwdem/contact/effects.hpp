@@ -33,8 +33,7 @@ namespace detail {
 
 template <class N, class T, class R, class F>
 void dispatch_cohesion(const LawChoice& spec, const Effects& e, F&& f) {
-    if (!e.cohesion || spec.cohesion == CohesionModel::none)
-        return f(ContactLaw<N, T, R, NoCohesion>{});
+    if (!e.cohesion || spec.cohesion == CohesionModel::none) return f(ContactLaw<N, T, R, NoCohesion>{});
     if (spec.cohesion == CohesionModel::simplified_jkr) return f(ContactLaw<N, T, R, SimplifiedJKR>{});
     if constexpr (std::is_same_v<N, HertzTsuji>) {
         return f(ContactLaw<N, T, R, JKR>{});
@@ -46,10 +45,8 @@ void dispatch_cohesion(const LawChoice& spec, const Effects& e, F&& f) {
 
 template <class N, class T, class F>
 void dispatch_rolling(const LawChoice& spec, const Effects& e, F&& f) {
-    if (!e.rolling || spec.rolling == RollingModel::none)
-        return dispatch_cohesion<N, T, NoRolling>(spec, e, f);
-    if (spec.rolling == RollingModel::constant_torque)
-        return dispatch_cohesion<N, T, ConstantTorque>(spec, e, f);
+    if (!e.rolling || spec.rolling == RollingModel::none) return dispatch_cohesion<N, T, NoRolling>(spec, e, f);
+    if (spec.rolling == RollingModel::constant_torque) return dispatch_cohesion<N, T, ConstantTorque>(spec, e, f);
     return dispatch_cohesion<N, T, ElasticPlasticSpringDashpot>(spec, e, f);
 }
 

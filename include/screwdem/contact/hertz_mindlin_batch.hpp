@@ -37,7 +37,7 @@ struct HertzMindlinBatch {
     alignas(64) double fx[capacity], fy[capacity], fz[capacity];
     alignas(64) double tix[capacity], tiy[capacity], tiz[capacity], tjx[capacity], tjy[capacity], tjz[capacity];
     alignas(64) double overlap[capacity], overlap_ratio[capacity];
-    alignas(64) double contact_root[capacity];  ///< sqrt(R* δ) [m], for the elastic energy of sampling steps
+    alignas(64) double contact_root[capacity];            ///< sqrt(R* δ) [m], for the elastic energy of sampling steps
     std::uint32_t i[capacity], j[capacity], k[capacity];  ///< slots and list position of each pair
 };
 

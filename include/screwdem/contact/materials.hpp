@@ -23,16 +23,16 @@ struct Material {
 /// Coefficients of one material pair, as given (the table derives Y*, G*, β and the damping
 /// constants from them and the two materials).
 struct Interaction {
-    std::string a, b;                     ///< material names (order irrelevant)
-    double restitution = 0.5;             ///< normal coefficient of restitution e in (0, 1] [-]
-    double friction = 0.5;                ///< Coulomb sliding friction μ [-]
-    double rolling_friction = 0.0;        ///< rolling friction μ_r [-]
-    double rolling_damping = 0.3;         ///< EPSD viscous damping ratio η_r [-]
-    double cohesion_energy_density = 0.0; ///< SJKR k_c [J/m^3]
-    double surface_energy = 0.0;          ///< JKR γ [J/m^2]
-    double normal_stiffness = 0.0;        ///< linear law k_n [N/m]
+    std::string a, b;                               ///< material names (order irrelevant)
+    double restitution = 0.5;                       ///< normal coefficient of restitution e in (0, 1] [-]
+    double friction = 0.5;                          ///< Coulomb sliding friction μ [-]
+    double rolling_friction = 0.0;                  ///< rolling friction μ_r [-]
+    double rolling_damping = 0.3;                   ///< EPSD viscous damping ratio η_r [-]
+    double cohesion_energy_density = 0.0;           ///< SJKR k_c [J/m^3]
+    double surface_energy = 0.0;                    ///< JKR γ [J/m^2]
+    double normal_stiffness = 0.0;                  ///< linear law k_n [N/m]
     double tangential_stiffness_ratio = 2.0 / 7.0;  ///< linear law k_t / k_n [-]
-    SourceLocation where;                 ///< where it was defined (for error messages)
+    SourceLocation where;                           ///< where it was defined (for error messages)
 };
 
 /// Normal-force slot of the composed law.
@@ -47,11 +47,11 @@ enum class CohesionModel { none, simplified_jkr, jkr };
 /// The slots a case chose for the composed law; dispatch_contact_law compiles them into one
 /// ContactLaw type (the run-time options are LawParams).
 struct LawChoice {
-    NormalModel normal = NormalModel::hertz;                          ///< normal slot
+    NormalModel normal = NormalModel::hertz;                             ///< normal slot
     TangentialSpring tangential_spring = TangentialSpring::incremental;  ///< ξ update
-    RollingModel rolling = RollingModel::none;                        ///< rolling slot
-    CohesionModel cohesion = CohesionModel::none;                     ///< cohesion slot
-    SourceLocation where;  ///< the [contact] block (for error messages)
+    RollingModel rolling = RollingModel::none;                           ///< rolling slot
+    CohesionModel cohesion = CohesionModel::none;                        ///< cohesion slot
+    SourceLocation where;                                                ///< the [contact] block (for error messages)
 };
 
 }  // namespace screwdem::contact

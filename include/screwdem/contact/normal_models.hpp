@@ -23,9 +23,9 @@ namespace screwdem::contact {
 
 /// What a normal slot hands to the other slots.
 struct NormalOutput {
-    double force = 0.0;      ///< F_n (signed; clamped when asked) [N]
-    double stiffness = 0.0;  ///< k_n at the current δ [N/m] (used by EPSD rolling)
-    double root = 0.0;       ///< sqrt(R* δ) [m] (Hertz; 0 for linear)
+    double force = 0.0;         ///< F_n (signed; clamped when asked) [N]
+    double stiffness = 0.0;     ///< k_n at the current δ [N/m] (used by EPSD rolling)
+    double root = 0.0;          ///< sqrt(R* δ) [m] (Hertz; 0 for linear)
     double damping_root = 0.0;  ///< Hertz: sqrt(m* sqrt(R* δ)); linear: sqrt(m* k_n) (shared by γ_n and γ_t)
 };
 
@@ -48,8 +48,8 @@ struct HertzTsuji {
     static constexpr const char* name = "hertz";
 
     /// Normal force at overlap δ [m] and normal relative velocity v_n = (v_i - v_j)·n [m/s].
-    static NormalOutput evaluate(const PairCoefficients& c, double delta, double r_eff, double m_eff,
-                                 double v_n, bool clamp) {
+    static NormalOutput evaluate(const PairCoefficients& c, double delta, double r_eff, double m_eff, double v_n,
+                                 bool clamp) {
         NormalOutput o;
         o.root = std::sqrt(r_eff * delta);
         o.stiffness = (4.0 / 3.0) * c.youngs_eff * o.root;
@@ -76,8 +76,8 @@ struct HertzTsuji {
 struct LinearSpringDashpot {
     static constexpr const char* name = "linear";
 
-    static NormalOutput evaluate(const PairCoefficients& c, double delta, double /*r_eff*/, double m_eff,
-                                 double v_n, bool clamp) {
+    static NormalOutput evaluate(const PairCoefficients& c, double delta, double /*r_eff*/, double m_eff, double v_n,
+                                 bool clamp) {
         NormalOutput o;
         o.stiffness = c.normal_stiffness;
         o.damping_root = std::sqrt(m_eff * c.normal_stiffness);

@@ -28,12 +28,12 @@ namespace screwdem::contact {
 
 /// The data one pair-force evaluation reads and writes.
 struct PairSystem {
-    particles::ParticleStore& store;        ///< particles (forces and torques are written)
-    const neighbour::NeighbourList& list;   ///< half neighbour list
-    PairHistory& history;                   ///< per-pair history, prepared for this list and law
-    const InteractionTable& table;          ///< coefficients per material pair
-    const domain::Box& box;                 ///< domain (periodic axes)
-    const LawParams& params;                ///< run options of the law
+    particles::ParticleStore& store;       ///< particles (forces and torques are written)
+    const neighbour::NeighbourList& list;  ///< half neighbour list
+    PairHistory& history;                  ///< per-pair history, prepared for this list and law
+    const InteractionTable& table;         ///< coefficients per material pair
+    const domain::Box& box;                ///< domain (periodic axes)
+    const LawParams& params;               ///< run options of the law
 };
 
 /// The law the batch kernel implements (hertz_mindlin_batch.hpp).
@@ -88,9 +88,10 @@ template <class Law, class Energy>
                                                              std::uint32_t mi, RangeTally& t, ContactStats& st) {
     double inv_min_radius;
     const ContactState cs = pair_contact_state<Law>(sys.store, i, j, d, dist2, vi, inv_min_radius);
-    const ContactResult r = Law::template evaluate<Energy::value>(
-        cs, sys.table.pair(mi, sys.store.material[j]), sys.params, Law::needs_tangential_history ? ht + k : nullptr,
-        Law::needs_rolling_history ? hr + k : nullptr);
+    const ContactResult r = Law::template evaluate<Energy::value>(cs, sys.table.pair(mi, sys.store.material[j]),
+                                                                  sys.params,
+                                                                  Law::needs_tangential_history ? ht + k : nullptr,
+                                                                  Law::needs_rolling_history ? hr + k : nullptr);
     ++t.contacts;
     t.max_overlap = std::max(t.max_overlap, cs.overlap);
     t.max_ratio = std::max(t.max_ratio, cs.overlap * inv_min_radius);
@@ -127,16 +128,16 @@ struct ComposedPairEvaluator {
         mi = mat[i];
         fi = ti = Vec3{};
     }
-    [[gnu::always_inline]] void candidate(std::uint32_t i, std::uint32_t j, std::uint32_t k, const Vec3& d, double dist2,
-                                          double rj) {
+    [[gnu::always_inline]] void candidate(std::uint32_t i, std::uint32_t j, std::uint32_t k, const Vec3& d,
+                                          double dist2, double rj) {
         const double rsum = ri + rj;
         if (dist2 >= rsum * rsum) {  // apart: the contact (if any) ended
             if constexpr (Law::needs_tangential_history) ht[k] = Vec3{};
             if constexpr (Law::needs_rolling_history) hr[k] = Vec3{};
             return;
         }
-        const ContactResult r =
-            detail::composed_contact<Law, Energy>(sys, ht, hr, i, j, k, d, dist2, xi, vi, ri, mi, tally, st);
+        const ContactResult r = detail::composed_contact<Law, Energy>(sys, ht, hr, i, j, k, d, dist2, xi, vi, ri, mi,
+                                                                      tally, st);
         fi += r.force;
         if constexpr (Law::exerts_torque) {
             ti += r.torque_i;
@@ -220,8 +221,8 @@ struct BatchTally {
 /// passed by value, stays in registers there.
 template <class Energy, class Writes>
 [[gnu::noinline]] BatchTally flush_batch(HertzMindlinBatch& b, int nb, const HertzMindlinConstants& hc,
-                                         ForceTarget& out, Vec3* ht, const Vec3* v, const Vec3* w,
-                                         const double* inv_m, const Vec3* x, std::vector<RecordedContact>* record) {
+                                         ForceTarget& out, Vec3* ht, const Vec3* v, const Vec3* w, const double* inv_m,
+                                         const Vec3* x, std::vector<RecordedContact>* record) {
     BatchTally t;
     gather_batch_velocities(b, nb, v, w, inv_m);
     evaluate_hertz_mindlin_batch(b, nb, hc);
@@ -278,8 +279,8 @@ struct HertzMindlinBatchEvaluator {
         ri = r;
         mi = mat[i];
     }
-    [[gnu::always_inline]] void candidate(std::uint32_t i, std::uint32_t j, std::uint32_t k, const Vec3& d, double dist2,
-                                          double rj) {
+    [[gnu::always_inline]] void candidate(std::uint32_t i, std::uint32_t j, std::uint32_t k, const Vec3& d,
+                                          double dist2, double rj) {
         const double rsum = ri + rj;
         const bool touching = dist2 < rsum * rsum;
         if constexpr (!Materials::value) {

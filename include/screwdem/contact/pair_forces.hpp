@@ -22,8 +22,7 @@ namespace detail {
 
 /// Runs evaluator `ev` over the candidates of slots [b, e) with the image tag of the box.
 template <class Image, class Evaluator>
-[[gnu::always_inline]] inline void run_evaluator(const PairSystem& sys, std::uint32_t b, std::uint32_t e,
-                                                 Evaluator& ev) {
+[[gnu::always_inline]] inline void run_evaluator(const PairSystem& sys, std::uint32_t b, std::uint32_t e, Evaluator& ev) {
     for_each_candidate<Image>(sys.store, sys.list, PeriodicShift(sys.box), b, e, ev);
 }
 
@@ -84,8 +83,8 @@ ContactStats compute_pair_forces(const PairSystem& sys, ForceScratch& scratch, c
                     if (batched) {
                         with_tag<HaloWrites, OwnedWrites>(out.halo_force != nullptr, [&](auto writes) {
                             with_tag<OneMaterial, MixedMaterials>(one_material, [&](auto materials) {
-                                detail::batched_range<Energy, Image, decltype(writes), decltype(materials)>(
-                                    sys, b, e, out, st);
+                                detail::batched_range<Energy, Image, decltype(writes), decltype(materials)>(sys, b, e,
+                                                                                                            out, st);
                             });
                         });
                         return;

@@ -17,11 +17,11 @@ namespace screwdem::contact {
 /// One contact as applied in a force evaluation, recorded on sampling steps for coarse-graining
 /// (contact stress needs each contact's force and branch).
 struct RecordedContact {
-    std::uint32_t i = 0;     ///< slot of the particle
-    std::int64_t j = -1;     ///< slot of the partner, -1 for a wall
-    Vec3 point;              ///< contact point [m] (for walls: on the wall surface)
-    Vec3 force_on_i;         ///< force on particle i [N]
-    double overlap = 0.0;    ///< overlap δ [m]
+    std::uint32_t i = 0;   ///< slot of the particle
+    std::int64_t j = -1;   ///< slot of the partner, -1 for a wall
+    Vec3 point;            ///< contact point [m] (for walls: on the wall surface)
+    Vec3 force_on_i;       ///< force on particle i [N]
+    double overlap = 0.0;  ///< overlap δ [m]
     /// Which wall (j = -1): box face 2·axis + side (0..5; side 0 is the face at domain.lo), or
     /// box_face_count + mesh index; -1 for a particle pair.
     std::int32_t wall = -1;

@@ -60,12 +60,12 @@ struct ForceScratch {
 /// Where a range's forces go: its own slots (below own_end) straight into the store, partners at
 /// or above own_end into the halo buffers (ForceScratch). One thread: own_end = n, no halo.
 struct ForceTarget {
-    Vec3* force = nullptr;        ///< the store's forces
-    Vec3* torque = nullptr;       ///< the store's torques (null when the law has none)
-    Vec3* halo_force = nullptr;   ///< halo of this range (null with one range)
+    Vec3* force = nullptr;       ///< the store's forces
+    Vec3* torque = nullptr;      ///< the store's torques (null when the law has none)
+    Vec3* halo_force = nullptr;  ///< halo of this range (null with one range)
     Vec3* halo_torque = nullptr;
-    std::uint32_t own_end = 0;    ///< first slot not owned by this range
-    std::uint32_t halo_end = 0;   ///< 1 + largest slot written to the halo
+    std::uint32_t own_end = 0;   ///< first slot not owned by this range
+    std::uint32_t halo_end = 0;  ///< 1 + largest slot written to the halo
 
     /// Subtracts f from partner j's force and adds t to its torque (Newton's third law). The halo
     /// branch is rare (a range's last cell layers) and never taken with one range.
@@ -161,19 +161,21 @@ inline std::vector<std::uint32_t> split_ranges(const neighbour::NeighbourList& l
     bounds[0] = 0;
     const std::uint32_t* work_end = row_work.slots + row_work.count;
     auto work_before = [&](std::uint32_t i) {  // monotone in i
-        const double extra = row_work.count == 0 ? 0.0
-                                                 : static_cast<double>(std::lower_bound(row_work.slots, work_end, i) -
-                                                                       row_work.slots);
+        const double extra = row_work.count == 0
+                                 ? 0.0
+                                 : static_cast<double>(std::lower_bound(row_work.slots, work_end, i) - row_work.slots);
         return static_cast<double>(list.offset[i]) + row_work.weight * extra;
     };
     const double work = work_before(n);
     for (int c = 1; c < ranges; ++c) {
         const double target = std::floor(work * c / ranges);  // integer for pairs alone
-        std::uint32_t lo = bounds[c - 1], hi = n;  // first slot with work_before >= target
+        std::uint32_t lo = bounds[c - 1], hi = n;             // first slot with work_before >= target
         while (lo < hi) {
             const std::uint32_t mid = lo + (hi - lo) / 2;
-            if (work_before(mid) < target) lo = mid + 1;
-            else hi = mid;
+            if (work_before(mid) < target)
+                lo = mid + 1;
+            else
+                hi = mid;
         }
         bounds[c] = lo;
     }
@@ -182,8 +184,7 @@ inline std::vector<std::uint32_t> split_ranges(const neighbour::NeighbourList& l
 
 /// Range c adds the halos that the ranges below it wrote into its slots, in range order
 /// (deterministic), and leaves the buffers zero.
-inline void add_halos(ForceScratch& scratch, const std::vector<std::uint32_t>& bounds, int c, Vec3* force,
-                      Vec3* torque) {
+inline void add_halos(ForceScratch& scratch, const std::vector<std::uint32_t>& bounds, int c, Vec3* force, Vec3* torque) {
     for (int h = 0; h < c; ++h) {
         const std::uint32_t b = std::max(bounds[c], bounds[h + 1]);
         const std::uint32_t e = std::min(bounds[c + 1], scratch.halo_end[h]);
@@ -206,9 +207,8 @@ inline void add_halos(ForceScratch& scratch, const std::vector<std::uint32_t>& b
 /// ranges below). Ranges are numbered 0 .. omp_get_max_threads() − 1 (one range, 0, on the serial
 /// path). Statistics and records are merged in range order.
 template <bool WithTorque, class RunRange, class RowsDone>
-ContactStats traverse_ranges(particles::ParticleStore& store, const neighbour::NeighbourList& list,
-                             ForceScratch& scratch, const PairRequest& request, RunRange&& run_range,
-                             RowsDone&& rows_done) {
+ContactStats traverse_ranges(particles::ParticleStore& store, const neighbour::NeighbourList& list, ForceScratch& scratch,
+                             const PairRequest& request, RunRange&& run_range, RowsDone&& rows_done) {
     const std::uint32_t n = static_cast<std::uint32_t>(store.size());
     ContactStats total;
     if (n == 0) {
@@ -248,8 +248,12 @@ ContactStats traverse_ranges(particles::ParticleStore& store, const neighbour::N
         for (int c = me; c < ranges; c += nt) {
             zero(bounds[c], bounds[c + 1]);
             const bool last = c + 1 == ranges;
-            ForceTarget out{force, torque, last ? nullptr : scratch.force[c].data(),
-                            last || !torque ? nullptr : scratch.torque[c].data(), bounds[c + 1], 0};
+            ForceTarget out{force,
+                            torque,
+                            last ? nullptr : scratch.force[c].data(),
+                            last || !torque ? nullptr : scratch.torque[c].data(),
+                            bounds[c + 1],
+                            0};
             run_range(bounds[c], bounds[c + 1], out, scratch.stats[c]);
             scratch.halo_end[c] = out.halo_end;
         }

@@ -40,8 +40,8 @@ struct ConstantTorque {
     static constexpr bool needs_inertia = false;
 
     /// Rolling torque on i [N m].
-    static Vec3 torque(const PairCoefficients& c, const ContactState& s, const NormalOutput& /*no*/,
-                       double fn_abs, const LawParams& /*p*/, Vec3* /*history*/) {
+    static Vec3 torque(const PairCoefficients& c, const ContactState& s, const NormalOutput& /*no*/, double fn_abs,
+                       const LawParams& /*p*/, Vec3* /*history*/) {
         const Vec3& n = s.normal;
         Vec3 w = s.omega_i - s.omega_j;
         w -= dot(w, n) * n;
@@ -58,8 +58,8 @@ struct ElasticPlasticSpringDashpot {
     static constexpr bool exerts_torque = true;
     static constexpr bool needs_inertia = true;
 
-    static Vec3 torque(const PairCoefficients& c, const ContactState& s, const NormalOutput& no,
-                       double fn_abs, const LawParams& p, Vec3* history) {
+    static Vec3 torque(const PairCoefficients& c, const ContactState& s, const NormalOutput& no, double fn_abs,
+                       const LawParams& p, Vec3* history) {
         const Vec3& n = s.normal;
         Vec3 w = s.omega_i - s.omega_j;
         w -= dot(w, n) * n;

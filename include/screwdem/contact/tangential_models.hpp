@@ -61,8 +61,9 @@ struct MindlinHistory {
 
     /// Tangential force on i [N] from the updated history ξ [m]; adds ½ k_t |ξ|² to *energy.
     template <class Normal, bool WantEnergy>
-    [[gnu::always_inline]] static Vec3 force(const PairCoefficients& c, const NormalOutput& no, double m_eff, double fn_abs,
-                      const Vec3& n, const Vec3& v_t, const LawParams& p, Vec3& xi, double& energy) {
+    [[gnu::always_inline]] static Vec3 force(const PairCoefficients& c, const NormalOutput& no, double m_eff,
+                                             double fn_abs, const Vec3& n, const Vec3& v_t, const LawParams& p,
+                                             Vec3& xi, double& energy) {
         const TangentialCoefficients t = Normal::tangential(c, no, m_eff);
         Vec3 h = xi;  // work on a register copy: one load and one store of the history
         Spring::update(h, n, v_t, p.dt);

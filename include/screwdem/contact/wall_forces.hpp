@@ -51,8 +51,8 @@ inline ContactResult evaluate_wall_contact(const Vec3& normal, double overlap, c
                                            const Vec3& omega_i, const Vec3& wall_velocity, double radius_i,
                                            double mass_i, double inertia_i, const PairCoefficients& c,
                                            const LawParams& p, Vec3* tangential_history, Vec3* rolling_history) {
-    const ContactState cs =
-        wall_contact_state<Law>(normal, overlap, velocity_i, omega_i, wall_velocity, radius_i, mass_i, inertia_i);
+    const ContactState cs = wall_contact_state<Law>(normal, overlap, velocity_i, omega_i, wall_velocity, radius_i,
+                                                    mass_i, inertia_i);
     return Law::template evaluate<WantEnergy>(cs, c, p, tangential_history, rolling_history);
 }
 
@@ -86,11 +86,11 @@ void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces
             }
             Vec3 n;
             n[face.axis] = face.side == 0 ? 1.0 : -1.0;
-            const ContactResult c = evaluate_wall_contact<Law, WantEnergy>(
-                n, overlap, s.velocity[i], s.angular_velocity[i], Vec3{}, r, s.mass[i], s.inertia[i],
-                table.pair(s.material[i], wall_material), p,
-                Law::needs_tangential_history ? &h.tangential[slot] : nullptr,
-                Law::needs_rolling_history ? &h.rolling[slot] : nullptr);
+            const ContactResult c =
+                evaluate_wall_contact<Law, WantEnergy>(n, overlap, s.velocity[i], s.angular_velocity[i], Vec3{}, r,
+                                                       s.mass[i], s.inertia[i], table.pair(s.material[i], wall_material),
+                                                       p, Law::needs_tangential_history ? &h.tangential[slot] : nullptr,
+                                                       Law::needs_rolling_history ? &h.rolling[slot] : nullptr);
             s.force[i] += c.force;
             if constexpr (Law::exerts_torque) s.torque[i] += c.torque_i;
             ++st.contacts;
@@ -112,8 +112,7 @@ void wall_range(particles::ParticleStore& s, const std::array<BoxFace, 6>& faces
 /// Slots of the particles that can touch a plane wall of `box` before the next neighbour rebuild:
 /// those within `reach` [m] of a wall face (reach = the Verlet skin, since no particle moves more
 /// than the skin between rebuilds). The others have zero wall history (see zero_far_wall_history).
-std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box,
-                                           double reach);
+std::vector<std::uint32_t> wall_candidates(const particles::ParticleStore& store, const domain::Box& box, double reach);
 
 /// Zeroes the wall history of every particle not in `candidates` (sorted): a contact that ended
 /// while the particle was still a candidate was zeroed then; this makes it true for all.
@@ -132,8 +131,13 @@ public:
     BoxWallPass(particles::ParticleStore& store, const domain::Box& box, std::uint32_t wall_material,
                 WallHistory& history, const InteractionTable& table, const LawParams& p, bool want_energy,
                 const std::vector<std::uint32_t>* candidates)
-        : store_(store), wall_material_(wall_material), history_(history), table_(table), p_(p),
-          want_energy_(want_energy), slots_(candidates ? candidates->data() : nullptr),
+        : store_(store),
+          wall_material_(wall_material),
+          history_(history),
+          table_(table),
+          p_(p),
+          want_energy_(want_energy),
+          slots_(candidates ? candidates->data() : nullptr),
           entries_(candidates ? static_cast<std::int64_t>(candidates->size()) : static_cast<std::int64_t>(store.size())) {
         for (int a = 0; a < 3; ++a)
             if (box.boundary[a] == domain::Boundary::walls) {
@@ -155,9 +159,11 @@ public:
     void add_entries(std::int64_t b, std::int64_t e, ContactStats& st) const {
         if (empty() || b >= e) return;
         if (want_energy_)
-            detail::wall_range<Law, true>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b, e, st);
+            detail::wall_range<Law, true>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b,
+                                          e, st);
         else
-            detail::wall_range<Law, false>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b, e, st);
+            detail::wall_range<Law, false>(store_, faces_, face_count_, wall_material_, history_, table_, p_, slots_, b,
+                                           e, st);
     }
 
     /// The entries whose slots lie in [b, e).
@@ -185,9 +191,8 @@ private:
 /// thread. The engine adds them inside its pair-force region instead (compute_pair_forces'
 /// rows_done), split by the ranges that own the slots.
 template <class Law>
-ContactStats compute_box_wall_forces(particles::ParticleStore& store, const domain::Box& box,
-                                     std::uint32_t wall_material, WallHistory& history,
-                                     const InteractionTable& table, const LawParams& p,
+ContactStats compute_box_wall_forces(particles::ParticleStore& store, const domain::Box& box, std::uint32_t wall_material,
+                                     WallHistory& history, const InteractionTable& table, const LawParams& p,
                                      bool want_energy = false, std::vector<RecordedContact>* record = nullptr,
                                      const std::vector<std::uint32_t>* candidates = nullptr) {
     const BoxWallPass<Law> pass(store, box, wall_material, history, table, p, want_energy, candidates);

@@ -25,8 +25,7 @@ struct SourceLocation {
 /// An error in user input: message = "<where>: <what> (key '<key>'). <fix>".
 class InputError : public std::runtime_error {
 public:
-    InputError(const SourceLocation& where, const std::string& key, const std::string& what,
-               const std::string& fix = {})
+    InputError(const SourceLocation& where, const std::string& key, const std::string& what, const std::string& fix = {})
         : std::runtime_error(compose(where, key, what, fix)), where_(where), key_(key) {}
 
     const SourceLocation& where() const { return where_; }

@@ -28,32 +28,32 @@ enum class HopperShape { none, conical, wedge };
 /// `inlet` holds these parameters. Lengths in m, angles in rad.
 struct HopperParams {
     HopperShape shape = HopperShape::conical;  ///< conical (circular) or wedge (rectangular)
-    double barrel_radius = 0.025;   ///< R_b of the barrel it sits on [m]
-    double x_center = 0.03;         ///< axial position of the hopper centre [m]
-    double bottom_radius = 0.012;   ///< conical: radius of the bottom opening (< R_b) [m]
-    double bottom_length = 0.04;    ///< wedge: axial (x) length of the bottom opening [m]
-    double bottom_width = 0.03;     ///< wedge: width (y) of the bottom opening (< 2 R_b) [m]
-    double neck_height = 0.004;     ///< vertical neck from the barrel surface up to z = R_b + neck_height [m]
-    double height = 0.05;           ///< height of the sloped part above the neck [m]
+    double barrel_radius = 0.025;              ///< R_b of the barrel it sits on [m]
+    double x_center = 0.03;                    ///< axial position of the hopper centre [m]
+    double bottom_radius = 0.012;              ///< conical: radius of the bottom opening (< R_b) [m]
+    double bottom_length = 0.04;               ///< wedge: axial (x) length of the bottom opening [m]
+    double bottom_width = 0.03;                ///< wedge: width (y) of the bottom opening (< 2 R_b) [m]
+    double neck_height = 0.004;              ///< vertical neck from the barrel surface up to z = R_b + neck_height [m]
+    double height = 0.05;                    ///< height of the sloped part above the neck [m]
     double wall_angle = 0.5235987755982988;  ///< wall inclination from the vertical [rad] (30°)
-    int segments = 48;              ///< conical: segments around; wedge: segments across the arc
-    int height_segments = 8;        ///< segments up the sloped walls
+    int segments = 48;                       ///< conical: segments around; wedge: segments across the arc
+    int height_segments = 8;                 ///< segments up the sloped walls
 };
 
 /// Barrel shape and resolution. Lengths in m, angles in rad.
 struct BarrelParams {
-    double x0 = 0.0;                ///< inlet end of the barrel [m]
-    double radius = 0.025;          ///< inner radius R_b [m]
-    double length = 0.168;          ///< L [m]
-    bool closed_start = true;       ///< end cap at x0 (inlet end)
-    bool closed_end = true;         ///< end cap at x0 + L (outlet end)
-    SlotSide slot = SlotSide::none; ///< exit slot at the outlet end, top or bottom
-    double slot_length = 0.02;      ///< axial length of the slot, ending at x0 + L - slot_offset [m]
-    double slot_offset = 0.0;       ///< axial distance of the slot from the outlet end [m]
+    double x0 = 0.0;                         ///< inlet end of the barrel [m]
+    double radius = 0.025;                   ///< inner radius R_b [m]
+    double length = 0.168;                   ///< L [m]
+    bool closed_start = true;                ///< end cap at x0 (inlet end)
+    bool closed_end = true;                  ///< end cap at x0 + L (outlet end)
+    SlotSide slot = SlotSide::none;          ///< exit slot at the outlet end, top or bottom
+    double slot_length = 0.02;               ///< axial length of the slot, ending at x0 + L - slot_offset [m]
+    double slot_offset = 0.0;                ///< axial distance of the slot from the outlet end [m]
     double slot_angle = 1.5707963267948966;  ///< angular width of the slot [rad] (90°)
-    HopperParams inlet;             ///< inlet opening cut for this hopper (shape none: no inlet)
-    int segments = 64;              ///< segments around
-    double max_axial_cell = 0.005;  ///< largest axial cell [m]
+    HopperParams inlet;                      ///< inlet opening cut for this hopper (shape none: no inlet)
+    int segments = 64;                       ///< segments around
+    double max_axial_cell = 0.005;           ///< largest axial cell [m]
     /// Defaults: the LIGGGHTS reference barrel, closed, without slot or inlet.
     BarrelParams() { inlet.shape = HopperShape::none; }
 };

@@ -33,7 +33,6 @@ ScrewParams screw_parameters(const std::vector<std::pair<std::string, std::strin
 /// The barrel parameters of a [[mesh]] generator block (inlet.barrel_radius = radius, as generated).
 BarrelParams barrel_parameters(const std::vector<std::pair<std::string, std::string>>& sets, const SourceLocation& where);
 
-
 /// One generator parameter of a mesh part, as `screwdem mesh PART --help` lists it.
 struct MeshParameterInfo {
     std::string key;            ///< name used in --set key=value and in a [[mesh]] generator block

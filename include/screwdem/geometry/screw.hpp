@@ -16,21 +16,21 @@ namespace screwdem::geometry {
 
 /// Shape and resolution of a helical screw. Lengths in m, angles in rad.
 struct ScrewParams {
-    double x0 = 0.0;                 ///< axial position of the shaft's first end cap [m]
-    double shaft_radius = 0.008;     ///< R_s [m]
-    double shaft_length = 0.168;     ///< shaft from x0 to x0 + shaft_length [m]
-    double flight_radius = 0.024;    ///< outer flight radius R_f [m]
-    double pitch = 0.05;             ///< pitch p0 at the flight start [m]
-    double pitch_end = 0.0;          ///< pitch p1 at the flight end [m]; 0 means constant pitch p0
-    double flight_thickness = 0.002; ///< flight thickness t measured along the axis [m]
-    double turns = 3.0;              ///< flight length N in turns
-    int starts = 1;                  ///< 1 (single) or 2 (double start, second flight at ψ + π)
-    double flight_start = 0.009;     ///< x of the flight mid-surface at θ = 0, relative to x0 [m]
-    double phase = 0.0;              ///< angle ψ of the flight start about +x, from +y to +z [rad]
-    int segments_per_turn = 64;      ///< flight segments per turn (also sets the rim chords)
-    int radial_segments = 4;         ///< flight segments from R_s to R_f
-    int shaft_segments = 48;         ///< segments around the shaft
-    int shaft_axial_segments = 34;   ///< segments along the shaft
+    double x0 = 0.0;                  ///< axial position of the shaft's first end cap [m]
+    double shaft_radius = 0.008;      ///< R_s [m]
+    double shaft_length = 0.168;      ///< shaft from x0 to x0 + shaft_length [m]
+    double flight_radius = 0.024;     ///< outer flight radius R_f [m]
+    double pitch = 0.05;              ///< pitch p0 at the flight start [m]
+    double pitch_end = 0.0;           ///< pitch p1 at the flight end [m]; 0 means constant pitch p0
+    double flight_thickness = 0.002;  ///< flight thickness t measured along the axis [m]
+    double turns = 3.0;               ///< flight length N in turns
+    int starts = 1;                   ///< 1 (single) or 2 (double start, second flight at ψ + π)
+    double flight_start = 0.009;      ///< x of the flight mid-surface at θ = 0, relative to x0 [m]
+    double phase = 0.0;               ///< angle ψ of the flight start about +x, from +y to +z [rad]
+    int segments_per_turn = 64;       ///< flight segments per turn (also sets the rim chords)
+    int radial_segments = 4;          ///< flight segments from R_s to R_f
+    int shaft_segments = 48;          ///< segments around the shaft
+    int shaft_axial_segments = 34;    ///< segments along the shaft
 };
 
 /// Pitch at flight parameter τ = θ/2π (turns from the flight start) [m].

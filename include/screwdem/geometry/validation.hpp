@@ -13,28 +13,28 @@ namespace screwdem::geometry {
 
 /// Options of validate_mesh.
 struct ValidationOptions {
-    bool check_self_intersection = true;          ///< run CGAL's self-intersection test
+    bool check_self_intersection = true;               ///< run CGAL's self-intersection test
     std::size_t max_self_intersection_faces = 200000;  ///< skip the test above this many faces
-    double degenerate_area_ratio = 1e-12;         ///< area < ratio · (longest edge)² is degenerate
+    double degenerate_area_ratio = 1e-12;              ///< area < ratio · (longest edge)² is degenerate
 };
 
 /// What validate_mesh found. Counts are of edges (unordered vertex pairs) or faces.
 struct ValidationReport {
-    std::size_t vertices = 0;              ///< vertex count
-    std::size_t triangles = 0;             ///< triangle count
-    std::size_t boundary_edges = 0;        ///< edges with one incident face (holes, open ends)
-    std::size_t non_manifold_edges = 0;    ///< edges with more than two incident faces
-    std::size_t inconsistent_edges = 0;    ///< two faces traverse the edge in the same direction
-    std::size_t degenerate_faces = 0;      ///< repeated index or (near) zero area
-    std::size_t duplicate_faces = 0;       ///< faces with the same vertex set as an earlier one
-    std::size_t invalid_indices = 0;       ///< faces indexing past the vertex array
-    std::size_t unreferenced_vertices = 0; ///< vertices no face uses (harmless)
-    std::size_t components = 0;            ///< edge-connected components of faces
-    bool self_intersection_checked = false;     ///< whether the CGAL test ran
-    std::size_t self_intersecting_pairs = 0;    ///< intersecting face pairs (if checked)
-    double signed_volume = 0.0;            ///< divergence-theorem volume [m^3] (meaningful if closed)
-    std::vector<std::string> problems;     ///< one human-readable line per kind of problem
-    std::vector<std::string> notes;        ///< facts that are not defects (several bodies, checks skipped)
+    std::size_t vertices = 0;                 ///< vertex count
+    std::size_t triangles = 0;                ///< triangle count
+    std::size_t boundary_edges = 0;           ///< edges with one incident face (holes, open ends)
+    std::size_t non_manifold_edges = 0;       ///< edges with more than two incident faces
+    std::size_t inconsistent_edges = 0;       ///< two faces traverse the edge in the same direction
+    std::size_t degenerate_faces = 0;         ///< repeated index or (near) zero area
+    std::size_t duplicate_faces = 0;          ///< faces with the same vertex set as an earlier one
+    std::size_t invalid_indices = 0;          ///< faces indexing past the vertex array
+    std::size_t unreferenced_vertices = 0;    ///< vertices no face uses (harmless)
+    std::size_t components = 0;               ///< edge-connected components of faces
+    bool self_intersection_checked = false;   ///< whether the CGAL test ran
+    std::size_t self_intersecting_pairs = 0;  ///< intersecting face pairs (if checked)
+    double signed_volume = 0.0;               ///< divergence-theorem volume [m^3] (meaningful if closed)
+    std::vector<std::string> problems;        ///< one human-readable line per kind of problem
+    std::vector<std::string> notes;           ///< facts that are not defects (several bodies, checks skipped)
 
     /// Watertight and manifold: no boundary and no non-manifold edge.
     bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0 && invalid_indices == 0; }

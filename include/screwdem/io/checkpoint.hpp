@@ -27,7 +27,7 @@ struct PairHistory {
 
 /// Per-contact history of particle–wall contacts (SoA), same layout as PairHistory.
 struct WallHistory {
-    std::uint32_t values_per_record = 0;   ///< doubles per record
+    std::uint32_t values_per_record = 0;     ///< doubles per record
     std::vector<std::uint64_t> particle_id;  ///< stable particle id
     std::vector<std::uint32_t> wall_index;   ///< index of the wall (or smooth wall patch)
     std::vector<double> values;              ///< particle_id.size() × values_per_record
@@ -49,20 +49,20 @@ struct MeshHistory {
 
 /// The state of a run at the end of a step.
 struct Checkpoint {
-    double time = 0.0;                ///< simulated time [s]
-    std::uint64_t step = 0;           ///< steps completed
-    std::uint64_t next_id = 0;        ///< next stable id to hand out
-    particles::ParticleStore particles;  ///< every array, including force and torque of the step
-    PairHistory pair_history;         ///< particle–particle contact history
-    WallHistory wall_history;         ///< particle–wall contact history (box walls)
-    MeshHistory mesh_history;         ///< particle–mesh contact history
+    double time = 0.0;                              ///< simulated time [s]
+    std::uint64_t step = 0;                         ///< steps completed
+    std::uint64_t next_id = 0;                      ///< next stable id to hand out
+    particles::ParticleStore particles;             ///< every array, including force and torque of the step
+    PairHistory pair_history;                       ///< particle–particle contact history
+    WallHistory wall_history;                       ///< particle–wall contact history (box walls)
+    MeshHistory mesh_history;                       ///< particle–mesh contact history
     std::map<std::string, std::string> rng_states;  ///< named generator states (see rng_state())
     std::map<std::string, double> accumulators;     ///< named scalar accumulators (mass removed [kg], ...)
     /// Named arrays of doubles (format 3): the positions at the last neighbour build
     /// ("neighbour.positions_at_build", 3 per particle [m]) and the running sums of the
     /// coarse-graining windows, so that a restart continues without rebuilding at the restart step.
     std::map<std::string, std::vector<double>> arrays;
-    std::string case_hash;            ///< hash of the resolved case; a restart checks it matches
+    std::string case_hash;  ///< hash of the resolved case; a restart checks it matches
     /// The resolved case (case.toml as the run wrote it) followed by a [content_hashes] table of
     /// the imported particle and mesh files; a restart compares it key by key with its own case
     /// and names the first key that differs. Empty in checkpoints of format versions 1 and 2.

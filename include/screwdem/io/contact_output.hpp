@@ -28,7 +28,7 @@ struct ContactList {
     std::vector<Vec3> branch;
     /// Lever arm of the reaction on the partner particle [m] (zero for a wall contact).
     std::vector<Vec3> branch_j;
-    std::vector<double> overlap;      ///< overlap δ [m]
+    std::vector<double> overlap;  ///< overlap δ [m]
     /// Names of the walls `wall` indexes: "box_x_lo", "box_x_hi", ..., "box_z_hi", then the meshes.
     std::vector<std::string> wall_names;
 
@@ -50,8 +50,8 @@ struct ContactList {
 
 /// Optional content of a snapshot (RunFile::append_snapshot).
 struct SnapshotExtras {
-    bool force = false;   ///< write the particles' `force` array as /snapshots/NNNNNN/force [N]
-    bool torque = false;  ///< write the particles' `torque` array as /snapshots/NNNNNN/torque [N m]
+    bool force = false;                     ///< write the particles' `force` array as /snapshots/NNNNNN/force [N]
+    bool torque = false;                    ///< write the particles' `torque` array as /snapshots/NNNNNN/torque [N m]
     const ContactList* contacts = nullptr;  ///< write /snapshots/NNNNNN/contacts (null: no list)
 };
 

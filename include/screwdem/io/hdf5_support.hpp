@@ -50,7 +50,8 @@ inline herr_t find_system_error(unsigned, const H5E_error2_t* e, void* data) {
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, detail::find_system_error, &se);
     if (se.message.empty()) throw std::runtime_error("HDF5: " + what);
     std::string m = se.message;
-    if (m.size() > 1 && m[0] >= 'A' && m[0] <= 'Z' && !(m[1] >= 'A' && m[1] <= 'Z')) m[0] = static_cast<char>(m[0] - 'A' + 'a');
+    if (m.size() > 1 && m[0] >= 'A' && m[0] <= 'Z' && !(m[1] >= 'A' && m[1] <= 'Z'))
+        m[0] = static_cast<char>(m[0] - 'A' + 'a');
     throw OutputError("cannot write '" + se.file + "': " + m + " (HDF5: " + what + ")");
 }
 
@@ -107,10 +108,22 @@ inline void check(herr_t status, const std::string& what) {
 /// HDF5 memory/file type of a C++ element type.
 template <class T>
 hid_t native_type();
-template <> inline hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
-template <> inline hid_t native_type<std::int64_t>() { return H5T_NATIVE_INT64; }
-template <> inline hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
-template <> inline hid_t native_type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
+template <>
+inline hid_t native_type<double>() {
+    return H5T_NATIVE_DOUBLE;
+}
+template <>
+inline hid_t native_type<std::int64_t>() {
+    return H5T_NATIVE_INT64;
+}
+template <>
+inline hid_t native_type<std::uint64_t>() {
+    return H5T_NATIVE_UINT64;
+}
+template <>
+inline hid_t native_type<std::uint32_t>() {
+    return H5T_NATIVE_UINT32;
+}
 
 /// True when the link `path` exists (every intermediate group must exist or the answer is false).
 inline bool exists(hid_t loc, const std::string& path) {
@@ -166,7 +179,8 @@ std::vector<T> read_all(hid_t loc, const std::string& name, std::vector<hsize_t>
     std::vector<hsize_t> d(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
     H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
     std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())));
-    if (!v.empty()) check(H5Dread(set.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read " + name);
+    if (!v.empty())
+        check(H5Dread(set.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read " + name);
     if (dims) *dims = d;
     return v;
 }
@@ -184,7 +198,6 @@ Handle write_dataset(hid_t loc, const std::string& name, const std::vector<hsize
     if (n > 0) check(H5Dwrite(set.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
     return set;
 }
-
 
 /// An extendible, chunked dataset of rows (1-D when columns == 0, else rows × columns) that grows
 /// by appending; used for time series and tables.
@@ -223,9 +236,12 @@ public:
         a.rows_ = dims[0];
         a.columns_ = rank == 2 ? dims[1] : 0;
         // Remember the matching native type for writes.
-        if (H5Tget_class(type.get()) == H5T_FLOAT) a.type_ = H5T_NATIVE_DOUBLE;
-        else if (H5Tget_sign(type.get()) == H5T_SGN_NONE) a.type_ = H5T_NATIVE_UINT64;
-        else a.type_ = H5T_NATIVE_INT64;
+        if (H5Tget_class(type.get()) == H5T_FLOAT)
+            a.type_ = H5T_NATIVE_DOUBLE;
+        else if (H5Tget_sign(type.get()) == H5T_SGN_NONE)
+            a.type_ = H5T_NATIVE_UINT64;
+        else
+            a.type_ = H5T_NATIVE_INT64;
         return a;
     }
     /// Appends `nrows` rows (nrows × max(columns,1) elements of the dataset's type, row-major).

@@ -16,13 +16,13 @@ namespace screwdem::io {
 
 /// One imported sphere (SI units).
 struct ImportedParticle {
-    std::uint64_t id = 0;       ///< id from the file (LAMMPS atom id; CSV "id" or 1-based row number)
-    Vec3 position;              ///< centre [m] as written (LAMMPS: wrapped into the box)
-    Vec3 velocity;              ///< [m/s] (zero when the file has none)
-    Vec3 angular_velocity;      ///< [rad/s] (zero when the file has none)
-    double radius = 0.0;        ///< [m]
-    double density = 0.0;       ///< [kg/m^3] (0 when the file has none)
-    std::uint32_t type = 0;     ///< LAMMPS atom type (1-based) or CSV "material"/"type" (0 when absent)
+    std::uint64_t id = 0;               ///< id from the file (LAMMPS atom id; CSV "id" or 1-based row number)
+    Vec3 position;                      ///< centre [m] as written (LAMMPS: wrapped into the box)
+    Vec3 velocity;                      ///< [m/s] (zero when the file has none)
+    Vec3 angular_velocity;              ///< [rad/s] (zero when the file has none)
+    double radius = 0.0;                ///< [m]
+    double density = 0.0;               ///< [kg/m^3] (0 when the file has none)
+    std::uint32_t type = 0;             ///< LAMMPS atom type (1-based) or CSV "material"/"type" (0 when absent)
     std::array<int, 3> image{0, 0, 0};  ///< LAMMPS periodic image flags ix iy iz (0 when absent)
 };
 

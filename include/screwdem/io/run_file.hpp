@@ -31,13 +31,13 @@ struct SeriesColumn {
 
 /// The standard time-series row (one per sample).
 struct TimeSample {
-    double time = 0.0;                ///< simulated time [s]
-    std::uint64_t step = 0;           ///< step number [-]
-    double kinetic_energy = 0.0;      ///< translational kinetic energy Σ ½ m v² [J]
-    double rotational_energy = 0.0;   ///< rotational kinetic energy Σ ½ I ω² [J]
-    double elastic_energy = 0.0;      ///< elastic energy stored in contacts [J]
-    std::uint64_t contact_count = 0;  ///< particle-particle plus particle-wall contacts [-]
-    double max_overlap_ratio = 0.0;   ///< max over contacts of overlap / radius [-]
+    double time = 0.0;                    ///< simulated time [s]
+    std::uint64_t step = 0;               ///< step number [-]
+    double kinetic_energy = 0.0;          ///< translational kinetic energy Σ ½ m v² [J]
+    double rotational_energy = 0.0;       ///< rotational kinetic energy Σ ½ I ω² [J]
+    double elastic_energy = 0.0;          ///< elastic energy stored in contacts [J]
+    std::uint64_t contact_count = 0;      ///< particle-particle plus particle-wall contacts [-]
+    double max_overlap_ratio = 0.0;       ///< max over contacts of overlap / radius [-]
     std::uint64_t particles_present = 0;  ///< particles in the domain [-]
 };
 
@@ -105,8 +105,8 @@ public:
 
     /// Writes (replacing any previous one) a float64 dataset of shape `dims` at `path` with the
     /// given attributes, e.g. coarse-grained fields. Flushes.
-    void write_dataset(const std::string& path, const std::vector<std::size_t>& dims,
-                       std::span<const double> data, const std::vector<Attribute>& attributes = {});
+    void write_dataset(const std::string& path, const std::vector<std::size_t>& dims, std::span<const double> data,
+                       const std::vector<Attribute>& attributes = {});
 
     /// Writes an attribute on the root group (e.g. case hash, screwdem version). Flushes.
     void set_root_attribute(const Attribute& attribute);

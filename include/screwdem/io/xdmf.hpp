@@ -18,23 +18,23 @@ namespace screwdem::io {
 
 /// One array attached to the points (or cells) of a grid.
 struct XdmfArray {
-    std::string name;            ///< shown in ParaView, e.g. "velocity"
-    std::string h5_path;         ///< dataset path inside the HDF5 file
-    std::size_t components = 1;  ///< 1 = Scalar, 3 = Vector
+    std::string name;                   ///< shown in ParaView, e.g. "velocity"
+    std::string h5_path;                ///< dataset path inside the HDF5 file
+    std::size_t components = 1;         ///< 1 = Scalar, 3 = Vector
     std::string number_type = "Float";  ///< XDMF NumberType: Float | Int | UInt
-    int precision = 8;           ///< bytes per component
-    bool on_cells = false;       ///< Center="Cell" instead of "Node"
+    int precision = 8;                  ///< bytes per component
+    bool on_cells = false;              ///< Center="Cell" instead of "Node"
 };
 
 /// One grid: particles as Polyvertex (points only) or a wall as a Triangle mesh.
 struct XdmfGrid {
-    std::string name;                 ///< "particles" or the mesh name
-    bool triangles = false;           ///< Triangle topology (else Polyvertex)
-    std::size_t points = 0;           ///< number of points (particles or vertices)
-    std::size_t cells = 0;            ///< number of triangles (Triangle topology only)
-    std::string geometry_path;        ///< N×3 float64 coordinates [m]
-    std::string topology_path;        ///< T×3 uint32 vertex indices (Triangle topology only)
-    std::vector<XdmfArray> arrays;    ///< point/cell data
+    std::string name;               ///< "particles" or the mesh name
+    bool triangles = false;         ///< Triangle topology (else Polyvertex)
+    std::size_t points = 0;         ///< number of points (particles or vertices)
+    std::size_t cells = 0;          ///< number of triangles (Triangle topology only)
+    std::string geometry_path;      ///< N×3 float64 coordinates [m]
+    std::string topology_path;      ///< T×3 uint32 vertex indices (Triangle topology only)
+    std::vector<XdmfArray> arrays;  ///< point/cell data
 };
 
 /// The evolving set of frames; render() produces the whole XML document.

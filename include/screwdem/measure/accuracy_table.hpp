@@ -17,7 +17,7 @@ namespace screwdem::measure {
 
 /// One measured row.
 struct AccuracyRow {
-    std::string knob;        ///< "dt" (dt / t_Rayleigh), "E" (Young's modulus [Pa]), "skin" (skin / mean d), "cg" (width / d)
+    std::string knob;  ///< "dt" (dt / t_Rayleigh), "E" (Young's modulus [Pa]), "skin" (skin / mean d), "cg" (width / d)
     double setting = 0;      ///< the knob's value in the unit above
     std::string problem;     ///< the reference problem measured (e.g. co3, screw, column, column_cg)
     std::string observable;  ///< what was measured on it (e.g. restitution, feed_rate)
@@ -44,9 +44,9 @@ AccuracyTable parse_accuracy_table(const std::string& csv_text, const std::strin
 
 /// What the table says about one observable at one setting.
 struct ErrorBand {
-    bool in_range = false;     ///< setting within the measured settings of the knob
-    double low = 0, high = 0;  ///< errors measured at the two settings that bracket it (low <= high)
-    double noise = 0;          ///< the observable's noise: a band below it is noise, not error
+    bool in_range = false;              ///< setting within the measured settings of the knob
+    double low = 0, high = 0;           ///< errors measured at the two settings that bracket it (low <= high)
+    double noise = 0;                   ///< the observable's noise: a band below it is noise, not error
     double range_lo = 0, range_hi = 0;  ///< measured settings of the knob
 };
 
@@ -71,7 +71,6 @@ struct Suggestion {
 /// The cheapest measured setting of `knob` whose error for every observable is at most `target`
 /// (an error within the observable's noise counts as within), cost measured relative to
 /// `current`. nullopt when no measured setting meets the target.
-std::optional<Suggestion> cheapest_within(const AccuracyTable& t, const std::string& knob, double target,
-                                          double current);
+std::optional<Suggestion> cheapest_within(const AccuracyTable& t, const std::string& knob, double target, double current);
 
 }  // namespace screwdem::measure

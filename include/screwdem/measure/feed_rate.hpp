@@ -57,17 +57,17 @@ struct FeedRateOptions {
     /// The feeder's whole hold-up, hopper + barrel (the mass present: inserted minus removed), may
     /// be empty [s, kg]. A hopper that fills or drains shows here, not in the barrel.
     HoldUpSeries feeder_holdup;
-    double confidence = 0.95;           ///< level of every interval [-]
+    double confidence = 0.95;  ///< level of every interval [-]
 };
 
 /// Rate averaged over non-overlapping windows of one length.
 struct WindowStatistics {
-    std::string label;       ///< key suffix: "0.25tau" or "0.01s"
-    double window = 0.0;     ///< W [s]
-    int windows = 0;         ///< number of complete windows n in (t0, t1]; sd needs n >= 2
-    double mean = 0.0;       ///< mean of the window rates [kg/s]
-    double std_dev = 0.0;    ///< sample standard deviation of the window rates [kg/s]; NaN if n < 2
-    double cv = 0.0;         ///< std_dev / mean [-]; NaN if n < 2 or the mean is 0
+    std::string label;     ///< key suffix: "0.25tau" or "0.01s"
+    double window = 0.0;   ///< W [s]
+    int windows = 0;       ///< number of complete windows n in (t0, t1]; sd needs n >= 2
+    double mean = 0.0;     ///< mean of the window rates [kg/s]
+    double std_dev = 0.0;  ///< sample standard deviation of the window rates [kg/s]; NaN if n < 2
+    double cv = 0.0;       ///< std_dev / mean [-]; NaN if n < 2 or the mean is 0
     /// CV with its block-jackknife interval; samples = blocks (independent samples) [-].
     Interval cv_interval;
 };
@@ -75,11 +75,11 @@ struct WindowStatistics {
 /// Hold-up balance over the measurement interval: inflow into the barrel minus its outflow (the
 /// discharge) equals dH/dt, so steady state is where dH/dt = 0 within its interval.
 struct MassBalance {
-    bool measured = false;   ///< a hold-up series was given
+    bool measured = false;     ///< a hold-up series was given
     double holdup_mean = 0.0;  ///< mean hold-up over (t0, t1] [kg]; NaN without samples
-    Interval drift;          ///< dH/dt: slope through the batch means of the hold-up [kg/s]
-    double inflow = 0.0;     ///< Q + dH/dt: mass entering the barrel per second [kg/s]
-    bool agrees = false;     ///< inflow = outflow: the drift's interval contains 0, or lies within ± the mean's half-width
+    Interval drift;            ///< dH/dt: slope through the batch means of the hold-up [kg/s]
+    double inflow = 0.0;       ///< Q + dH/dt: mass entering the barrel per second [kg/s]
+    bool agrees = false;  ///< inflow = outflow: the drift's interval contains 0, or lies within ± the mean's half-width
 };
 
 /// Trend of the feed rate over (t0, t1]: the least-squares slope of the batch rates (batches of
@@ -87,17 +87,17 @@ struct MassBalance {
 /// independent) against the batch centres, with its interval (t_{B−2}). A stationary feed has no
 /// trend; a hopper that fills or drains makes one that MSER and a level hold-up do not see.
 struct RateTrend {
-    bool tested = false;       ///< at least 3 batches (else the interval is NaN)
-    Interval slope;            ///< dQ/dt [kg/s per s]; samples = batches
+    bool tested = false;           ///< at least 3 batches (else the interval is NaN)
+    Interval slope;                ///< dQ/dt [kg/s per s]; samples = batches
     double change_fraction = 0.0;  ///< slope (t1 − t0) / Q: relative change over the interval [-]
-    bool agrees = false;       ///< the slope's interval contains 0 (no trend)
+    bool agrees = false;           ///< the slope's interval contains 0 (no trend)
 };
 
 /// Strongest non-zero frequency of the rate fluctuations.
 struct SpectrumPeak {
-    double frequency_hz = 0.0;    ///< f [Hz]; 0 when the series is too short or flat
-    double per_rotation = 0.0;    ///< f τ: frequency in units of the rotation frequency [-]; 0 if τ = 0
-    double resolution_hz = 0.0;   ///< native bin width 1 / (n Δ) [Hz]
+    double frequency_hz = 0.0;   ///< f [Hz]; 0 when the series is too short or flat
+    double per_rotation = 0.0;   ///< f τ: frequency in units of the rotation frequency [-]; 0 if τ = 0
+    double resolution_hz = 0.0;  ///< native bin width 1 / (n Δ) [Hz]
     /// Peak power over the total fluctuation power per native bin [-]: 1/ENBW = 1/1.5 for a pure
     /// tone under the Hann taper (Harris 1978, Table 1); for white noise each bin holds about
     /// 2/n and the largest of the n/2 bins about ln(n/2) 2/n.
@@ -106,9 +106,9 @@ struct SpectrumPeak {
 
 /// Binned rate series.
 struct RateSeries {
-    double bin_width = 0.0;            ///< Δ [s]
-    std::vector<double> bin_centre;    ///< t0 + (i + ½) Δ [s]
-    std::vector<double> rate;          ///< M_i / Δ [kg/s]
+    double bin_width = 0.0;          ///< Δ [s]
+    std::vector<double> bin_centre;  ///< t0 + (i + ½) Δ [s]
+    std::vector<double> rate;        ///< M_i / Δ [kg/s]
 };
 
 /// Everything summarize_feed_rate measures.
@@ -122,21 +122,21 @@ struct FeedRateSummary {
     double mean_rate = 0.0;   ///< total_mass / (t1 − t0) [kg/s]
     RateSeries series;        ///< binned rate
     std::vector<WindowStatistics> windows;  ///< one per requested window, τ-windows first
-    SpectrumPeak peak;        ///< dominant fluctuation frequency
-    bool start_detected = false;  ///< t0 came from detect_steady_start, not from the options
-    SteadyStart detection;    ///< what the detection found (run also when t0 is given)
+    SpectrumPeak peak;                      ///< dominant fluctuation frequency
+    bool start_detected = false;            ///< t0 came from detect_steady_start, not from the options
+    SteadyStart detection;                  ///< what the detection found (run also when t0 is given)
     /// Statistics describe a steady state: the detection found one in every series, t0 is not
     /// before it, the barrel's and the feeder's mass balances agree (when their hold-ups are given),
     /// the batch rates have no trend and the mean has ≥ 3 batches.
     bool steady = false;
-    std::string steady_note;  ///< why not steady ("" when steady)
+    std::string steady_note;    ///< why not steady ("" when steady)
     double batch_length = 0.0;  ///< L_b of the batch means [s]
-    Interval mean_interval;   ///< mean rate with its batch-means interval; samples = batches [kg/s]
-    MassBalance balance;      ///< barrel hold-up drift, inflow against outflow
+    Interval mean_interval;     ///< mean rate with its batch-means interval; samples = batches [kg/s]
+    MassBalance balance;        ///< barrel hold-up drift, inflow against outflow
     /// The feeder's whole hold-up (hopper + barrel): its drift dM/dt, and `inflow` = Q + dM/dt, the
     /// supply (insertion) rate by conservation; agrees when supply = discharge.
     MassBalance feeder_balance;
-    RateTrend trend;          ///< trend of the batch rates
+    RateTrend trend;  ///< trend of the batch rates
 
     /// Flat (key, value) pairs for summary.json; keys start with `prefix` (e.g. "" or "plane_0_"):
     /// feed_rate_valid, feed_rate_events, feed_rate_total_mass_kg, feed_rate_start_time_s,
@@ -171,8 +171,8 @@ FeedRateSummary summarize_feed_rate(std::span<const double> times, std::span<con
                                     const FeedRateOptions& options);
 
 /// Rate averaged over windows of length `window` tiling (t0, t1] (see the file comment).
-WindowStatistics window_statistics(std::span<const double> times, std::span<const double> masses,
-                                   double start_time, double end_time, double window);
+WindowStatistics window_statistics(std::span<const double> times, std::span<const double> masses, double start_time,
+                                   double end_time, double window);
 
 /// Dominant frequency of a uniformly sampled series (spacing `dt` [s]); see the file comment.
 SpectrumPeak dominant_frequency(std::span<const double> series, double dt, double rotation_period);
@@ -181,10 +181,10 @@ SpectrumPeak dominant_frequency(std::span<const double> series, double dt, doubl
 /// (times[i−1], times[i]] with times[−1] = start; net_mass[i * planes() + p] is the mass that
 /// crossed plane p in +z minus the mass that crossed in −z during interval i [kg].
 struct PlaneCrossingSeries {
-    double start = 0.0;             ///< start of the first interval [s]
-    std::vector<double> plane_z;    ///< axial positions of the planes [m]
-    std::vector<double> times;      ///< end of each interval [s], increasing
-    std::vector<double> net_mass;   ///< row-major [interval][plane] [kg]
+    double start = 0.0;            ///< start of the first interval [s]
+    std::vector<double> plane_z;   ///< axial positions of the planes [m]
+    std::vector<double> times;     ///< end of each interval [s], increasing
+    std::vector<double> net_mass;  ///< row-major [interval][plane] [kg]
     /// Number of planes.
     std::size_t planes() const { return plane_z.size(); }
 };
@@ -192,7 +192,6 @@ struct PlaneCrossingSeries {
 /// One summary per plane: the net mass of each interval is an event at the interval's end, so
 /// windows and bins should be multiples of the sampling interval. Throws std::invalid_argument
 /// when net_mass.size() != times.size() * planes().
-std::vector<FeedRateSummary> summarize_plane_crossings(const PlaneCrossingSeries& series,
-                                                       const FeedRateOptions& options);
+std::vector<FeedRateSummary> summarize_plane_crossings(const PlaneCrossingSeries& series, const FeedRateOptions& options);
 
 }  // namespace screwdem::measure

@@ -26,11 +26,11 @@ double student_t_quantile(double confidence, int dof);
 
 /// An estimate with its two-sided confidence interval [low, high]; NaN where undefined.
 struct Interval {
-    double value = 0.0;      ///< point estimate (unit of the statistic)
-    double low = 0.0;        ///< lower end of the interval
-    double high = 0.0;       ///< upper end of the interval
-    double half_width = 0.0; ///< t · standard error (high − low)/2; NaN when samples < 2
-    int samples = 0;         ///< independent samples behind it: batches or blocks
+    double value = 0.0;       ///< point estimate (unit of the statistic)
+    double low = 0.0;         ///< lower end of the interval
+    double high = 0.0;        ///< upper end of the interval
+    double half_width = 0.0;  ///< t · standard error (high − low)/2; NaN when samples < 2
+    int samples = 0;          ///< independent samples behind it: batches or blocks
 };
 
 /// Batch-means interval of the mean of `values` in consecutive batches of `batch_size` values (an

@@ -47,14 +47,14 @@ struct HoldUpSeries {
 
 /// Steady-state start found by MSER-5 on the discharge rate and on the hold-up.
 struct SteadyStart {
-    double start_time = 0.0;     ///< later of the two starts [s]
-    double rate_start = 0.0;     ///< MSER-5 start of the discharge rate [s]
-    double holdup_start = 0.0;   ///< MSER-5 start of the hold-up [s]; NaN without a hold-up series
-    double rate_bin_width = 0.0; ///< bin width of the rate series MSER ran on [s]
-    bool rate_steady = false;    ///< MSER found a stationary part of the discharge rate
-    bool holdup_steady = false;  ///< the same for the hold-up (true without a hold-up series)
-    double feeder_start = 0.0;   ///< MSER-5 start of the feeder's whole hold-up [s]; NaN without one
-    bool feeder_steady = true;   ///< the same for the feeder's hold-up (true without that series)
+    double start_time = 0.0;      ///< later of the two starts [s]
+    double rate_start = 0.0;      ///< MSER-5 start of the discharge rate [s]
+    double holdup_start = 0.0;    ///< MSER-5 start of the hold-up [s]; NaN without a hold-up series
+    double rate_bin_width = 0.0;  ///< bin width of the rate series MSER ran on [s]
+    bool rate_steady = false;     ///< MSER found a stationary part of the discharge rate
+    bool holdup_steady = false;   ///< the same for the hold-up (true without a hold-up series)
+    double feeder_start = 0.0;    ///< MSER-5 start of the feeder's whole hold-up [s]; NaN without one
+    bool feeder_steady = true;    ///< the same for the feeder's hold-up (true without that series)
 };
 
 /// Runs MSER-5 on the discharge rate — events (times [s], masses [kg]) binned from `origin` to
@@ -67,7 +67,7 @@ struct SteadyStart {
 /// crest, look stationary — MSER's minimum fell at the end of the record of a hold-up stationary
 /// after 2 τ (a 9-s feeder run) until this limit.
 SteadyStart detect_steady_start(std::span<const double> times, std::span<const double> masses,
-                                const HoldUpSeries& holdup, double origin, double end_time,
-                                double rotation_period, const HoldUpSeries& feeder = HoldUpSeries{});
+                                const HoldUpSeries& holdup, double origin, double end_time, double rotation_period,
+                                const HoldUpSeries& feeder = HoldUpSeries{});
 
 }  // namespace screwdem::measure

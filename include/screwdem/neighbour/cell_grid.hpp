@@ -34,7 +34,7 @@ inline constexpr int max_reach = 2;
 /// The x-segments covering the cells cx-reach .. cx+reach (merged where contiguous).
 struct CellSegments {
     std::array<CellSegment, 2 * max_reach + 1> segment{};  ///< the segments, first `count` valid
-    int count = 0;                         ///< number of valid segments
+    int count = 0;                                         ///< number of valid segments
 };
 
 /// One neighbour cell coordinate along an axis, with its image shift; cell < 0 means "none".

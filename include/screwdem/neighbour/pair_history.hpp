@@ -74,7 +74,7 @@ public:
     template <class F>
     void for_each(F&& f) const {
         const std::int64_t n = static_cast<std::int64_t>(source_.size());
-#pragma omp parallel for schedule(static) if (n >= static_cast<std::int64_t>(core::parallel_min_list_particles))
+#pragma omp parallel for schedule(static) if (n >= static_cast <std::int64_t>(core::parallel_min_list_particles))
         for (std::int64_t t = 0; t < n; ++t)
             if (source_[t] != none) f(static_cast<std::size_t>(t), source_[t] >> 1, (source_[t] & 1u) != 0u);
     }

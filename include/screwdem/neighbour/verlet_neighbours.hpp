@@ -153,7 +153,6 @@ private:
     };
     Top excesses(const particles::ParticleStore& store) const;
 
-
     /// Position and radius packed for the pair loop (one cache line holds two particles).
     struct Sphere {
         double x, y, z, r;
@@ -172,8 +171,8 @@ private:
     std::size_t renew_count_ = 0;
     std::size_t renewed_particles_ = 0;
     double reference_speed_ = 0.0;
-    std::vector<double> allowance_;           // half-skin a_i of each slot [m]
-    std::vector<std::uint32_t> movers_;       // slots with a_i > skin/2 (own wider search)
+    std::vector<double> allowance_;      // half-skin a_i of each slot [m]
+    std::vector<std::uint32_t> movers_;  // slots with a_i > skin/2 (own wider search)
 
     std::vector<Vec3> reference_position_;
     std::vector<std::uint64_t> reference_id_;
@@ -183,7 +182,6 @@ private:
     std::vector<std::uint32_t> sorted_slot_;  // slots in cell order
     std::vector<Sphere> sorted_;              // wrapped positions and radii in cell order
     std::vector<std::vector<std::uint32_t>> thread_partners_;
-
 };
 
 }  // namespace screwdem::neighbour

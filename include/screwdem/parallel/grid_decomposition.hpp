@@ -35,9 +35,7 @@ struct Grid {
         return {r % px, (r / px) % py, r / (px * py)};
     }
     /// Rank owning position x [m].
-    int owner(const Vec3& x) const {
-        return rank_of({axis[0].owner(x.x), axis[1].owner(x.y), axis[2].owner(x.z)});
-    }
+    int owner(const Vec3& x) const { return rank_of({axis[0].owner(x.x), axis[1].owner(x.y), axis[2].owner(x.z)}); }
     /// Distance [m] from x to the box of rank r (0 inside).
     double distance(const Vec3& x, int r) const;
 };

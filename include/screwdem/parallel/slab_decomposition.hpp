@@ -17,10 +17,10 @@ namespace screwdem::parallel {
 
 /// The slabs of one decomposition.
 struct Slabs {
-    int axis = 0;                ///< decomposed axis (0 x, 1 y, 2 z)
-    double lo = 0.0, hi = 1.0;   ///< the domain's extent on the axis [m]
-    bool periodic = false;       ///< the axis is periodic
-    std::vector<double> cut;     ///< ranks + 1 positions, cut[0] = lo, cut[ranks] = hi [m]
+    int axis = 0;               ///< decomposed axis (0 x, 1 y, 2 z)
+    double lo = 0.0, hi = 1.0;  ///< the domain's extent on the axis [m]
+    bool periodic = false;      ///< the axis is periodic
+    std::vector<double> cut;    ///< ranks + 1 positions, cut[0] = lo, cut[ranks] = hi [m]
 
     /// Number of slabs (ranks).
     int count() const { return static_cast<int>(cut.size()) - 1; }

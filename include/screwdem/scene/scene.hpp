@@ -52,14 +52,14 @@ struct ContactSpec {
 
 /// Coefficients of one material pair. Key: [[interactions]] with a = "...", b = "...".
 struct InteractionSpec {
-    std::string a, b;                     ///< material names (order irrelevant)
-    double restitution = 0.5;             ///< normal coefficient of restitution e in (0, 1]
-    double friction = 0.5;                ///< Coulomb sliding friction μ >= 0
-    double rolling_friction = 0.0;        ///< rolling friction μ_r >= 0 [-]
-    double rolling_damping = 0.3;         ///< EPSD viscous damping ratio η_r [-]
-    double cohesion_energy_density = 0.0; ///< SJKR cohesion energy density k_c [J/m^3]
-    double surface_energy = 0.0;          ///< JKR surface energy γ [J/m^2]
-    double normal_stiffness = 0.0;        ///< linear law: k_n [N/m] (required for linear)
+    std::string a, b;                               ///< material names (order irrelevant)
+    double restitution = 0.5;                       ///< normal coefficient of restitution e in (0, 1]
+    double friction = 0.5;                          ///< Coulomb sliding friction μ >= 0
+    double rolling_friction = 0.0;                  ///< rolling friction μ_r >= 0 [-]
+    double rolling_damping = 0.3;                   ///< EPSD viscous damping ratio η_r [-]
+    double cohesion_energy_density = 0.0;           ///< SJKR cohesion energy density k_c [J/m^3]
+    double surface_energy = 0.0;                    ///< JKR surface energy γ [J/m^2]
+    double normal_stiffness = 0.0;                  ///< linear law: k_n [N/m] (required for linear)
     double tangential_stiffness_ratio = 2.0 / 7.0;  ///< linear law: k_t / k_n [-]
     SourceLocation where;
 };
@@ -67,24 +67,24 @@ struct InteractionSpec {
 /// Size distribution of inserted particles (radius in metres).
 struct SizeDistribution {
     enum class Kind { monodisperse, bidisperse, uniform, normal, lognormal } kind = Kind::monodisperse;
-    double radius = 0.0;           ///< monodisperse radius; bidisperse first radius [m]
-    double radius2 = 0.0;          ///< bidisperse second radius [m]
-    double fraction2 = 0.0;        ///< bidisperse number fraction of radius2 [-]
-    double min_radius = 0.0;       ///< uniform / truncation lower bound [m] (normal, lognormal: always set)
-    double max_radius = 0.0;       ///< uniform / truncation upper bound [m]
-    double mean_radius = 0.0;      ///< normal: mean radius; lognormal: median radius [m]
-    double sigma = 0.0;            ///< normal: std dev [m]; lognormal: std dev of ln r [-]
+    double radius = 0.0;       ///< monodisperse radius; bidisperse first radius [m]
+    double radius2 = 0.0;      ///< bidisperse second radius [m]
+    double fraction2 = 0.0;    ///< bidisperse number fraction of radius2 [-]
+    double min_radius = 0.0;   ///< uniform / truncation lower bound [m] (normal, lognormal: always set)
+    double max_radius = 0.0;   ///< uniform / truncation upper bound [m]
+    double mean_radius = 0.0;  ///< normal: mean radius; lognormal: median radius [m]
+    double sigma = 0.0;        ///< normal: std dev [m]; lognormal: std dev of ln r [-]
     SourceLocation where;
 };
 
 /// A region of space: an axis-aligned box or a cylinder.
 struct Region {
     enum class Kind { box, cylinder } kind = Kind::box;
-    Vec3 lo, hi;                   ///< box corners [m]
+    Vec3 lo, hi;                         ///< box corners [m]
     Vec3 axis_point, axis_dir{1, 0, 0};  ///< cylinder axis point and unit direction
-    double radius = 0.0;           ///< cylinder radius [m]
-    double inner_radius = 0.0;     ///< cylinder inner radius (annulus) [m]
-    double length = 0.0;           ///< cylinder length along axis from axis_point [m]
+    double radius = 0.0;                 ///< cylinder radius [m]
+    double inner_radius = 0.0;           ///< cylinder inner radius (annulus) [m]
+    double length = 0.0;                 ///< cylinder length along axis from axis_point [m]
     SourceLocation where;
     /// True if the point lies inside the region.
     bool contains(const Vec3& x) const { return contains_along(x, kind == Kind::box ? Vec3{} : normalized(axis_dir)); }
@@ -114,27 +114,27 @@ struct InsertionSpec {
     std::string material;
     SizeDistribution size;
     Region region;
-    std::uint64_t count = 0;        ///< fill: target particle count (or 0)
-    double volume_fraction = 0.0;   ///< fill: target solid fraction of the region (or 0)
-    double overlap_tolerance = 0.005; ///< dense fill: largest overlap / radius left after relaxation [-]
-    double mass_rate = 0.0;         ///< rate: inserted mass per second [kg/s]
-    double start_time = 0.0;        ///< rate: first insertion [s]
-    double end_time = 1e300;        ///< rate: last insertion [s]
+    std::uint64_t count = 0;           ///< fill: target particle count (or 0)
+    double volume_fraction = 0.0;      ///< fill: target solid fraction of the region (or 0)
+    double overlap_tolerance = 0.005;  ///< dense fill: largest overlap / radius left after relaxation [-]
+    double mass_rate = 0.0;            ///< rate: inserted mass per second [kg/s]
+    double start_time = 0.0;           ///< rate: first insertion [s]
+    double end_time = 1e300;           ///< rate: last insertion [s]
     /// rate, level-controlled supply: insert (at mass_rate) only while the mass of the particles
     /// whose centres lie in level_region is below this target [kg]; 0 = no level control.
     double level_mass = 0.0;
-    Region level_region;            ///< rate: where the level is measured (default: `region`)
-    Vec3 velocity;                  ///< initial velocity [m/s]
+    Region level_region;  ///< rate: where the level is measured (default: `region`)
+    Vec3 velocity;        ///< initial velocity [m/s]
     std::uint64_t seed = 1;
     SourceLocation where;
 };
 
 /// Particles read from a file (LAMMPS/LIGGGHTS data file or CSV). Key: [[import]].
 struct ImportSpec {
-    std::string file;               ///< absolute path (given relative to the case file)
-    std::string format = "auto";   ///< "lammps-data" | "csv" | "auto" (by extension)
-    std::string material;           ///< material for all imported particles
-    double density = 0.0;           ///< override density [kg/m^3] (0: from file or material)
+    std::string file;             ///< absolute path (given relative to the case file)
+    std::string format = "auto";  ///< "lammps-data" | "csv" | "auto" (by extension)
+    std::string material;         ///< material for all imported particles
+    double density = 0.0;         ///< override density [kg/m^3] (0: from file or material)
     SourceLocation where;
 };
 
@@ -156,20 +156,20 @@ struct TimeSpec {
 
 /// Neighbour search. Key: [neighbour].
 struct NeighbourSpec {
-    double skin = 0.0;               ///< Verlet skin [m]; 0 = 0.1 × mean diameter
-    std::uint32_t sort_every = 1000; ///< check locality every N steps, cell-order the particles if it decayed (0: never)
+    double skin = 0.0;                ///< Verlet skin [m]; 0 = 0.1 × mean diameter
+    std::uint32_t sort_every = 1000;  ///< check locality every N steps, cell-order the particles if it decayed (0: never)
     SourceLocation where;
 };
 
 /// What is written and when. Key: [output].
 struct OutputSpec {
-    double snapshot_interval = 0.0;   ///< particle snapshots every this many seconds (0: first+last)
-    double timeseries_interval = 0.0; ///< energies etc. every this many seconds (0: 100 per run)
-    double checkpoint_interval = 0.0; ///< checkpoints every this many seconds (0: only at the end)
-    double log_interval = 0.0;        ///< plain log line every this many wall seconds (0: 5 s)
-    double startup_time = 0.0;        ///< feed-rate statistics ignore discharge before this time [s]
-    int flow_axis = 0;                ///< axis (0 x, 1 y, 2 z) normal to the flow_planes
-    std::vector<double> flow_planes;  ///< positions [m] of planes whose net mass flux is recorded
+    double snapshot_interval = 0.0;    ///< particle snapshots every this many seconds (0: first+last)
+    double timeseries_interval = 0.0;  ///< energies etc. every this many seconds (0: 100 per run)
+    double checkpoint_interval = 0.0;  ///< checkpoints every this many seconds (0: only at the end)
+    double log_interval = 0.0;         ///< plain log line every this many wall seconds (0: 5 s)
+    double startup_time = 0.0;         ///< feed-rate statistics ignore discharge before this time [s]
+    int flow_axis = 0;                 ///< axis (0 x, 1 y, 2 z) normal to the flow_planes
+    std::vector<double> flow_planes;   ///< positions [m] of planes whose net mass flux is recorded
     /// Snapshots also at every step k·N, k = 0, 1, ... (0: off; excludes snapshot_interval).
     std::uint64_t snapshot_every_steps = 0;
     /// Snapshots also at these times [s]: strictly increasing, within [0, time.end_time]; each is
@@ -192,56 +192,56 @@ void check_output_intervals(const OutputSpec& output, double dt, const std::stri
 /// A triangle-mesh wall, from a file in geometries/ or a generator block. Key: [[mesh]].
 struct MeshWallSpec {
     std::string name;
-    std::string file;                 ///< STL/OFF/OBJ absolute path (given relative to the case file), or empty
-    std::string generator;            ///< "screw" | "barrel" | "hopper" when no file is given
+    std::string file;       ///< STL/OFF/OBJ absolute path (given relative to the case file), or empty
+    std::string generator;  ///< "screw" | "barrel" | "hopper" when no file is given
     std::vector<std::pair<std::string, std::string>> generator_parameters;  ///< key = value (SI)
     std::string material;
     enum class Motion { fixed, rotate, translate } motion = Motion::fixed;
-    Vec3 axis_point;                  ///< rotation axis point [m]
-    Vec3 axis_direction{1, 0, 0};     ///< rotation axis (unit); right-hand rule for ω
-    double angular_velocity = 0.0;    ///< ω [rad/s]
-    Vec3 velocity;                    ///< translation velocity [m/s]
-    double start_time = 0.0;          ///< motion starts at this time [s]
-    double spin_up_time = 0.0;        ///< rotate: ω ramps linearly from 0 at start_time over this time [s]
+    Vec3 axis_point;                ///< rotation axis point [m]
+    Vec3 axis_direction{1, 0, 0};   ///< rotation axis (unit); right-hand rule for ω
+    double angular_velocity = 0.0;  ///< ω [rad/s]
+    Vec3 velocity;                  ///< translation velocity [m/s]
+    double start_time = 0.0;        ///< motion starts at this time [s]
+    double spin_up_time = 0.0;      ///< rotate: ω ramps linearly from 0 at start_time over this time [s]
     /// Binned wall stress output (stress_axial_bins > 0): bins along and around an axis.
     std::uint32_t stress_axial_bins = 0;
     std::uint32_t stress_angular_bins = 1;
-    double stress_axial_min = 0.0;    ///< [m] along the axis from stress_axis_point
-    double stress_axial_max = 0.0;    ///< [m]
-    Vec3 stress_axis_point;           ///< [m]
+    double stress_axial_min = 0.0;  ///< [m] along the axis from stress_axis_point
+    double stress_axial_max = 0.0;  ///< [m]
+    Vec3 stress_axis_point;         ///< [m]
     Vec3 stress_axis_direction{1, 0, 0};
     SourceLocation where;
 };
 
 /// On-the-fly coarse-graining into fields φ, ρ, u, σ on a grid. Key: [[cg]].
 struct CoarseGrainingSpec {
-    std::string name;                 ///< group name in run.h5: /fields/<name>
+    std::string name;  ///< group name in run.h5: /fields/<name>
     enum class Grid { cartesian, cylindrical, helical } grid = Grid::cartesian;
     enum class Kernel { gaussian, lucy } kernel = Kernel::gaussian;
-    double width = 0.0;               ///< kernel width w [m] (Gaussian σ; Lucy cut-off)
+    double width = 0.0;  ///< kernel width w [m] (Gaussian σ; Lucy cut-off)
     /// Per axis [lo, hi, cells]: (x, y, z) | (r [m], θ [rad], z [m]) | (r [m], ζ [m], φ [rad]);
     /// cells = 0 averages the axis over [lo, hi].
     std::array<Vec3, 3> axes{};
-    Vec3 origin;                      ///< point on the symmetry axis [m] (cylindrical, helical)
-    Vec3 axis{1, 0, 0};               ///< symmetry axis direction
-    Vec3 reference{0, 1, 0};          ///< direction of θ = 0
-    double pitch = 0.0;               ///< helix pitch [m] (helical)
-    std::string follow_mesh;          ///< helical: the helix phase follows this rotating mesh
-    double start = 0.0;               ///< first sample [s]
-    double end = 1e300;               ///< last sample [s]
-    std::uint64_t every = 100;        ///< sample every N steps
-    bool fabric = false;              ///< also coordination number and fabric tensor
+    Vec3 origin;                ///< point on the symmetry axis [m] (cylindrical, helical)
+    Vec3 axis{1, 0, 0};         ///< symmetry axis direction
+    Vec3 reference{0, 1, 0};    ///< direction of θ = 0
+    double pitch = 0.0;         ///< helix pitch [m] (helical)
+    std::string follow_mesh;    ///< helical: the helix phase follows this rotating mesh
+    double start = 0.0;         ///< first sample [s]
+    double end = 1e300;         ///< last sample [s]
+    std::uint64_t every = 100;  ///< sample every N steps
+    bool fabric = false;        ///< also coordination number and fabric tensor
     SourceLocation where;
 };
 
 /// The whole validated case.
 struct Scene {
-    std::string source_file;          ///< path of the case file
+    std::string source_file;  ///< path of the case file
     std::string title;
     domain::Box box;
-    std::string wall_material;        ///< material of the box's plane walls
-    SourceLocation box_where;         ///< where [domain] was defined
-    Vec3 gravity{0, 0, -9.81};        ///< [m/s^2]
+    std::string wall_material;  ///< material of the box's plane walls
+    SourceLocation box_where;   ///< where [domain] was defined
+    Vec3 gravity{0, 0, -9.81};  ///< [m/s^2]
     std::vector<MaterialSpec> materials;
     std::vector<InteractionSpec> interactions;
     ContactSpec contact;
@@ -253,7 +253,7 @@ struct Scene {
     TimeSpec time;
     NeighbourSpec neighbour;
     OutputSpec output;
-    std::string resolved_toml;        ///< the case with overrides applied (written as case.toml)
+    std::string resolved_toml;  ///< the case with overrides applied (written as case.toml)
 };
 
 }  // namespace screwdem::scene

@@ -33,15 +33,15 @@ namespace screwdem::sim {
 
 /// What a dense fill reached.
 struct DenseFillReport {
-    std::uint64_t inserted = 0;       ///< particles placed
-    double inserted_volume = 0.0;     ///< Σ (4/3) π a_i³ [m^3]
-    double region_volume = 0.0;       ///< volume of the region [m^3]
-    double free_volume = 0.0;         ///< region volume outside solid meshes [m^3]
-    double free_volume_error = 0.0;   ///< standard error of the stratified estimate of free_volume [m^3]
-    double volume_fraction = 0.0;     ///< inserted_volume / free_volume [-]
-    double max_overlap_ratio = 0.0;   ///< largest overlap / radius left (pairs: the smaller radius) [-]
-    std::uint64_t growth_steps = 0;   ///< growth steps of the radius scale
-    std::uint64_t iterations = 0;     ///< FIRE iterations over all steps
+    std::uint64_t inserted = 0;      ///< particles placed
+    double inserted_volume = 0.0;    ///< Σ (4/3) π a_i³ [m^3]
+    double region_volume = 0.0;      ///< volume of the region [m^3]
+    double free_volume = 0.0;        ///< region volume outside solid meshes [m^3]
+    double free_volume_error = 0.0;  ///< standard error of the stratified estimate of free_volume [m^3]
+    double volume_fraction = 0.0;    ///< inserted_volume / free_volume [-]
+    double max_overlap_ratio = 0.0;  ///< largest overlap / radius left (pairs: the smaller radius) [-]
+    std::uint64_t growth_steps = 0;  ///< growth steps of the radius scale
+    std::uint64_t iterations = 0;    ///< FIRE iterations over all steps
 };
 
 /// Fills spec.region (method = "dense") to spec.volume_fraction of its free volume. `triangles`

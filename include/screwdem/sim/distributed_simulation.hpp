@@ -37,7 +37,7 @@ namespace screwdem::sim {
 
 /// How the decomposition is made (not physics; nothing here is in the case file).
 struct DistributedOptions {
-    int threads = 1;          ///< OpenMP threads per rank (0: as Simulation chooses)
+    int threads = 1;  ///< OpenMP threads per rank (0: as Simulation chooses)
     /// >= 0: slabs along this axis only; -1: the grid of px × py × pz boxes with the smallest cut
     /// area for the particles' extent (parallel::grid_dims: slabs along a long feeder, a 2-D or
     /// 3-D grid for a box-like bed).
@@ -88,7 +88,8 @@ void check_distributed_support(const scene::Scene& scene);
 class DistributedSimulation {
 public:
     /// Sets the case up (the serial set-up, on every rank) and keeps this rank's box. Collective.
-    DistributedSimulation(const scene::Scene& scene, parallel::Communicator& comm, const DistributedOptions& options = {});
+    DistributedSimulation(const scene::Scene& scene, parallel::Communicator& comm,
+                          const DistributedOptions& options = {});
     ~DistributedSimulation();
     DistributedSimulation(const DistributedSimulation&) = delete;
     DistributedSimulation& operator=(const DistributedSimulation&) = delete;
@@ -98,16 +99,16 @@ public:
     /// Advances n steps. Collective.
     void advance(std::uint64_t n);
 
-    double time() const;                ///< simulated time [s]
-    std::uint64_t step_count() const;   ///< steps done
-    double dt() const;                  ///< time step [s]
-    std::size_t owned_count() const;    ///< particles this rank owns
-    std::size_t ghost_count() const;    ///< ghost copies this rank holds
-    std::size_t rebuild_count() const;  ///< neighbour rebuilds (= repartitions) so far
-    const parallel::Grid& grid() const;  ///< the current rank boxes (cuts per axis)
-    std::string law_description() const;   ///< the composed contact law
+    double time() const;                          ///< simulated time [s]
+    std::uint64_t step_count() const;             ///< steps done
+    double dt() const;                            ///< time step [s]
+    std::size_t owned_count() const;              ///< particles this rank owns
+    std::size_t ghost_count() const;              ///< ghost copies this rank holds
+    std::size_t rebuild_count() const;            ///< neighbour rebuilds (= repartitions) so far
+    const parallel::Grid& grid() const;           ///< the current rank boxes (cuts per axis)
+    std::string law_description() const;          ///< the composed contact law
     std::vector<std::string> mesh_names() const;  ///< names of the mesh walls, in case order
-    int threads() const;                   ///< OpenMP threads of this rank
+    int threads() const;                          ///< OpenMP threads of this rank
     parallel::Communicator& communicator() const;
 
     /// The per-rank state; defined in the sources (opaque here), named so that the stages of a

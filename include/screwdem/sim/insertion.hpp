@@ -39,7 +39,7 @@ using ClearancePredicate = std::function<bool(const Vec3&, double)>;
 /// Result of one insertion call.
 struct InsertionReport {
     std::uint64_t inserted = 0;
-    double inserted_volume = 0.0;   ///< [m^3]
+    double inserted_volume = 0.0;  ///< [m^3]
     std::uint64_t attempts = 0;
 };
 

@@ -20,13 +20,13 @@ namespace screwdem::sim {
 
 /// What every observer of one run works with.
 struct RunContext {
-    const scene::Scene& scene;       ///< the case
-    Simulation& sim;                 ///< the run (observers only look and request)
-    io::RunFile& file;               ///< run.h5
-    std::string out_dir;             ///< the output folder
-    std::uint64_t total_steps = 0;   ///< the step the run ends at
-    bool restarted = false;          ///< the run continues a checkpoint at its first step
-    bool resume = false;             ///< ... into the folder that already holds its run.h5
+    const scene::Scene& scene;      ///< the case
+    Simulation& sim;                ///< the run (observers only look and request)
+    io::RunFile& file;              ///< run.h5
+    std::string out_dir;            ///< the output folder
+    std::uint64_t total_steps = 0;  ///< the step the run ends at
+    bool restarted = false;         ///< the run continues a checkpoint at its first step
+    bool resume = false;            ///< ... into the folder that already holds its run.h5
 };
 
 /// One observer: the life cycle initialise → (prepare, step, sample)* → finish, with save/load of

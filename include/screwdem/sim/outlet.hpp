@@ -16,12 +16,12 @@ namespace screwdem::sim {
 
 /// One particle that left the simulation.
 struct RemovedParticle {
-    double time = 0.0;      ///< [s]
+    double time = 0.0;  ///< [s]
     std::uint64_t id = 0;
-    double mass = 0.0;      ///< [kg]
-    double radius = 0.0;    ///< [m]
-    Vec3 position;          ///< [m]
-    Vec3 velocity;          ///< [m/s]
+    double mass = 0.0;         ///< [kg]
+    double radius = 0.0;       ///< [m]
+    Vec3 position;             ///< [m]
+    Vec3 velocity;             ///< [m/s]
     std::uint32_t outlet = 0;  ///< index of the outlet; lost_outlet for an open box face
 };
 
@@ -46,9 +46,9 @@ public:
     const std::vector<scene::OutletSpec>& outlets() const { return outlets_; }
     /// The totals a restart continues from (saved in checkpoints; the records are in run.h5).
     struct State {
-        std::uint64_t removed = 0;          ///< particles removed (outlets + lost)
-        std::uint64_t lost = 0;             ///< particles that left through open box faces
-        std::vector<double> removed_mass;   ///< mass removed per outlet [kg]
+        std::uint64_t removed = 0;         ///< particles removed (outlets + lost)
+        std::uint64_t lost = 0;            ///< particles that left through open box faces
+        std::vector<double> removed_mass;  ///< mass removed per outlet [kg]
     };
     /// The totals to checkpoint.
     State state() const { return {removed_, lost_, removed_mass_}; }

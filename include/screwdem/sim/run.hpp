@@ -21,10 +21,10 @@ struct RunOptions {
     /// A thermo line every this many steps (on the absolute step grid); 0: every
     /// output.log_interval seconds of wall time (5 s when not given).
     std::uint64_t thermo_every = 0;
-    std::string command_line; ///< how the program was called, for summary.json ("" from the library)
+    std::string command_line;       ///< how the program was called, for summary.json ("" from the library)
     double max_wall_seconds = 0.0;  ///< stop cleanly (with a checkpoint) after this wall time (0: none)
-    bool overwrite = false;   ///< replace a previous run in out_dir (else an InputError refuses it)
-    bool force = false;       ///< run even when the memory estimate exceeds the available memory
+    bool overwrite = false;         ///< replace a previous run in out_dir (else an InputError refuses it)
+    bool force = false;             ///< run even when the memory estimate exceeds the available memory
 };
 
 /// Builds the simulation (inserting particles, reading meshes) and prints the derived quantities:

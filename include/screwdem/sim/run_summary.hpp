@@ -39,34 +39,34 @@ io::JsonObject timing_json(const StageTimes& stages, double loop_seconds, double
 
 /// Loads of one mesh wall at the end of the run.
 struct WallLoad {
-    std::string name;     ///< mesh name
-    std::string motion;   ///< "fixed", "rotate" or "translate"
-    Vec3 force;           ///< force of the particles on the mesh [N]
-    Vec3 torque;          ///< torque about its axis point [N m]
+    std::string name;    ///< mesh name
+    std::string motion;  ///< "fixed", "rotate" or "translate"
+    Vec3 force;          ///< force of the particles on the mesh [N]
+    Vec3 torque;         ///< torque about its axis point [N m]
 };
 
 /// Everything in summary.json besides the feed-rate statistics.
 struct RunFacts {
-    std::string status;            ///< "running", "finished", "failed", "interrupted (SIGINT)", ...
-    std::string failure;           ///< why it failed ("" otherwise)
-    std::string command_line;      ///< how the program was called ("" from the library)
-    std::string start_date;        ///< ISO 8601 UTC of the start
+    std::string status;        ///< "running", "finished", "failed", "interrupted (SIGINT)", ...
+    std::string failure;       ///< why it failed ("" otherwise)
+    std::string command_line;  ///< how the program was called ("" from the library)
+    std::string start_date;    ///< ISO 8601 UTC of the start
     std::string case_file, case_title, case_hash, contact_law, effects;
-    std::string restarted_from;    ///< checkpoint file of a restart ("" for a fresh run)
+    std::string restarted_from;  ///< checkpoint file of a restart ("" for a fresh run)
     std::uint64_t steps = 0, first_step = 0, threads = 1, neighbour_rebuilds = 0;
     std::uint64_t particle_sorts = 0;  ///< sorts by cell (Simulation::sort_count)
     double dt = 0.0, end_time = 0.0, simulated_time = 0.0, rayleigh_time = 0.0, contact_time = 0.0;  ///< [s]
     std::uint64_t particles_present = 0, particles_inserted = 0, particles_removed = 0, particles_lost = 0;
-    std::vector<FillSummary> fills;  ///< what each dense fill reached (docs/case-format.md)
-    double max_overlap_ratio = 0.0;          ///< largest δ/R seen at the samples [-]
+    std::vector<FillSummary> fills;                        ///< what each dense fill reached (docs/case-format.md)
+    double max_overlap_ratio = 0.0;                        ///< largest δ/R seen at the samples [-]
     double kinetic_energy = 0.0, rotational_energy = 0.0;  ///< at the end [J]
-    std::vector<WallLoad> walls;             ///< mesh walls
-    bool box_walls = false;                  ///< the box has plane walls on some axis
-    Vec3 box_force;                          ///< force on them at the end [N]
-    bool cg = false;                         ///< the case has [[cg]] blocks
+    std::vector<WallLoad> walls;                           ///< mesh walls
+    bool box_walls = false;                                ///< the box has plane walls on some axis
+    Vec3 box_force;                                        ///< force on them at the end [N]
+    bool cg = false;                                       ///< the case has [[cg]] blocks
     std::uint64_t cg_samples = 0;
-    double cg_seconds = 0.0;                 ///< [s]
-    StageTimes stages;                       ///< of this process's stepping loop
+    double cg_seconds = 0.0;  ///< [s]
+    StageTimes stages;        ///< of this process's stepping loop
     double loop_seconds = 0.0, setup_seconds = 0.0, particle_steps = 0.0;
 };
 

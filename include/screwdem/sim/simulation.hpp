@@ -26,15 +26,15 @@ struct SimState;
 
 /// Whole-system quantities at the current step.
 struct Diagnostics {
-    double kinetic_energy = 0.0;     ///< Σ ½ m v² [J]
-    double rotational_energy = 0.0;  ///< Σ ½ I ω² [J]
-    double elastic_energy = 0.0;     ///< energy stored in contact springs [J]
-    std::uint64_t contacts = 0;      ///< particle-particle + particle-wall contacts
-    std::uint64_t wall_contacts = 0; ///< particle-wall contacts
-    double max_overlap_ratio = 0.0;  ///< max δ / R over all contacts [-]
-    Vec3 box_wall_force;             ///< force of the particles on the box's plane walls [N]
-    Vec3 momentum;                   ///< Σ m v [kg m/s]
-    Vec3 angular_momentum;           ///< Σ (x × m v + I ω) about the origin [kg m²/s]
+    double kinetic_energy = 0.0;      ///< Σ ½ m v² [J]
+    double rotational_energy = 0.0;   ///< Σ ½ I ω² [J]
+    double elastic_energy = 0.0;      ///< energy stored in contact springs [J]
+    std::uint64_t contacts = 0;       ///< particle-particle + particle-wall contacts
+    std::uint64_t wall_contacts = 0;  ///< particle-wall contacts
+    double max_overlap_ratio = 0.0;   ///< max δ / R over all contacts [-]
+    Vec3 box_wall_force;              ///< force of the particles on the box's plane walls [N]
+    Vec3 momentum;                    ///< Σ m v [kg m/s]
+    Vec3 angular_momentum;            ///< Σ (x × m v + I ω) about the origin [kg m²/s]
 };
 
 /// Time-averaged wall stress of one mesh, binned along (slow index) and around its axis.
@@ -49,19 +49,19 @@ struct WallStressProfile {
 
 /// What a dense fill ([[insertion]] method = "dense") reached at set-up.
 struct FillSummary {
-    std::size_t insertion = 0;        ///< index of the [[insertion]] block
-    std::uint64_t particles = 0;      ///< particles it placed
-    double volume_fraction = 0.0;     ///< their volume / the region's free volume [-]
-    double max_overlap_ratio = 0.0;   ///< largest overlap / radius left [-]
-    double free_volume = 0.0;         ///< region volume outside solid meshes [m^3]
+    std::size_t insertion = 0;       ///< index of the [[insertion]] block
+    std::uint64_t particles = 0;     ///< particles it placed
+    double volume_fraction = 0.0;    ///< their volume / the region's free volume [-]
+    double max_overlap_ratio = 0.0;  ///< largest overlap / radius left [-]
+    double free_volume = 0.0;        ///< region volume outside solid meshes [m^3]
 };
 
 /// Time scales derived from the scene (for `screwdem check` and the time-step limit).
 struct TimeScales {
-    double rayleigh_time = 0.0;      ///< smallest Rayleigh time over particles present [s]
-    double contact_time = 0.0;       ///< shortest pair contact time at time.max_impact_speed [s]
-    double dt = 0.0;                 ///< the time step in use [s]
-    double stability_limit = 0.0;    ///< largest stable dt [s] (see time_scales())
+    double rayleigh_time = 0.0;    ///< smallest Rayleigh time over particles present [s]
+    double contact_time = 0.0;     ///< shortest pair contact time at time.max_impact_speed [s]
+    double dt = 0.0;               ///< the time step in use [s]
+    double stability_limit = 0.0;  ///< largest stable dt [s] (see time_scales())
 };
 
 /// The resolved case text (Scene::resolved_toml) followed by a [content_hashes] table of the
@@ -96,14 +96,14 @@ public:
     /// Advances n time steps.
     void advance(std::uint64_t n);
 
-    double time() const;             ///< simulated time [s]
-    std::uint64_t step_count() const;///< steps done
-    double dt() const;               ///< time step [s]
-    double skin() const;             ///< Verlet skin in use [m] (neighbour.skin, or 0.1 x mean diameter)
-    double mean_radius() const;      ///< mean particle radius of the case at set-up [m]
+    double time() const;               ///< simulated time [s]
+    std::uint64_t step_count() const;  ///< steps done
+    double dt() const;                 ///< time step [s]
+    double skin() const;               ///< Verlet skin in use [m] (neighbour.skin, or 0.1 x mean diameter)
+    double mean_radius() const;        ///< mean particle radius of the case at set-up [m]
     const TimeScales& time_scales() const;
     const contact::Effects& effects() const;
-    std::string law_description() const;      ///< the composed contact law, e.g. "hertz + ..."
+    std::string law_description() const;  ///< the composed contact law, e.g. "hertz + ..."
     const scene::Scene& scene() const;
     /// The particles at the current full step. Between steps the integrator keeps v and ω at the
     /// half step (SimState::closing_kick_pending); the first call after a step brings them to the

@@ -41,8 +41,8 @@ struct StageClock {
 
 /// One row of the timing breakdown: stage name and seconds [s].
 struct StageRow {
-    std::string name;     ///< "pair_forces", "walls", "neighbour", "integration", "insertion_outlet", "output", "cg", "other"
-    double seconds = 0.0; ///< [s]
+    std::string name;  ///< "pair_forces", "walls", "neighbour", "integration", "insertion_outlet", "output", "cg", "other"
+    double seconds = 0.0;  ///< [s]
 };
 
 /// The stages as rows, in the order above, plus "other" = total − Σ stages (the health check, loop

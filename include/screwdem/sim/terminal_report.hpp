@@ -21,15 +21,15 @@ class Simulation;
 
 /// Values of one thermo line.
 struct ThermoRow {
-    std::uint64_t step = 0;            ///< steps done
-    double time = 0.0;                 ///< simulated time [s]
-    std::uint64_t particles = 0;       ///< particles present
-    double kinetic_energy = 0.0;       ///< Σ ½ m v² + ½ I ω² (translation and rotation) [J]
-    std::uint64_t contacts = 0;        ///< particle–particle and particle–wall contacts of the last step
-    double max_overlap_ratio = 0.0;    ///< largest δ/R of the last step [-]
+    std::uint64_t step = 0;                  ///< steps done
+    double time = 0.0;                       ///< simulated time [s]
+    std::uint64_t particles = 0;             ///< particles present
+    double kinetic_energy = 0.0;             ///< Σ ½ m v² + ½ I ω² (translation and rotation) [J]
+    std::uint64_t contacts = 0;              ///< particle–particle and particle–wall contacts of the last step
+    double max_overlap_ratio = 0.0;          ///< largest δ/R of the last step [-]
     double particle_steps_per_second = 0.0;  ///< since the start of the loop [1/s]
-    double done = 0.0;                 ///< fraction of the run's steps done [-]
-    double eta_seconds = 0.0;          ///< remaining wall time [s]; NaN while unknown
+    double done = 0.0;                       ///< fraction of the run's steps done [-]
+    double eta_seconds = 0.0;                ///< remaining wall time [s]; NaN while unknown
 };
 
 /// The thermo values of the simulation's current state (kinetic energy summed here: an O(N) pass

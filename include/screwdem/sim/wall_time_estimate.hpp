@@ -43,7 +43,7 @@ struct ParticleCountModel {
     struct Ramp {
         double start = 0.0, end = 0.0, rate = 0.0;
     };
-    double initial = 0.0;       ///< particles present at t = 0 (fills and imports)
+    double initial = 0.0;  ///< particles present at t = 0 (fills and imports)
     std::vector<Ramp> ramps;
 
     /// N(t).
@@ -66,37 +66,37 @@ struct CostCoefficients {
 
 /// The estimate and how it was obtained.
 struct WallTimeEstimate {
-    double seconds = 0.0;            ///< stepping-loop wall time (summary.json timing.loop_wall_time) [s]
-    double cpu_seconds = 0.0;        ///< stepping-loop CPU time, all threads [s]
-    double wall_per_cpu = 1.0;       ///< wall / CPU time during the trial [-]
-    double trial_wall_seconds = 0.0; ///< wall time of the trial [s]
+    double seconds = 0.0;             ///< stepping-loop wall time (summary.json timing.loop_wall_time) [s]
+    double cpu_seconds = 0.0;         ///< stepping-loop CPU time, all threads [s]
+    double wall_per_cpu = 1.0;        ///< wall / CPU time during the trial [-]
+    double trial_wall_seconds = 0.0;  ///< wall time of the trial [s]
     double steps = 0.0;
-    double particle_steps = 0.0;     ///< Σ N over the steps after the trial
-    double contact_steps = 0.0;      ///< Σ C over the steps after the trial (predicted)
+    double particle_steps = 0.0;  ///< Σ N over the steps after the trial
+    double contact_steps = 0.0;   ///< Σ C over the steps after the trial (predicted)
     CostCoefficients cost;
-    double lattice_particle_step = 0.0;  ///< micro-run: cost of a particle without contacts [s]
-    std::uint64_t trial_steps = 0;   ///< steps of the timed trial of the case
-    double trial_seconds = 0.0;      ///< its CPU time [s]
-    double trial_particles = 0.0;    ///< mean N in the last third of the trial
-    double trial_contacts = 0.0;     ///< mean C in the last third of the trial
-    double trial_end_time = 0.0;     ///< simulated time reached by the trial [s]
-    double develop_time = 0.0;       ///< simulated time the trial aimed for (the case developed) [s]
-    double removal_rate = 0.0;       ///< particles leaving per second at the end of the trial [1/s]
-    double removal_window = 0.0;     ///< simulated time over which that rate was measured [s]
-    double remaining_steps = 0.0;    ///< steps after the trial
+    double lattice_particle_step = 0.0;          ///< micro-run: cost of a particle without contacts [s]
+    std::uint64_t trial_steps = 0;               ///< steps of the timed trial of the case
+    double trial_seconds = 0.0;                  ///< its CPU time [s]
+    double trial_particles = 0.0;                ///< mean N in the last third of the trial
+    double trial_contacts = 0.0;                 ///< mean C in the last third of the trial
+    double trial_end_time = 0.0;                 ///< simulated time reached by the trial [s]
+    double develop_time = 0.0;                   ///< simulated time the trial aimed for (the case developed) [s]
+    double removal_rate = 0.0;                   ///< particles leaving per second at the end of the trial [1/s]
+    double removal_window = 0.0;                 ///< simulated time over which that rate was measured [s]
+    double remaining_steps = 0.0;                ///< steps after the trial
     double settled_contacts_per_particle = 0.0;  ///< c at the end (gravity cases) [-]
-    double settle_time = 0.0;        ///< time over which c rises to it [s]
-    double calibration_seconds = 0.0;///< wall time of trial + micro-run [s]
+    double settle_time = 0.0;                    ///< time over which c rises to it [s]
+    double calibration_seconds = 0.0;            ///< wall time of trial + micro-run [s]
     int threads = 1;
-    std::string note;                ///< caveats (outlets, CG blocks, ...)
+    std::string note;  ///< caveats (outlets, CG blocks, ...)
 };
 
 /// Options of the estimate.
 struct EstimateOptions {
-    int threads = 0;                 ///< as `screwdem run --threads` (0: its default)
-    double trial_seconds = 1.0;      ///< least CPU time of the timed trial of the case [s]
-    double max_trial_seconds = 60.0; ///< most CPU time of the trial [s] (it stops earlier once the case has developed)
-    double micro_seconds = 0.4;      ///< wall budget of each lattice micro-run [s]
+    int threads = 0;                  ///< as `screwdem run --threads` (0: its default)
+    double trial_seconds = 1.0;       ///< least CPU time of the timed trial of the case [s]
+    double max_trial_seconds = 60.0;  ///< most CPU time of the trial [s] (it stops earlier once the case has developed)
+    double micro_seconds = 0.4;       ///< wall budget of each lattice micro-run [s]
 };
 
 /// Calibrates on this binary and estimates the wall time of `screwdem run` for the scene.

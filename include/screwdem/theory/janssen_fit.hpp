@@ -17,22 +17,21 @@ enum class WeightMeaning {
 
 /// Result of fit_janssen.
 struct JanssenFit {
-    double sigma0 = 0.0;          ///< sigma_rr at zeta = 0 [unit of sigma, e.g. Pa]
-    double decay_rate = 0.0;      ///< K [1/unit of zeta, e.g. 1/m]
-    double sigma0_error = 0.0;    ///< standard error of sigma0 (delta method) [unit of sigma]
-    double decay_rate_error = 0.0;///< standard error of K [1/unit of zeta]
-    double correlation = 0.0;     ///< correlation of ln sigma0 and K [-]
-    double decay_length = 0.0;    ///< 1/K [unit of zeta]
-    double chi2 = 0.0;            ///< weighted sum of squared residuals of ln sigma [-]
-    int dof = 0;                  ///< n - 2
+    double sigma0 = 0.0;            ///< sigma_rr at zeta = 0 [unit of sigma, e.g. Pa]
+    double decay_rate = 0.0;        ///< K [1/unit of zeta, e.g. 1/m]
+    double sigma0_error = 0.0;      ///< standard error of sigma0 (delta method) [unit of sigma]
+    double decay_rate_error = 0.0;  ///< standard error of K [1/unit of zeta]
+    double correlation = 0.0;       ///< correlation of ln sigma0 and K [-]
+    double decay_length = 0.0;      ///< 1/K [unit of zeta]
+    double chi2 = 0.0;              ///< weighted sum of squared residuals of ln sigma [-]
+    int dof = 0;                    ///< n - 2
 };
 
 /// Fits ln sigma = ln sigma0 - K zeta (multiplicative scatter); weights empty means equal weights.
 /// For WeightMeaning::inverse_variance the weights are 1/var(ln sigma_i). Throws
 /// std::invalid_argument for fewer than 3 points, non-positive sigma or weights, or sizes that differ.
 JanssenFit fit_janssen(const std::vector<double>& zeta, const std::vector<double>& sigma,
-                       const std::vector<double>& weights = {},
-                       WeightMeaning meaning = WeightMeaning::relative);
+                       const std::vector<double>& weights = {}, WeightMeaning meaning = WeightMeaning::relative);
 
 /// Fits sigma = sigma0 exp(-K zeta) by weighted nonlinear least squares on sigma itself
 /// (Levenberg-Marquardt from the log-linear fit of the positive points), for additive scatter,

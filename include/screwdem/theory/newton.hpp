@@ -28,15 +28,15 @@ struct NewtonOptions {
 
 /// Outcome of solve_newton.
 struct NewtonReport {
-    double residual_norm = 0.0;  ///< 2-norm of F at the returned x (nondimensional)
-    int iterations = 0;          ///< Newton steps taken
-    bool converged = false;      ///< residual_norm < tolerance, or at_rounding_floor
+    double residual_norm = 0.0;      ///< 2-norm of F at the returned x (nondimensional)
+    int iterations = 0;              ///< Newton steps taken
+    bool converged = false;          ///< residual_norm < tolerance, or at_rounding_floor
     bool at_rounding_floor = false;  ///< stopped because ||dx|| <= 1e-12 (1 + ||x||) (fine grids)
 };
 
 /// Solves F(x) = 0 starting from x (overwritten with the solution).
-NewtonReport solve_newton(const ResidualAndJacobian& f, Eigen::VectorXd& x,
-                          const NewtonOptions& options = {}, const Admissible& admissible = {});
+NewtonReport solve_newton(const ResidualAndJacobian& f, Eigen::VectorXd& x, const NewtonOptions& options = {},
+                          const Admissible& admissible = {});
 
 /// Throws std::runtime_error "<what> did not converge (residual R[ after N iterations])" unless
 /// `report` converged; the one wording of every solver's failure.

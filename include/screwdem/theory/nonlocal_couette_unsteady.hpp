@@ -39,54 +39,53 @@ enum class TimeScheme {
 /// wall value phi_i of (4.5b); phi_mean sets the uniform initial profile when phi_initial is empty;
 /// phi_outer is not used (phi(r_o) stays at phi_0(r_o)); phi_model is ignored.
 struct UnsteadyCouetteParams {
-    CouetteParams steady;              ///< geometry, Pi(phi), friction ratios, slip, N (seed §4)
-    double mu = 0.5;                   ///< internal friction coefficient; not given in the seed [-]
-    double mu_b = 0.5;                 ///< bulk friction coefficient of (3.1b); not given in the seed [-]
-    double beta = 1.0;                 ///< dilatancy coefficient of (4.4), seed value [-]
+    CouetteParams steady;  ///< geometry, Pi(phi), friction ratios, slip, N (seed §4)
+    double mu = 0.5;       ///< internal friction coefficient; not given in the seed [-]
+    double mu_b = 0.5;     ///< bulk friction coefficient of (3.1b); not given in the seed [-]
+    double beta = 1.0;     ///< dilatancy coefficient of (4.4), seed value [-]
     /// Sliding direction regularisation eps: the base friction acts along (u_r, u_theta + eps u_w)
     /// instead of (u_r, u_theta), so it stays fully sliding in theta where u_r = 0 (as in the
     /// steady solver) and the radial drag stays finite where u_theta -> 0 [-].
     double sliding_regularisation = 1e-6;
-    std::vector<double> phi_initial;   ///< phi_0 at the N+1 nodes; empty: uniform phi_mean [-]
-    TimeScheme scheme = TimeScheme::bdf2;  ///< time integrator
-    double time_step = 0.01;           ///< step in t_hat = t u_w/(r_o - r_i) (seed fig. 5) [-]
-    double end_time = 10.0;            ///< final t_hat [-]
+    std::vector<double> phi_initial;                      ///< phi_0 at the N+1 nodes; empty: uniform phi_mean [-]
+    TimeScheme scheme = TimeScheme::bdf2;                 ///< time integrator
+    double time_step = 0.01;                              ///< step in t_hat = t u_w/(r_o - r_i) (seed fig. 5) [-]
+    double end_time = 10.0;                               ///< final t_hat [-]
     std::vector<double> output_times = {0.0, 1.0, 10.0};  ///< t_hat of the snapshots (rounded to steps) [-]
 };
 
 /// Profiles at one time on the nodes of the grid.
 struct UnsteadyCouetteSnapshot {
-    double t_hat = 0.0;                       ///< t u_w/(r_o - r_i) [-]
-    double t = 0.0;                           ///< time [s]
-    std::vector<double> phi;                  ///< area fraction [-]
-    std::vector<double> u_theta;              ///< azimuthal velocity [m/s]
-    std::vector<double> u_r;                  ///< radial velocity [m/s]
-    std::vector<double> shear_rate;           ///< gamma_dot = (w_r^2 + w_theta^2)^(1/2) [1/s]
-    std::vector<double> p_c;                  ///< critical-state pressure (3.1c), NaN at the walls [Pa]
-    std::vector<double> normal_stress;        ///< -sigma_rr = p - tau_rr (walls extrapolated) [Pa]
-    std::vector<double> sigma_rtheta_over_mu; ///< sigma_rtheta/mu [Pa]
-    double mass = 0.0;                        ///< trapezoidal int phi r dr [m^2]
+    double t_hat = 0.0;                        ///< t u_w/(r_o - r_i) [-]
+    double t = 0.0;                            ///< time [s]
+    std::vector<double> phi;                   ///< area fraction [-]
+    std::vector<double> u_theta;               ///< azimuthal velocity [m/s]
+    std::vector<double> u_r;                   ///< radial velocity [m/s]
+    std::vector<double> shear_rate;            ///< gamma_dot = (w_r^2 + w_theta^2)^(1/2) [1/s]
+    std::vector<double> p_c;                   ///< critical-state pressure (3.1c), NaN at the walls [Pa]
+    std::vector<double> normal_stress;         ///< -sigma_rr = p - tau_rr (walls extrapolated) [Pa]
+    std::vector<double> sigma_rtheta_over_mu;  ///< sigma_rtheta/mu [Pa]
+    double mass = 0.0;                         ///< trapezoidal int phi r dr [m^2]
 };
 
 /// Outcome of solve_couette_unsteady: snapshots plus per-step time series.
 struct UnsteadyCouetteSolution {
-    std::vector<double> r;                          ///< node radii [m]
-    std::vector<UnsteadyCouetteSnapshot> snapshots; ///< at the requested output times
-    std::vector<double> t_hat;                      ///< every step, starting at 0 [-]
-    std::vector<double> mass;                       ///< trapezoidal int phi r dr per step [m^2]
-    std::vector<double> phi_inner;                  ///< phi(r_i) per step [-]
-    std::vector<double> max_abs_u_r;                ///< max |u_r| per step [m/s]
-    double max_relative_mass_drift = 0.0;           ///< max |mass/mass(0) - 1| over the steps [-]
-    double max_newton_residual = 0.0;               ///< largest final Newton residual of a step
-    int max_newton_iterations = 0;                  ///< most Newton iterations in one step
-    int steps = 0;                                  ///< time steps taken (substeps included)
-    int step_halvings = 0;                          ///< steps split in two after a Newton failure
+    std::vector<double> r;                           ///< node radii [m]
+    std::vector<UnsteadyCouetteSnapshot> snapshots;  ///< at the requested output times
+    std::vector<double> t_hat;                       ///< every step, starting at 0 [-]
+    std::vector<double> mass;                        ///< trapezoidal int phi r dr per step [m^2]
+    std::vector<double> phi_inner;                   ///< phi(r_i) per step [-]
+    std::vector<double> max_abs_u_r;                 ///< max |u_r| per step [m/s]
+    double max_relative_mass_drift = 0.0;            ///< max |mass/mass(0) - 1| over the steps [-]
+    double max_newton_residual = 0.0;                ///< largest final Newton residual of a step
+    int max_newton_iterations = 0;                   ///< most Newton iterations in one step
+    int steps = 0;                                   ///< time steps taken (substeps included)
+    int step_halvings = 0;                           ///< steps split in two after a Newton failure
 };
 
 /// Integrates (4.2)-(4.5) from phi_0; throws std::invalid_argument for bad input and
 /// std::runtime_error when Newton fails in a step even after 12 halvings of it.
-UnsteadyCouetteSolution solve_couette_unsteady(const UnsteadyCouetteParams& params,
-                                               const NewtonOptions& options = {});
+UnsteadyCouetteSolution solve_couette_unsteady(const UnsteadyCouetteParams& params, const NewtonOptions& options = {});
 
 /// phi_0 at the nodes: params.phi_initial, or uniform phi_mean when it is empty.
 std::vector<double> initial_profile(const UnsteadyCouetteParams& params);

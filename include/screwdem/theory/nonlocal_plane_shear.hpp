@@ -22,34 +22,34 @@ namespace screwdem::theory {
 
 /// Parameters of steady plane shear; material defaults as in the Couette case.
 struct PlaneShearParams {
-    double height = 0.3;            ///< wall separation H [m] (30 d_p)
-    double d_p = 0.01;              ///< particle diameter [m]
-    double ell_over_dp = 10.0;      ///< l / d_p [-]
-    CriticalStateLaw law;           ///< Pi(phi)
-    double phi_bottom = 0.70;       ///< phi at y = 0 [-]
-    double phi_top = 0.70;          ///< phi at y = H [-]
+    double height = 0.3;                                     ///< wall separation H [m] (30 d_p)
+    double d_p = 0.01;                                       ///< particle diameter [m]
+    double ell_over_dp = 10.0;                               ///< l / d_p [-]
+    CriticalStateLaw law;                                    ///< Pi(phi)
+    double phi_bottom = 0.70;                                ///< phi at y = 0 [-]
+    double phi_top = 0.70;                                   ///< phi at y = H [-]
     PhiClosure closure = PhiClosure::mean_packing_fraction;  ///< mean phi or p_c imposed
-    double phi_mean = 0.76;         ///< imposed mean phi [-]
-    double critical_pressure = 6.0; ///< imposed p_c when closure = critical_pressure [Pa]
-    double mu_w_over_mu = 0.99;     ///< wall to internal friction ratio [-]
-    double slip_coefficient = 0.63; ///< K of the slip condition [-]
-    double u_w = 0.011;             ///< wall speed; walls move at -u_w (y = 0) and +u_w (y = H) [m/s]
-    int intervals = 100;            ///< grid intervals N
+    double phi_mean = 0.76;                                  ///< imposed mean phi [-]
+    double critical_pressure = 6.0;                          ///< imposed p_c when closure = critical_pressure [Pa]
+    double mu_w_over_mu = 0.99;                              ///< wall to internal friction ratio [-]
+    double slip_coefficient = 0.63;                          ///< K of the slip condition [-]
+    double u_w = 0.011;   ///< wall speed; walls move at -u_w (y = 0) and +u_w (y = H) [m/s]
+    int intervals = 100;  ///< grid intervals N
 };
 
 /// Steady plane-shear profiles on the nodes y_j = j H / N.
 struct PlaneShearSolution {
-    std::vector<double> y;           ///< position [m]
-    std::vector<double> phi;         ///< packing fraction [-]
-    std::vector<double> u;           ///< velocity along the walls [m/s]
-    std::vector<double> shear_rate;  ///< |du/dy| [1/s]
-    double p_c = 0.0;                ///< critical-state pressure = -sigma_yy [Pa]
-    double sigma_xy_over_mu = 0.0;   ///< uniform shear stress / mu = sign(u_w) (mu_w/mu) p_c [Pa]
+    std::vector<double> y;              ///< position [m]
+    std::vector<double> phi;            ///< packing fraction [-]
+    std::vector<double> u;              ///< velocity along the walls [m/s]
+    std::vector<double> shear_rate;     ///< |du/dy| [1/s]
+    double p_c = 0.0;                   ///< critical-state pressure = -sigma_yy [Pa]
+    double sigma_xy_over_mu = 0.0;      ///< uniform shear stress / mu = sign(u_w) (mu_w/mu) p_c [Pa]
     double slip_velocity_bottom = 0.0;  ///< u(0) - (-u_w) [m/s]
     double slip_velocity_top = 0.0;     ///< u_w - u(H) [m/s]
-    double mean_phi = 0.0;           ///< discrete mean phi [-]
-    NewtonReport newton_phi;         ///< phi solve
-    NewtonReport newton_u;           ///< u solve
+    double mean_phi = 0.0;              ///< discrete mean phi [-]
+    NewtonReport newton_phi;            ///< phi solve
+    NewtonReport newton_u;              ///< u solve
 };
 
 /// Solves steady plane shear; throws std::invalid_argument or std::runtime_error.

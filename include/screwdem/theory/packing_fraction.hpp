@@ -28,17 +28,17 @@ enum class PhiClosure {
 
 /// Input of solve_packing_fraction.
 struct PackingFractionProblem {
-    CriticalStateLaw law;                            ///< Pi(phi)
-    Geometry geometry = Geometry::cylindrical;       ///< weight of the mean and of lap
-    double x_begin = 0.16;                           ///< first wall position (r_i or 0) [m]
-    double x_end = 0.27;                             ///< second wall position (r_o or H) [m]
-    double ell = 0.1;                                ///< mesoscopic length l [m]
-    double phi_begin = 0.70;                         ///< phi at x_begin [-]
-    double phi_end = 0.77;                           ///< phi at x_end [-]
+    CriticalStateLaw law;                                    ///< Pi(phi)
+    Geometry geometry = Geometry::cylindrical;               ///< weight of the mean and of lap
+    double x_begin = 0.16;                                   ///< first wall position (r_i or 0) [m]
+    double x_end = 0.27;                                     ///< second wall position (r_o or H) [m]
+    double ell = 0.1;                                        ///< mesoscopic length l [m]
+    double phi_begin = 0.70;                                 ///< phi at x_begin [-]
+    double phi_end = 0.77;                                   ///< phi at x_end [-]
     PhiClosure closure = PhiClosure::mean_packing_fraction;  ///< third condition
-    double phi_mean = 0.76;                          ///< imposed mean (mean closure) [-]
-    double critical_pressure = 6.0;                  ///< imposed p_c (pressure closure) [Pa]
-    int intervals = 100;                             ///< number of grid intervals N (N+1 nodes)
+    double phi_mean = 0.76;                                  ///< imposed mean (mean closure) [-]
+    double critical_pressure = 6.0;                          ///< imposed p_c (pressure closure) [Pa]
+    int intervals = 100;                                     ///< number of grid intervals N (N+1 nodes)
 };
 
 /// Result of solve_packing_fraction.
@@ -52,8 +52,7 @@ struct PackingFractionProfile {
 
 /// Solves the phi problem; throws std::invalid_argument on inconsistent input and
 /// std::runtime_error if Newton fails to converge.
-PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& problem,
-                                              const NewtonOptions& options = {});
+PackingFractionProfile solve_packing_fraction(const PackingFractionProblem& problem, const NewtonOptions& options = {});
 
 /// Trapezoidal weighted mean of values on a uniform grid (weight 1 or r) [same unit as values].
 double weighted_mean(const std::vector<double>& x, const std::vector<double>& values, Geometry g);

@@ -17,8 +17,8 @@ namespace screwdem::theory {
 class ParameterTable {
 public:
     /// Binds a real-valued field; values outside [min, max] are rejected.
-    void add_real(const std::string& key, double& field, const std::string& unit,
-                  const std::string& description, double min = -1e300, double max = 1e300);
+    void add_real(const std::string& key, double& field, const std::string& unit, const std::string& description,
+                  double min = -1e300, double max = 1e300);
     /// Binds an integer field; values below min are rejected.
     void add_integer(const std::string& key, int& field, const std::string& description, int min);
     /// Binds a text field (e.g. a file name).
@@ -29,17 +29,21 @@ public:
                     const std::string& description) {
         std::string unit;
         for (const auto& w : words) unit += (unit.empty() ? "" : "|") + w.first;
-        add_entry(key, unit, description, "one of " + unit,
-                  [&field, words](const std::string& v) {
-                      for (const auto& w : words)
-                          if (w.first == v) { field = w.second; return true; }
-                      return false;
-                  },
-                  [&field, words]() {
-                      for (const auto& w : words)
-                          if (w.second == field) return w.first;
-                      return std::string("?");
-                  });
+        add_entry(
+            key, unit, description, "one of " + unit,
+            [&field, words](const std::string& v) {
+                for (const auto& w : words)
+                    if (w.first == v) {
+                        field = w.second;
+                        return true;
+                    }
+                return false;
+            },
+            [&field, words]() {
+                for (const auto& w : words)
+                    if (w.second == field) return w.first;
+                return std::string("?");
+            });
     }
 
     /// Applies key=value; throws InputError for an unknown key or a bad value.
@@ -52,7 +56,7 @@ public:
 private:
     struct Entry {
         TheoryParameterInfo info;
-        std::string expected;  // what a valid value looks like, for error messages
+        std::string expected;                           // what a valid value looks like, for error messages
         std::function<bool(const std::string&)> parse;  // false: value rejected
         std::function<std::string()> show;
     };

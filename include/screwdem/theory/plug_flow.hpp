@@ -22,21 +22,21 @@ struct ScrewGeometry {
 
 /// Inputs of plug_flow.
 struct PlugFlowParams {
-    ScrewGeometry screw;                      ///< geometry
-    double omega = 6.283185307179586;         ///< screw angular speed [rad/s] (60 rpm)
-    double phi = 0.6;                         ///< bulk solids volume fraction of the plug [-]
-    double rho_p = 2500.0;                    ///< particle (solid) density [kg/m^3]
+    ScrewGeometry screw;               ///< geometry
+    double omega = 6.283185307179586;  ///< screw angular speed [rad/s] (60 rpm)
+    double phi = 0.6;                  ///< bulk solids volume fraction of the plug [-]
+    double rho_p = 2500.0;             ///< particle (solid) density [kg/m^3]
 };
 
 /// Plug-flow kinematics and feed rates.
 struct PlugFlowResult {
-    double x = 0.0;               ///< p / (2 R_b) [-]
-    double helix_angle = 0.0;     ///< flight helix angle at the barrel, atan(p/(2 pi R_b)) [rad]
-    double axial_velocity = 0.0;  ///< v_z [m/s]
+    double x = 0.0;                      ///< p / (2 R_b) [-]
+    double helix_angle = 0.0;            ///< flight helix angle at the barrel, atan(p/(2 pi R_b)) [rad]
+    double axial_velocity = 0.0;         ///< v_z [m/s]
     double plug_angular_velocity = 0.0;  ///< Omega_plug, same sense as omega [rad/s]
-    double open_area = 0.0;       ///< cross-section open to the plug in a plane z = const [m^2]
-    double volumetric_feed_rate = 0.0;  ///< Q = v_z * open_area [m^3/s]
-    double mass_feed_rate = 0.0;  ///< rho_p phi Q [kg/s]
+    double open_area = 0.0;              ///< cross-section open to the plug in a plane z = const [m^2]
+    double volumetric_feed_rate = 0.0;   ///< Q = v_z * open_area [m^3/s]
+    double mass_feed_rate = 0.0;         ///< rho_p phi Q [kg/s]
 };
 
 /// v_z / (omega R_b) = pi x / (pi^2 + x^2) [-].

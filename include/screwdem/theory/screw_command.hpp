@@ -13,10 +13,10 @@ namespace screwdem::theory {
 
 /// Parameters of the screw command: the model's plus an optional sweep over x = p / (2 R_b).
 struct ScrewCommand {
-    ScrewChannelParams p;      ///< model parameters
-    std::string sweep_x;       ///< comma-separated x values; empty: no sweep
-    std::string sweep_out;     ///< CSV of the sweep (feed ratio against x); empty: printed only
-    std::string barrel_out;    ///< CSV of the barrel stress P(zeta); empty: none
+    ScrewChannelParams p;    ///< model parameters
+    std::string sweep_x;     ///< comma-separated x values; empty: no sweep
+    std::string sweep_out;   ///< CSV of the sweep (feed ratio against x); empty: printed only
+    std::string barrel_out;  ///< CSV of the barrel stress P(zeta); empty: none
 };
 
 /// Binds every key of the screw command.

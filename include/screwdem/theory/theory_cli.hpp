@@ -30,8 +30,7 @@ std::vector<TheoryParameterInfo> theory_parameters(const std::string& which);
 /// `out_csv` empty means no CSV. Returns 0 on success, 2 for input errors (unknown command or key,
 /// with the valid keys and a did-you-mean suggestion on `err`; unparsable or inconsistent values;
 /// unwritable CSV) and 1 when a solver fails to converge.
-int run_theory_command(const std::string& which,
-                       const std::vector<std::pair<std::string, std::string>>& sets,
+int run_theory_command(const std::string& which, const std::vector<std::pair<std::string, std::string>>& sets,
                        const std::string& out_csv, std::ostream& out, std::ostream& err);
 
 }  // namespace screwdem::theory

@@ -43,8 +43,8 @@ inline TriangleGeometry make_triangle_geometry(const Vec3& a, const Vec3& b, con
 
 /// Closest point of a triangle and the region it lies in.
 struct ClosestPoint {
-    Vec3 point;                      ///< closest point on the triangle [m]
-    Feature feature = Feature::face; ///< region of the point
+    Vec3 point;                       ///< closest point on the triangle [m]
+    Feature feature = Feature::face;  ///< region of the point
 };
 
 /// Closest point on triangle t to p (Ericson 2005, §5.1.5).
@@ -70,8 +70,8 @@ inline ClosestPoint closest_point(const TriangleGeometry& t, const Vec3& p) {
 
 /// Vertices (local indices 0..2) spanned by a feature: count and the indices.
 struct FeatureVertices {
-    int count = 0;      ///< 0 for the face, 1 for a vertex, 2 for an edge
-    int local[2]{0, 0}; ///< local vertex indices
+    int count = 0;       ///< 0 for the face, 1 for a vertex, 2 for an edge
+    int local[2]{0, 0};  ///< local vertex indices
 };
 
 /// Local vertices of a feature (edge k = vertices k and (k+1) mod 3).

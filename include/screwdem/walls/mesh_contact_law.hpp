@@ -30,8 +30,8 @@ struct MeshContactLaw {
     contact::LawParams params;                            ///< dt, lever arm, damping options
 
     /// Force and torque on the particle in `slot`.
-    WallForce operator()(std::size_t slot, const Vec3& /*c*/, const Vec3& n, double delta,
-                         const Vec3& wall_velocity, MeshContactHistory& h, WallMaterialPair m) const {
+    WallForce operator()(std::size_t slot, const Vec3& /*c*/, const Vec3& n, double delta, const Vec3& wall_velocity,
+                         MeshContactHistory& h, WallMaterialPair m) const {
         const particles::ParticleStore& p = *particles;
         const contact::ContactResult r = contact::evaluate_wall_contact<Law>(
             n, delta, p.velocity[slot], p.angular_velocity[slot], wall_velocity, p.radius[slot], p.mass[slot],

@@ -21,12 +21,12 @@ namespace screwdem::walls {
 
 /// Prescribed rigid motion. Before start_time the wall is at rest in its body frame (= world).
 struct WallMotion {
-    Vec3 axis_point;                 ///< point on the rotation axis at start time [m]
-    Vec3 axis_direction{0, 0, 1};    ///< rotation axis (normalised on use)
-    double angular_velocity = 0.0;   ///< ω [rad/s], right-handed about axis_direction
+    Vec3 axis_point;                                         ///< point on the rotation axis at start time [m]
+    Vec3 axis_direction{0, 0, 1};                            ///< rotation axis (normalised on use)
+    double angular_velocity = 0.0;                           ///< ω [rad/s], right-handed about axis_direction
     std::function<double(double)> angular_velocity_of_time;  ///< ω(t) [rad/s]; overrides the constant
-    Vec3 velocity;                   ///< translational velocity v [m/s]
-    double start_time = 0.0;         ///< motion begins at this time [s]
+    Vec3 velocity;                                           ///< translational velocity v [m/s]
+    double start_time = 0.0;                                 ///< motion begins at this time [s]
     /// Rotation: ω rises linearly from 0 at start_time to angular_velocity at start_time +
     /// spin_up_time [s] (0: full speed at once). The angle is the closed-form integral, so the
     /// pose at any time does not depend on the steps taken to get there (restarts are exact).

@@ -15,8 +15,8 @@ namespace screwdem::walls {
 /// Linear normal spring-dashpot wall law (see file comment).
 struct LinearNormalWallLaw {
     const particles::ParticleStore* particles = nullptr;  ///< source of the particle velocity
-    double stiffness = 0.0;  ///< k [N/m]
-    double damping = 0.0;    ///< γ [N s/m]
+    double stiffness = 0.0;                               ///< k [N/m]
+    double damping = 0.0;                                 ///< γ [N s/m]
 
     /// Force on the particle in `slot` [N].
     template <class History>

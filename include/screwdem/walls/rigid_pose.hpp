@@ -42,9 +42,7 @@ struct RigidPose {
     /// Body-frame point to world frame [m].
     Vec3 to_world(const Vec3& x_body) const { return apply(rotation, x_body - pivot) + pivot + shift; }
     /// World-frame point to body frame [m].
-    Vec3 to_body(const Vec3& x_world) const {
-        return apply_transpose(rotation, x_world - pivot - shift) + pivot;
-    }
+    Vec3 to_body(const Vec3& x_world) const { return apply_transpose(rotation, x_world - pivot - shift) + pivot; }
     /// Body-frame direction to world frame.
     Vec3 direction_to_world(const Vec3& v_body) const { return apply(rotation, v_body); }
     /// World-frame direction to body frame.

@@ -17,20 +17,18 @@ class MeshWall;
 
 /// Uniform body-frame grid of triangle indices in compressed-row form.
 struct TriangleGrid {
-    Vec3 origin;                    ///< lower corner of cell (0,0,0) [m]
-    double cell = 0.0;              ///< cell edge length [m]
-    int n[3]{0, 0, 0};              ///< cells per axis
-    std::vector<std::uint32_t> offset;    ///< size cells+1; triangles of cell c: item[offset[c]..offset[c+1])
-    std::vector<std::uint32_t> item;      ///< triangle indices
+    Vec3 origin;                        ///< lower corner of cell (0,0,0) [m]
+    double cell = 0.0;                  ///< cell edge length [m]
+    int n[3]{0, 0, 0};                  ///< cells per axis
+    std::vector<std::uint32_t> offset;  ///< size cells+1; triangles of cell c: item[offset[c]..offset[c+1])
+    std::vector<std::uint32_t> item;    ///< triangle indices
 
     /// Bins the triangles of `mesh` with cells of at least `cell_size` [m] (typically
     /// 2 (R_max + skin)); the cell grows if the grid would exceed max(4096, 16 × triangles) cells.
     void build(const MeshWall& mesh, double cell_size);
 
     /// Linear index of cell (i, j, k).
-    std::size_t index(int i, int j, int k) const {
-        return (static_cast<std::size_t>(k) * n[1] + j) * n[0] + i;
-    }
+    std::size_t index(int i, int j, int k) const { return (static_cast<std::size_t>(k) * n[1] + j) * n[0] + i; }
 };
 
 }  // namespace screwdem::walls

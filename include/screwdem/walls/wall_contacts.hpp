@@ -58,8 +58,7 @@ struct ContactMergeOptions {
 
 /// Contacts of the sphere (centre x_body in the body frame, radius R) with the candidate
 /// triangles; `out` is overwritten, deepest first.
-void find_contacts(const MeshWall& mesh, const Vec3& x_body, double radius,
-                   std::span<const std::uint32_t> candidates, std::vector<WallContact>& out,
-                   const ContactMergeOptions& options = {});
+void find_contacts(const MeshWall& mesh, const Vec3& x_body, double radius, std::span<const std::uint32_t> candidates,
+                   std::vector<WallContact>& out, const ContactMergeOptions& options = {});
 
 }  // namespace screwdem::walls

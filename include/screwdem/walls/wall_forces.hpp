@@ -64,7 +64,8 @@ template <class History, class Law>
     const Vec3 c = pose.to_world(wc.point);
     const Vec3 normal = pose.direction_to_world(wc.normal);
     const double delta = radius - wc.distance;
-    const auto result = law(i, c, normal, delta, mesh.velocity_at(c), h, WallMaterialPair{p.material[i], mesh.material()});
+    const auto result = law(i, c, normal, delta, mesh.velocity_at(c), h,
+                            WallMaterialPair{p.material[i], mesh.material()});
     Vec3 f, t;
     if constexpr (std::same_as<std::decay_t<decltype(result)>, WallForce>) {
         f = result.force;
@@ -84,12 +85,12 @@ template <class History, class Law>
 /// Contacts found for a range of particles (the narrow phase of one thread), in slot order.
 template <class History>
 struct FoundContacts {
-    std::vector<std::uint32_t> slot;      ///< particle of each group
-    std::vector<std::uint32_t> end;       ///< end of each group in `contacts`
-    std::vector<WallContact> contacts;    ///< the contacts, grouped by particle
+    std::vector<std::uint32_t> slot;    ///< particle of each group
+    std::vector<std::uint32_t> end;     ///< end of each group in `contacts`
+    std::vector<WallContact> contacts;  ///< the contacts, grouped by particle
     std::vector<std::vector<typename WallContactHistory<History>::Entry>*> lists;  ///< history list of each group
-    std::vector<History*> scratch_history;  ///< acquire output of one group
-    std::vector<WallContact> scratch;     ///< find_contacts output of one particle
+    std::vector<History*> scratch_history;                                         ///< acquire output of one group
+    std::vector<WallContact> scratch;  ///< find_contacts output of one particle
     WallLoads loads;
     WallContactStats stats;
 };
@@ -106,10 +107,10 @@ struct FoundContacts {
 /// the mesh loads are summed per range and added in range order (deterministic for a thread
 /// count, equal to the serial sum to rounding).
 template <class History, class Law>
-WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& candidates,
-                                        particles::ParticleStore& p, WallContactHistory<History>& history,
-                                        Law& law, std::uint64_t step, WallStressBins* stress = nullptr,
-                                        const ContactMergeOptions& merge = {}, int threads = 1) {
+WallContactStats evaluate_wall_contacts(MeshWall& mesh, const WallCandidates& candidates, particles::ParticleStore& p,
+                                        WallContactHistory<History>& history, Law& law, std::uint64_t step,
+                                        WallStressBins* stress = nullptr, const ContactMergeOptions& merge = {},
+                                        int threads = 1) {
     WallContactStats stats;
     const RigidPose& pose = mesh.pose();
     WallLoads& loads = mesh.loads();

@@ -42,8 +42,7 @@ public:
     /// increase by one per time step); out[k] belongs to contacts[k]. Pointers stay valid until
     /// the next call for the same particle or purge().
     void acquire(std::uint64_t id, std::span<const WallContact> contacts, std::uint64_t step,
-                 std::vector<History*>& out,
-                 const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr) {
+                 std::vector<History*>& out, const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr) {
         acquire_in(map_[id], contacts, step, out, triangles);
     }
 
@@ -68,7 +67,10 @@ public:
         const auto alive = [&](const Entry& e) { return e.stamp + 1 == now; };
         for (std::size_t k = 0; k < contacts.size(); ++k)
             for (Entry& e : list)
-                if (alive(e) && e.triangle == contacts[k].triangle) { claim(e, contacts[k], now, out[k]); break; }
+                if (alive(e) && e.triangle == contacts[k].triangle) {
+                    claim(e, contacts[k], now, out[k]);
+                    break;
+                }
         for (std::size_t k = 0; k < contacts.size(); ++k) {
             if (out[k]) continue;
             Entry* best = nullptr;
@@ -77,16 +79,23 @@ public:
                 if (!alive(e)) continue;
                 const double d = dot(e.normal, contacts[k].normal);
                 const bool same_patch = e.patch == contacts[k].patch;
-                const bool across_edge = triangles && d > cos_follow_ && share_vertex((*triangles)[e.triangle], (*triangles)[contacts[k].triangle]);
+                const bool across_edge = triangles && d > cos_follow_ &&
+                                         share_vertex((*triangles)[e.triangle], (*triangles)[contacts[k].triangle]);
                 if ((same_patch || across_edge) && d > best_dot) {
                     best = &e;
                     best_dot = d;
                 }
             }
-            if (best) { claim(*best, contacts[k], now, out[k]); continue; }
+            if (best) {
+                claim(*best, contacts[k], now, out[k]);
+                continue;
+            }
             Entry* slot = nullptr;
             for (Entry& e : list)
-                if (e.stamp + 1 < now) { slot = &e; break; }
+                if (e.stamp + 1 < now) {
+                    slot = &e;
+                    break;
+                }
             if (!slot) slot = &list.emplace_back();
             slot->value = History{};
             claim(*slot, contacts[k], now, out[k]);
@@ -119,7 +128,10 @@ public:
     }
     /// Replaces the entries of particle `id` (restart from a checkpoint; keep the saved order).
     void restore(std::uint64_t id, std::vector<Entry> list) {
-        if (list.empty()) map_.erase(id); else map_[id] = std::move(list);
+        if (list.empty())
+            map_.erase(id);
+        else
+            map_[id] = std::move(list);
     }
     /// Forgets every entry.
     void clear() { map_.clear(); }

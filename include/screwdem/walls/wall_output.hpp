@@ -21,13 +21,13 @@ struct WallLoads;
 
 /// Geometry of the stress bins (body frame).
 struct StressBinning {
-    Vec3 axis_point;                 ///< origin of the axial coordinate s [m]
-    Vec3 axis_direction{0, 0, 1};    ///< axis (normalised on use)
+    Vec3 axis_point;                    ///< origin of the axial coordinate s [m]
+    Vec3 axis_direction{0, 0, 1};       ///< axis (normalised on use)
     Vec3 reference_direction{1, 0, 0};  ///< θ = 0 direction (made orthogonal to the axis)
-    double axial_min = 0.0;          ///< first bin starts at s = axial_min [m]
-    double axial_max = 1.0;          ///< last bin ends at s = axial_max [m]
-    int axial_bins = 1;              ///< bins along the axis
-    int angular_bins = 1;            ///< bins around the axis over [0, 2π)
+    double axial_min = 0.0;             ///< first bin starts at s = axial_min [m]
+    double axial_max = 1.0;             ///< last bin ends at s = axial_max [m]
+    int axial_bins = 1;                 ///< bins along the axis
+    int angular_bins = 1;               ///< bins around the axis over [0, 2π)
 };
 
 /// Accumulator of binned wall stress of one mesh.
@@ -79,9 +79,9 @@ private:
 
 /// Time series of a mesh's total load.
 struct WallLoadSeries {
-    std::vector<double> time;   ///< sample times [s]
-    std::vector<Vec3> force;    ///< total force on the mesh [N]
-    std::vector<Vec3> torque;   ///< total torque about the axis point [N m]
+    std::vector<double> time;  ///< sample times [s]
+    std::vector<Vec3> force;   ///< total force on the mesh [N]
+    std::vector<Vec3> torque;  ///< total torque about the axis point [N m]
 
     /// Appends the current loads.
     void record(double t, const WallLoads& loads);

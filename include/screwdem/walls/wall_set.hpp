@@ -23,12 +23,12 @@ namespace screwdem::walls {
 /// One mesh wall and everything the search and the output keep for it.
 template <class History>
 struct MeshWallState {
-    MeshWall wall;                           ///< geometry, motion, loads
-    TriangleGrid grid;                       ///< body-frame triangle bins (built once)
-    WallCandidates candidates;               ///< per-particle candidate triangles
-    WallContactHistory<History> history;     ///< per-contact law state
-    std::optional<WallStressBins> stress;    ///< binned wall stress, when requested
-    WallLoadSeries loads;                    ///< force / torque time series
+    MeshWall wall;                         ///< geometry, motion, loads
+    TriangleGrid grid;                     ///< body-frame triangle bins (built once)
+    WallCandidates candidates;             ///< per-particle candidate triangles
+    WallContactHistory<History> history;   ///< per-contact law state
+    std::optional<WallStressBins> stress;  ///< binned wall stress, when requested
+    WallLoadSeries loads;                  ///< force / torque time series
 };
 
 /// The mesh walls of a run.
@@ -42,9 +42,7 @@ public:
         return walls_.size() - 1;
     }
     /// Requests binned stress output for wall w.
-    void bin_stress(std::size_t w, const StressBinning& binning) {
-        walls_[w].stress.emplace(walls_[w].wall, binning);
-    }
+    void bin_stress(std::size_t w, const StressBinning& binning) { walls_[w].stress.emplace(walls_[w].wall, binning); }
 
     /// Moves every wall to time t [s].
     void move_to(double t) {
@@ -105,8 +103,8 @@ public:
             if constexpr (requires { law.begin_wall(w); }) law.begin_wall(w);
             s.wall.clear_loads();
             WallStressBins* bins = sampling && s.stress ? &*s.stress : nullptr;
-            const WallContactStats st =
-                evaluate_wall_contacts(s.wall, s.candidates, p, s.history, law, step, bins, {}, threads);
+            const WallContactStats st = evaluate_wall_contacts(s.wall, s.candidates, p, s.history, law, step, bins, {},
+                                                               threads);
             if (bins) bins->finish_sample();
             total.contacts += st.contacts;
             total.max_relative_overlap = std::max(total.max_relative_overlap, st.max_relative_overlap);
