@@ -191,12 +191,9 @@ void bind_theory(py::module_& m) {
                 return p.closure == theory::PhiClosure::critical_pressure ? "critical_pressure" : "mean_packing_fraction";
             },
             [](PP& p, const std::string& v) {
-                if (v == "critical_pressure")
-                    p.closure = theory::PhiClosure::critical_pressure;
-                else if (v == "mean_packing_fraction")
-                    p.closure = theory::PhiClosure::mean_packing_fraction;
-                else
-                    throw py::value_error("closure: 'mean_packing_fraction' or 'critical_pressure', got '" + v + "'");
+                if (v == "critical_pressure") p.closure = theory::PhiClosure::critical_pressure;
+                else if (v == "mean_packing_fraction") p.closure = theory::PhiClosure::mean_packing_fraction;
+                else throw py::value_error("closure: 'mean_packing_fraction' or 'critical_pressure', got '" + v + "'");
             },
             "third condition: 'mean_packing_fraction' (phi_mean imposed) or 'critical_pressure' (p_c imposed)")
         .def_readwrite("mu_w_over_mu", &PP::mu_w_over_mu, "[-]")

@@ -3,14 +3,10 @@
 namespace screwdem::contact {
 
 void ContactHistory::prepare(std::size_t entries, bool need_tangential, bool need_rolling) {
-    if (need_tangential)
-        tangential.resize(entries);
-    else
-        std::vector<Vec3>().swap(tangential);
-    if (need_rolling)
-        rolling.resize(entries);
-    else
-        std::vector<Vec3>().swap(rolling);
+    if (need_tangential) tangential.resize(entries);
+    else std::vector<Vec3>().swap(tangential);
+    if (need_rolling) rolling.resize(entries);
+    else std::vector<Vec3>().swap(rolling);
 }
 
 void ContactHistory::transfer(const neighbour::HistoryRemap& remap) {

@@ -119,18 +119,15 @@ TriangleMesh scan_ascii_stl(const std::string& path, const std::string& name) {
         std::istringstream ls(line);
         std::string word;
         if (!(ls >> word)) continue;
-        if (word == "solid")
-            seen_solid = true;
-        else if (word == "endsolid")
-            seen_end = true;
+        if (word == "solid") seen_solid = true;
+        else if (word == "endsolid") seen_end = true;
         else if (word == "facet") {
             if (in_facet)
                 fail(path, lineno, "STL facet opened inside the facet of line " + std::to_string(facet_line),
                      "each facet must end with 'endfacet'");
             in_facet = true;
             facet_line = lineno;
-        } else if (word == "endfacet")
-            in_facet = false;
+        } else if (word == "endfacet") in_facet = false;
         else if (word == "vertex") {
             double x, y, z;
             if (!(ls >> x >> y >> z)) fail(path, lineno, "malformed STL vertex line", "expected 'vertex x y z'");

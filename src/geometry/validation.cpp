@@ -84,10 +84,8 @@ DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOption
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t u = t[k], w = t[(k + 1) % 3];
             EdgeUse& e = edges[edge_key(u, w)];
-            if (e.count == 0)
-                e.first_face = f;
-            else
-                sets.unite(f, e.first_face);
+            if (e.count == 0) e.first_face = f;
+            else sets.unite(f, e.first_face);
             ++e.count;
             e.net += u < w ? 1 : -1;
         }
@@ -96,12 +94,9 @@ DisjointSets count_faces_and_edges(const TriangleMesh& m, const ValidationOption
         sorted_faces.push_back(s);
     }
     for (const auto& [key, e] : edges) {
-        if (e.count == 1)
-            ++r.boundary_edges;
-        else if (e.count > 2)
-            ++r.non_manifold_edges;
-        else if (e.net != 0)
-            ++r.inconsistent_edges;  // both faces run the edge the same way
+        if (e.count == 1) ++r.boundary_edges;
+        else if (e.count > 2) ++r.non_manifold_edges;
+        else if (e.net != 0) ++r.inconsistent_edges;  // both faces run the edge the same way
     }
     std::sort(sorted_faces.begin(), sorted_faces.end());
     for (std::size_t i = 1; i < sorted_faces.size(); ++i)

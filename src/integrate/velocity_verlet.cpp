@@ -75,10 +75,8 @@ double fused(particles::ParticleStore& p, double half_dt, double dt, const Vec3&
               : max_v2) reduction(|                                                                                   \
                                   : not_finite)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-        if constexpr (Gravity)
-            v[i] += f[i] * (im[i] * half_dt) + dv_g;
-        else
-            v[i] += f[i] * (im[i] * half_dt);
+        if constexpr (Gravity) v[i] += f[i] * (im[i] * half_dt) + dv_g;
+        else v[i] += f[i] * (im[i] * half_dt);
         if constexpr (Rotation) w[i] += t[i] * (ii[i] * half_dt);
         if constexpr (Clear) {  // used: the next force evaluation starts from zero
             f[i] = Vec3{};

@@ -61,8 +61,7 @@ private:
         if (!pieces_.empty() && pieces_.back().owned &&
             reinterpret_cast<std::uintptr_t>(pieces_.back().data) + pieces_.back().size == owned_.size())
             pieces_.back().size += n;
-        else
-            pieces_.push_back({reinterpret_cast<const char*>(static_cast<std::uintptr_t>(owned_.size())), n, true});
+        else pieces_.push_back({reinterpret_cast<const char*>(static_cast<std::uintptr_t>(owned_.size())), n, true});
         owned_.append(p, n);
         size_ += n;
     }

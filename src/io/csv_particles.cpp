@@ -110,10 +110,8 @@ void read_fields(const std::vector<Field>& fields, const Header& h, const Source
             if (r.ec != std::errc() || r.ptr != e || (k == material && u > 0xffffffffu))
                 throw InputError({at.file, at.line, f.column}, column_names[k],
                                  "'" + f.text + "' is not a non-negative integer");
-            if (k == id)
-                p.id = u;
-            else
-                p.type = static_cast<std::uint32_t>(u);
+            if (k == id) p.id = u;
+            else p.type = static_cast<std::uint32_t>(u);
             continue;
         }
         double v = 0;

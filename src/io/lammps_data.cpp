@@ -57,18 +57,13 @@ public:
             if (tok.empty()) continue;
             if (is_section_line(tok)) {
                 section = tok[0];
-                if (section == "Atoms")
-                    start_atoms(line);
-                else if (section == "Velocities")
-                    start_velocities();
+                if (section == "Atoms") start_atoms(line);
+                else if (section == "Velocities") start_velocities();
                 continue;
             }
-            if (section.empty())
-                header_line(tok);
-            else if (section == "Atoms")
-                atom_line(tok);
-            else if (section == "Velocities")
-                velocity_line(tok);
+            if (section.empty()) header_line(tok);
+            else if (section == "Atoms") atom_line(tok);
+            else if (section == "Velocities") velocity_line(tok);
             // Lines of other sections (Masses, Bonds, ...) are skipped.
         }
         finish();

@@ -60,8 +60,7 @@ CellGrid::CellGrid(const domain::Box& box, double range, int reach, std::size_t 
             const auto c = static_cast<std::uint32_t>(nb.cell);
             if (s.count > 0 && s.segment[s.count - 1].end == c && s.segment[s.count - 1].shift == nb.shift)
                 ++s.segment[s.count - 1].end;
-            else
-                s.segment[s.count++] = {c, c + 1, nb.shift};
+            else s.segment[s.count++] = {c, c + 1, nb.shift};
         }
     }
 }

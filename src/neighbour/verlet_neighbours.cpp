@@ -137,10 +137,8 @@ void VerletNeighbours::build(const particles::ParticleStore& store, NeighbourLis
         max_radius_ = r_max;
         make_grid();
     }
-    if (allowance.size() == n)
-        allowance_.assign(allowance.begin(), allowance.end());
-    else
-        choose_allowances(store);
+    if (allowance.size() == n) allowance_.assign(allowance.begin(), allowance.end());
+    else choose_allowances(store);
     collect_movers();
 
     grid_ = grid_for(store.position);

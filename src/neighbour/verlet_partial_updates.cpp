@@ -29,8 +29,7 @@ void merge_pairs(NeighbourList& list, std::vector<SlotPair>& extra) {
         while (p != pe || (e < extra.size() && extra[e].first == i)) {
             if (e < extra.size() && extra[e].first == i && (p == pe || extra[e].second < *p))
                 partner.push_back(extra[e++].second);
-            else
-                partner.push_back(*p++);
+            else partner.push_back(*p++);
         }
         offset[i + 1] = static_cast<std::uint32_t>(partner.size());
     }

@@ -20,14 +20,10 @@ std::vector<std::pair<std::string, std::string>> read_parameters(const TableRead
         const std::string key(k.str());
         const std::string path = r.key_path("parameters") + "." + key;
         std::string text;
-        if (v.is_integer())
-            text = std::to_string(*v.value<std::int64_t>());
-        else if (v.is_floating_point())
-            text = format_number(*v.value<double>());
-        else if (v.is_boolean())
-            text = *v.value<bool>() ? "true" : "false";
-        else if (v.is_string())
-            text = *v.value<std::string>();
+        if (v.is_integer()) text = std::to_string(*v.value<std::int64_t>());
+        else if (v.is_floating_point()) text = format_number(*v.value<double>());
+        else if (v.is_boolean()) text = *v.value<bool>() ? "true" : "false";
+        else if (v.is_string()) text = *v.value<std::string>();
         else
             throw InputError(r.context().locate(path, v.source()), path,
                              "generator parameter '" + key + "' must be a number (SI units), not " + describe_type(v),

@@ -264,10 +264,8 @@ void check_region_fits(const TableReader& r, const TableReader& region, const In
     }
     const double rmax = largest_radius(s.size);
     double thinnest = 0.0;
-    if (s.region.kind == Region::Kind::box)
-        thinnest = std::min({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
-    else
-        thinnest = std::min(s.region.radius - s.region.inner_radius, s.region.length);
+    if (s.region.kind == Region::Kind::box) thinnest = std::min({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+    else thinnest = std::min(s.region.radius - s.region.inner_radius, s.region.length);
     r.check(thinnest >= 2.0 * rmax, "region",
             "particles of radius " + format_number(rmax) + " m cannot fit: the region is only " +
                 format_number(thinnest) + " m thick",
@@ -295,10 +293,8 @@ std::vector<InsertionSpec> read_insertions(const TableReader& root, const Materi
         if (!region) r.missing("region", "region = { kind = \"box\", lo = [x, y, z], hi = [x, y, z] } (m)");
         s.region = read_region(*region);
 
-        if (s.kind == K::fill)
-            read_fill_target(r, s);
-        else
-            read_rate_supply(r, s);
+        if (s.kind == K::fill) read_fill_target(r, s);
+        else read_rate_supply(r, s);
         s.velocity = r.vec3("velocity").value_or(s.velocity);
         s.seed = r.count("seed").value_or(s.seed);
         check_region_fits(r, *region, s, box);

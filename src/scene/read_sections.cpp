@@ -85,10 +85,8 @@ void read_domain(const TableReader& root, const MaterialNames& materials, Scene&
 
     bool any_walls = false;
     for (int k = 0; k < 3; ++k) any_walls = any_walls || scene.box.boundary[k] == domain::Boundary::walls;
-    if (d->has("wall_material"))
-        scene.wall_material = read_material_name(*d, "wall_material", materials);
-    else if (any_walls && materials.size() == 1)
-        scene.wall_material = materials.front();
+    if (d->has("wall_material")) scene.wall_material = read_material_name(*d, "wall_material", materials);
+    else if (any_walls && materials.size() == 1) scene.wall_material = materials.front();
     else if (any_walls)
         d->missing("wall_material",
                    "the box has plane walls and there are several materials: write "

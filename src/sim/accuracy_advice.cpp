@@ -19,12 +19,9 @@ std::string percent(double e) {
 
 std::string value_text(const std::string& knob, double v) {
     char b[48];
-    if (knob == "E")
-        std::snprintf(b, sizeof b, "%.3g Pa", v);
-    else if (knob == "dt")
-        std::snprintf(b, sizeof b, "%.3g t_R", v);
-    else
-        std::snprintf(b, sizeof b, "%.3g d", v);
+    if (knob == "E") std::snprintf(b, sizeof b, "%.3g Pa", v);
+    else if (knob == "dt") std::snprintf(b, sizeof b, "%.3g t_R", v);
+    else std::snprintf(b, sizeof b, "%.3g d", v);
     return b;
 }
 
@@ -38,14 +35,10 @@ const char* knob_title(const std::string& knob) {
 /// The case key that sets a knob to `v` (in the table's unit), for the suggestion line.
 std::string key_for(const std::string& knob, double v) {
     char b[160];
-    if (knob == "dt")
-        std::snprintf(b, sizeof b, "time.rayleigh_fraction = %g", v);
-    else if (knob == "E")
-        std::snprintf(b, sizeof b, "youngs_modulus = %g of the materials", v);
-    else if (knob == "skin")
-        std::snprintf(b, sizeof b, "neighbour.skin = %g x the mean diameter", v);
-    else
-        std::snprintf(b, sizeof b, "[[cg]] width = %g x the mean diameter", v);
+    if (knob == "dt") std::snprintf(b, sizeof b, "time.rayleigh_fraction = %g", v);
+    else if (knob == "E") std::snprintf(b, sizeof b, "youngs_modulus = %g of the materials", v);
+    else if (knob == "skin") std::snprintf(b, sizeof b, "neighbour.skin = %g x the mean diameter", v);
+    else std::snprintf(b, sizeof b, "[[cg]] width = %g x the mean diameter", v);
     return b;
 }
 
@@ -128,12 +121,10 @@ void print_accuracy_advice(const measure::AccuracyTable& table, const std::vecto
         const auto m = measured_on.find(p);
         if (m != measured_on.end() && is_measured_case(case_path, m->second))
             own += (own.empty() ? "" : ", ") + p + " (" + m->second + ")";
-        else
-            names += (names.empty() ? "" : ", ") + p;
+        else names += (names.empty() ? "" : ", ") + p;
     }
     out << "accuracy        measured errors (docs/accuracy-cost.md), relative to each knob's most accurate setting: ";
-    if (own.empty())
-        out << "of the reference problems " << names << "; not measured on this case\n";
+    if (own.empty()) out << "of the reference problems " << names << "; not measured on this case\n";
     else
         out << "problem " << own << " measured on this case" << (names.empty() ? "" : "; reference problems " + names)
             << "\n";
@@ -161,8 +152,7 @@ void print_accuracy_advice(const measure::AccuracyTable& table, const std::vecto
             char b[32];
             std::snprintf(b, sizeof b, "%.3g", *c);
             out << "\n    CPU cost " << b << " x that of " << value_text(knob, ref) << " (the most accurate measured)";
-        } else if (outside)
-            out << "\n    CPU cost: not predicted outside the measured range";
+        } else if (outside) out << "\n    CPU cost: not predicted outside the measured range";
         if (target_error) {
             const auto s = measure::cheapest_within(table, knob, *target_error, value);
             out << "\n    within " << percent(*target_error) << ": ";

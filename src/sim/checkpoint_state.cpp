@@ -279,10 +279,8 @@ void load_components(SimState& s, const io::Checkpoint& c) {
     s.last_stats = {};
     s.closing_kick_pending = n.closing_kick_pending;
     const auto x0 = c.arrays.find(positions_key);
-    if (x0 == c.arrays.end() || x0->second.size() != 3 * s.store.size())
-        rebuild_for_old_checkpoint(s, c);
-    else
-        repeat_build(s, c, n);
+    if (x0 == c.arrays.end() || x0->second.size() != 3 * s.store.size()) rebuild_for_old_checkpoint(s, c);
+    else repeat_build(s, c, n);
 }
 
 using MeshEntry = walls::WallContactHistory<walls::MeshContactHistory>::Entry;

@@ -197,10 +197,8 @@ double grow(Packing& pack, const scene::InsertionSpec& spec, double s0, DenseFil
         // is loose, steps of ≤ 0.3 % in radius (1 % in φ) once it nears jamming.
         const double phi_now = s * s * s * rep.inserted_volume / rep.free_volume;
         const double largest = phi_now < 0.35 ? 0.1 : (phi_now < 0.48 ? 0.02 : 0.003);
-        if (used < 100)
-            growth = std::min(largest, growth * 1.5);
-        else if (used > 1000)
-            growth = std::max(1e-3, growth * 0.5);
+        if (used < 100) growth = std::min(largest, growth * 1.5);
+        else if (used > 1000) growth = std::max(1e-3, growth * 0.5);
         growth = std::min(growth, largest);
         s = std::min(1.0, s * (1.0 + growth));
     }

@@ -326,10 +326,8 @@ void Packing::build_pairs(double s) {
                     for (int k = 0; k < 3; ++k) {
                         c[k] = ci[k] + off[k];
                         if (n[k] == 1 && off[k] != 0) skip = true;  // one cell spans the axis: visit it once
-                        if (wraps[k])
-                            c[k] = (c[k] + n[k]) % n[k];
-                        else if (c[k] < 0 || c[k] >= n[k])
-                            skip = true;
+                        if (wraps[k]) c[k] = (c[k] + n[k]) % n[k];
+                        else if (c[k] < 0 || c[k] >= n[k]) skip = true;
                     }
                     if (skip) continue;
                     const std::size_t cc = (static_cast<std::size_t>(c[2]) * n[1] + c[1]) * n[0] + c[0];

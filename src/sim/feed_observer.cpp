@@ -19,12 +19,9 @@ std::optional<geometry::BarrelParams> holdup_barrel(const scene::Scene& sc) {
         if (m.generator != "barrel" || m.motion != scene::MeshWallSpec::Motion::fixed) continue;
         geometry::BarrelParams b;  // defaults as the generator's; the values were validated when it ran
         for (const auto& [k, v] : m.generator_parameters) {
-            if (k == "x0")
-                b.x0 = std::stod(v);
-            else if (k == "radius")
-                b.radius = std::stod(v);
-            else if (k == "length")
-                b.length = std::stod(v);
+            if (k == "x0") b.x0 = std::stod(v);
+            else if (k == "radius") b.radius = std::stod(v);
+            else if (k == "length") b.length = std::stod(v);
         }
         return b;
     }
@@ -105,10 +102,8 @@ void FeedRateObserver::count_crossings(const Simulation& sim) {
         const double x1 = x0 + d;
         for (std::size_t k = 0; k < planes.size(); ++k) {
             double n = 0;
-            if (periodic)
-                n = std::floor((x1 - planes[k]) / L) - std::floor((x0 - planes[k]) / L);
-            else
-                n = (x0 < planes[k] && x1 >= planes[k]) ? 1.0 : ((x0 >= planes[k] && x1 < planes[k]) ? -1.0 : 0.0);
+            if (periodic) n = std::floor((x1 - planes[k]) / L) - std::floor((x0 - planes[k]) / L);
+            else n = (x0 < planes[k] && x1 >= planes[k]) ? 1.0 : ((x0 >= planes[k] && x1 < planes[k]) ? -1.0 : 0.0);
             interval[k] += n * p.mass[i];
         }
     }

@@ -41,10 +41,8 @@ std::size_t Remover::apply(particles::ParticleStore& store, const domain::Box& b
         if (which == stays) continue;
         pending_.push_back(
             {time, store.id[s], store.mass[s], store.radius[s], store.position[s], store.velocity[s], which});
-        if (which == lost_outlet)
-            ++lost_;
-        else
-            removed_mass_[which] += store.mass[s];
+        if (which == lost_outlet) ++lost_;
+        else removed_mass_[which] += store.mass[s];
         ++removed_;
         store.swap_remove(s);
         ++n_removed;

@@ -56,12 +56,9 @@ std::string human_bytes(double b) {
 
 std::string human_seconds(double t) {
     std::ostringstream s;
-    if (t < 120)
-        s << std::fixed << std::setprecision(0) << t << " s";
-    else if (t < 7200)
-        s << std::fixed << std::setprecision(1) << t / 60 << " min";
-    else
-        s << std::fixed << std::setprecision(1) << t / 3600 << " h";
+    if (t < 120) s << std::fixed << std::setprecision(0) << t << " s";
+    else if (t < 7200) s << std::fixed << std::setprecision(1) << t / 60 << " min";
+    else s << std::fixed << std::setprecision(1) << t / 3600 << " h";
     return s.str();
 }
 
@@ -341,8 +338,7 @@ void print_end(const scene::Scene& sc, const RunOptions& opt, const Simulation& 
         err << "screwdem: error: " << r.failure
             << "\n  run.h5 holds everything written before; free space, then continue "
             << "from the last checkpoint with --restart " << opt.out_dir << "\n";
-    else if (r.status == "failed")
-        err << "screwdem: simulation stopped: " << r.failure << "\n";
+    else if (r.status == "failed") err << "screwdem: simulation stopped: " << r.failure << "\n";
     else if (r.code != 0)
         err << "screwdem: " << r.status << " at t = " << sim.time()
             << " s; checkpoint written: continue with --restart " << opt.out_dir << " (exit code " << r.code << ")\n";

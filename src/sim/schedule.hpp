@@ -15,10 +15,8 @@ struct Schedule {
     /// whose step t had its outputs written by the run that wrote the checkpoint).
     Schedule(double interval_, double t, double dt, bool after) : interval(interval_) {
         if (interval <= 0) return;
-        if (after)
-            advance(t, dt);
-        else
-            next = std::ceil((t - 0.5 * dt) / interval) * interval;
+        if (after) advance(t, dt);
+        else next = std::ceil((t - 0.5 * dt) / interval) * interval;
     }
     /// True when the step at time t [s] is the one nearest to the next grid time (or past it).
     bool due(double t, double dt) const { return interval > 0 && t >= next - 0.5 * dt; }

@@ -139,8 +139,7 @@ void Simulation::step() {
         const bool sort_due = sort_now(s, s.list, s.neighbours->ids_at_build(), order);
         if (!sort_due && s.neighbours->renew_movers(s.store, s.list))
             s.dynamics->after_rebuild(s, old_list, s.store.id, nullptr);
-        else
-            rebuild(s, true, &order);
+        else rebuild(s, true, &order);
     }
     if (s.meshes.size() > 0) s.meshes.refresh(s.store, s.skin, s.threads);
     s.timing.neighbour += clock.lap();

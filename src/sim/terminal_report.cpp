@@ -31,12 +31,9 @@ std::string eta_text(double t) {
     if (!std::isfinite(t)) return "?";
     char b[32];
     // No spaces: every thermo column is one word, so the lines split into columns.
-    if (t < 120)
-        std::snprintf(b, sizeof b, "%.0fs", t);
-    else if (t < 7200)
-        std::snprintf(b, sizeof b, "%.1fmin", t / 60);
-    else
-        std::snprintf(b, sizeof b, "%.1fh", t / 3600);
+    if (t < 120) std::snprintf(b, sizeof b, "%.0fs", t);
+    else if (t < 7200) std::snprintf(b, sizeof b, "%.1fmin", t / 60);
+    else std::snprintf(b, sizeof b, "%.1fh", t / 3600);
     return b;
 }
 
@@ -64,10 +61,8 @@ EtaEstimate::EtaEstimate(ParticleCountModel model, double dt, double end_time)
 void EtaEstimate::record(const Progress& p) {
     // Keep records at least 0.1 s of wall time apart, and only those of the later half of the
     // elapsed wall time (plus the one just before it): the cost and removal rate are measured there.
-    if (!records_.empty() && p.wall - records_.back().wall < 0.1)
-        records_.back() = p;
-    else
-        records_.push_back(p);
+    if (!records_.empty() && p.wall - records_.back().wall < 0.1) records_.back() = p;
+    else records_.push_back(p);
     while (records_.size() > 2 && records_[1].wall <= 0.5 * p.wall) records_.pop_front();
 }
 
@@ -131,10 +126,8 @@ std::string feed_rate_line(const measure::FeedRateSummary& fr) {
     std::ostringstream line;
     const bool window = fr.end_time > fr.start_time;
     line << std::setprecision(4) << "feed rate ";
-    if (window)
-        line << fr.mean_rate << " kg/s";
-    else
-        line << "undefined (empty window)";
+    if (window) line << fr.mean_rate << " kg/s";
+    else line << "undefined (empty window)";
     if (std::isfinite(fr.mean_interval.half_width) && fr.mean_interval.samples >= 2)
         line << " +- " << std::setprecision(2) << fr.mean_interval.half_width << " (" << std::setprecision(3)
              << 100.0 * fr.confidence << " % CI, " << fr.mean_interval.samples << " batches of " << fr.batch_length

@@ -50,10 +50,8 @@ double critical_packing_fraction(const CriticalStateLaw& m, double p) {
     double hi = m.phi_max;
     for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
         const double mid = 0.5 * (lo + hi);
-        if (critical_pressure(m, mid) < p)
-            lo = mid;
-        else
-            hi = mid;
+        if (critical_pressure(m, mid) < p) lo = mid;
+        else hi = mid;
     }
     return 0.5 * (lo + hi);
 }

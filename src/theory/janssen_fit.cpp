@@ -70,6 +70,30 @@ JanssenFit fit_janssen(const std::vector<double>& z, const std::vector<double>& 
     return f;
 }
 
+namespace {
+
+/// The fit at the minimum of the least squares: σ0 = a, K = k, their errors from the inverse of
+/// the normal matrix (jaa, jak; jak, jkk), scaled by χ²/dof when the weights are relative.
+JanssenFit nonlinear_fit_result(std::size_t n, double chi2, double a, double k, double jaa, double jak, double jkk,
+                                WeightMeaning meaning) {
+    JanssenFit f;
+    f.dof = static_cast<int>(n) - 2;
+    f.chi2 = chi2;
+    const double scale = meaning == WeightMeaning::relative ? chi2 / f.dof : 1.0;
+    const double det = jaa * jkk - jak * jak;
+    const double var_a = scale * jkk / det, var_k = scale * jaa / det, cov = -scale * jak / det;
+    f.sigma0 = a;
+    f.decay_rate = k;
+    f.sigma0_error = std::sqrt(var_a);
+    f.decay_rate_error = std::sqrt(var_k);
+    // Correlation of ln sigma0 and K (as in fit_janssen): same as that of sigma0 and K.
+    f.correlation = cov / std::sqrt(var_a * var_k);
+    f.decay_length = k != 0.0 ? 1.0 / k : 0.0;
+    return f;
+}
+
+}  // namespace
+
 JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector<double>& s,
                                  const std::vector<double>& w, WeightMeaning meaning) {
     const std::size_t n = checked_size(z, s, w);
@@ -138,20 +162,7 @@ JanssenFit fit_janssen_nonlinear(const std::vector<double>& z, const std::vector
         if (converged) break;
     }
     if (!converged) throw std::runtime_error("janssen fit: Levenberg-Marquardt did not converge");
-    JanssenFit f;
-    f.dof = static_cast<int>(n) - 2;
-    f.chi2 = chi2;
-    const double scale = meaning == WeightMeaning::relative ? chi2 / f.dof : 1.0;
-    const double det = jaa * jkk - jak * jak;
-    const double var_a = scale * jkk / det, var_k = scale * jaa / det, cov = -scale * jak / det;
-    f.sigma0 = a;
-    f.decay_rate = k;
-    f.sigma0_error = std::sqrt(var_a);
-    f.decay_rate_error = std::sqrt(var_k);
-    // Correlation of ln sigma0 and K (as in fit_janssen): same as that of sigma0 and K.
-    f.correlation = cov / std::sqrt(var_a * var_k);
-    f.decay_length = k != 0.0 ? 1.0 / k : 0.0;
-    return f;
+    return nonlinear_fit_result(n, chi2, a, k, jaa, jak, jkk, meaning);
 }
 
 }  // namespace screwdem::theory

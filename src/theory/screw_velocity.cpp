@@ -131,10 +131,8 @@ struct VelocityAssembler {
             for (int j = 0; j <= L.Nz; ++j) {
                 if (L.corner(i, j)) continue;
                 definition_rows(w, i, j);
-                if (!(i == 0 || i == L.Nr || j == 0 || j == L.Nz))
-                    interior_rows(w, i, j);
-                else
-                    wall_rows(w, i, j);
+                if (!(i == 0 || i == L.Nr || j == 0 || j == L.Nz)) interior_rows(w, i, j);
+                else wall_rows(w, i, j);
             }
         if (w.row != L.n) throw std::logic_error("screw: equation count does not match the unknowns");
         for (auto& e : t) e = Eigen::Triplet<double>(e.row(), e.col(), e.value() * scale[e.row()]);

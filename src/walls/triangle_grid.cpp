@@ -44,10 +44,8 @@ void TriangleGrid::build(const MeshWall& mesh, double cell_size) {
                         const Vec3 centre = origin + Vec3{(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h};
                         if (norm2(closest_point(g, centre).point - centre) > reach2) continue;
                         const std::size_t cidx = index(i, j, k);
-                        if (pass == 0)
-                            ++count[cidx + 1];
-                        else
-                            item[count[cidx]++] = t;
+                        if (pass == 0) ++count[cidx + 1];
+                        else item[count[cidx]++] = t;
                     }
         }
         if (pass == 0) {

@@ -127,12 +127,10 @@ TEST(PairForces, MatchesDirectSumOverAllPairsAndNewtonsThirdLaw) {
         for (std::uint32_t k = s.list.offset[i]; k < s.list.offset[i + 1]; ++k) {
             const std::uint32_t j = s.list.partner[k];
             const double d = norm(s.box.minimum_image(s.store.position[i], s.store.position[j]));
-            if (d >= s.store.radius[i] + s.store.radius[j])
-                EXPECT_EQ(h.tangential[k], Vec3{});
+            if (d >= s.store.radius[i] + s.store.radius[j]) EXPECT_EQ(h.tangential[k], Vec3{});
             else if (s.table.pair(s.store.material[i], s.store.material[j]).friction > 0)
                 EXPECT_FALSE(h.tangential[k] == Vec3{});
-            else
-                EXPECT_EQ(h.tangential[k], Vec3{});  // μ = 0: the cap resets ξ to zero
+            else EXPECT_EQ(h.tangential[k], Vec3{});  // μ = 0: the cap resets ξ to zero
         }
 }
 

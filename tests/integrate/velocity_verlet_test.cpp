@@ -33,10 +33,8 @@ TEST(VelocityVerlet, FusedPassesEqualSeparateKicksAndDriftBitForBit) {
             for (const bool clear : {false, true}) {
                 particles::ParticleStore fused = random_store(9000, 3), separate = fused;
                 const double vmax = kick_drift(fused, 0.5 * dt, dt, g, gravity, rotation, clear);
-                if (gravity)
-                    kick_translation(separate, 0.5 * dt, g);
-                else
-                    kick_translation(separate, 0.5 * dt);
+                if (gravity) kick_translation(separate, 0.5 * dt, g);
+                else kick_translation(separate, 0.5 * dt);
                 if (rotation) kick_rotation(separate, 0.5 * dt);
                 drift(separate, dt);
                 double expect_vmax = 0.0;
@@ -53,10 +51,8 @@ TEST(VelocityVerlet, FusedPassesEqualSeparateKicksAndDriftBitForBit) {
 
                 particles::ParticleStore k1 = random_store(9000, 4), k2 = k1;
                 kick(k1, 0.5 * dt, g, gravity, rotation);
-                if (gravity)
-                    kick_translation(k2, 0.5 * dt, g);
-                else
-                    kick_translation(k2, 0.5 * dt);
+                if (gravity) kick_translation(k2, 0.5 * dt, g);
+                else kick_translation(k2, 0.5 * dt);
                 if (rotation) kick_rotation(k2, 0.5 * dt);
                 for (std::size_t i = 0; i < k1.size(); ++i) {
                     ASSERT_EQ(k1.velocity[i], k2.velocity[i]);

@@ -212,8 +212,7 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
             if (::waitpid(pid, &status, WNOHANG) == pid) {
                 exited = true;
                 break;
-            } else
-                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            } else std::this_thread::sleep_for(std::chrono::milliseconds(2));
         if (exited && refused_in_place(status)) {
             killed = dir / ("killed" + std::to_string(++folders));
             continue;  // the next attempt restarts from the old folder's checkpoint into the new one
@@ -223,12 +222,9 @@ TEST(KillRestart, TwentySigkillsAndRestartsEndInTheUninterruptedState) {
             ::kill(pid, SIGKILL);
             status = wait_for(pid);
         }
-        if (WIFSIGNALED(status))
-            ++kills;
-        else if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
-            finished = true;  // it finished first
-        else
-            FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
+        if (WIFSIGNALED(status)) ++kills;
+        else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) finished = true;  // it finished first
+        else FAIL() << "run exited with status " << status << ":\n" << slurp(dir / "killed.log");
     }
     EXPECT_GE(kills, 20);
     // To the end from the newest checkpoint (unless the last attempt finished by itself).

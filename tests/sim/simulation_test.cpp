@@ -611,10 +611,8 @@ TEST(Simulation, RecordedContactsAccountForEveryContactForce) {
     std::size_t wall = 0;
     for (const auto& r : rec) {
         sum[r.i] += r.force_on_i;
-        if (r.j >= 0)
-            sum[static_cast<std::size_t>(r.j)] -= r.force_on_i;
-        else
-            ++wall;
+        if (r.j >= 0) sum[static_cast<std::size_t>(r.j)] -= r.force_on_i;
+        else ++wall;
     }
     ASSERT_GT(rec.size(), 50u);
     ASSERT_GT(wall, 10u);

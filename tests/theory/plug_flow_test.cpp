@@ -38,10 +38,8 @@ TEST(PlugFlow, AxialVelocityMaximumAtXEqualsPi) {
     double a = 0.1, b = 30.0;
     while (b - a > 1e-12) {
         const double x1 = b - g * (b - a), x2 = a + g * (b - a);
-        if (plug_axial_velocity_ratio(x1) < plug_axial_velocity_ratio(x2))
-            a = x1;
-        else
-            b = x2;
+        if (plug_axial_velocity_ratio(x1) < plug_axial_velocity_ratio(x2)) a = x1;
+        else b = x2;
     }
     EXPECT_NEAR(0.5 * (a + b), pi, 1e-6);
     EXPECT_DOUBLE_EQ(optimum_x_axial_velocity(), pi);

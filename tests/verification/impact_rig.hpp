@@ -49,10 +49,8 @@ struct Rig {
     template <class L>
     void forces() {
         store.clear_forces();
-        if (wall)
-            compute_box_wall_forces<L>(store, box, 1, wall_history, table, params);
-        else
-            compute_pair_forces<L>({store, list, pair_history, table, box, params}, scratch);
+        if (wall) compute_box_wall_forces<L>(store, box, 1, wall_history, table, params);
+        else compute_pair_forces<L>({store, list, pair_history, table, box, params}, scratch);
     }
 
     /// One velocity-Verlet step.

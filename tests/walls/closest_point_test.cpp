@@ -31,12 +31,9 @@ Brute brute_closest(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p) 
         const Vec3 s0 = verts[k], s1 = verts[(k + 1) % 3];
         const double t = dot(p - s0, s1 - s0) / norm2(s1 - s0);
         Brute cand;
-        if (t <= 0)
-            cand = {s0, static_cast<Feature>(4 + k)};
-        else if (t >= 1)
-            cand = {s1, static_cast<Feature>(4 + (k + 1) % 3)};
-        else
-            cand = {s0 + (s1 - s0) * t, static_cast<Feature>(1 + k)};
+        if (t <= 0) cand = {s0, static_cast<Feature>(4 + k)};
+        else if (t >= 1) cand = {s1, static_cast<Feature>(4 + (k + 1) % 3)};
+        else cand = {s0 + (s1 - s0) * t, static_cast<Feature>(1 + k)};
         const double d = norm(p - cand.point);
         if (d < best_d) best_d = d, best = cand;
     }

@@ -223,13 +223,11 @@ TEST(ContactPatches, HistoryFollowsTheContactOverASharpConvexEdge) {
         // Along x on the top face, over the edge y = 0, down the side face y = 0.
         const double a = static_cast<double>(s) / steps;
         Vec3 x;
-        if (a < 0.3)
-            x = {0.01 + 0.03 * a, 0.02 * (0.3 - a) / 0.3, hi.z + R - delta};
+        if (a < 0.3) x = {0.01 + 0.03 * a, 0.02 * (0.3 - a) / 0.3, hi.z + R - delta};
         else if (a < 0.7) {
             const double phi = (a - 0.3) / 0.4 * (pi / 2);
             x = Vec3{0.019 + 0.01 * (a - 0.3), 0.0, hi.z} + Vec3{0, -std::sin(phi), std::cos(phi)} * (R - delta);
-        } else
-            x = {0.023, -(R - delta), hi.z - 0.02 * (a - 0.7) / 0.3};
+        } else x = {0.023, -(R - delta), hi.z - 0.02 * (a - 0.7) / 0.3};
         p.position[0] = x;
         cand.build(wall, grid, p.position, p.radius, 0.1 * R);
         p.clear_forces();

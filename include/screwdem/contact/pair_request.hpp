@@ -101,10 +101,8 @@ struct MixedMaterials : std::false_type {};
 /// Calls f(On{}) when `on`, else f(Off{}): a run-time choice mapped to a tag type, once.
 template <class On, class Off, class F>
 [[gnu::always_inline]] inline void with_tag(bool on, F&& f) {
-    if (on)
-        f(On{});
-    else
-        f(Off{});
+    if (on) f(On{});
+    else f(Off{});
 }
 
 }  // namespace screwdem::contact

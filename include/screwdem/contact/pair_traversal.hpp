@@ -172,10 +172,8 @@ inline std::vector<std::uint32_t> split_ranges(const neighbour::NeighbourList& l
         std::uint32_t lo = bounds[c - 1], hi = n;             // first slot with work_before >= target
         while (lo < hi) {
             const std::uint32_t mid = lo + (hi - lo) / 2;
-            if (work_before(mid) < target)
-                lo = mid + 1;
-            else
-                hi = mid;
+            if (work_before(mid) < target) lo = mid + 1;
+            else hi = mid;
         }
         bounds[c] = lo;
     }

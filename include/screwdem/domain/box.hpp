@@ -35,10 +35,8 @@ struct Box {
         for (int k = 0; k < 3; ++k)
             if (periodic(k)) {
                 const double L = length(k), h = 0.5 * L;
-                if (d[k] > h)
-                    d[k] = d[k] > 3 * h ? d[k] - L * std::nearbyint(d[k] / L) : d[k] - L;
-                else if (d[k] < -h)
-                    d[k] = d[k] < -3 * h ? d[k] - L * std::nearbyint(d[k] / L) : d[k] + L;
+                if (d[k] > h) d[k] = d[k] > 3 * h ? d[k] - L * std::nearbyint(d[k] / L) : d[k] - L;
+                else if (d[k] < -h) d[k] = d[k] < -3 * h ? d[k] - L * std::nearbyint(d[k] / L) : d[k] + L;
             }
         return d;
     }

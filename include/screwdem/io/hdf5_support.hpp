@@ -236,12 +236,9 @@ public:
         a.rows_ = dims[0];
         a.columns_ = rank == 2 ? dims[1] : 0;
         // Remember the matching native type for writes.
-        if (H5Tget_class(type.get()) == H5T_FLOAT)
-            a.type_ = H5T_NATIVE_DOUBLE;
-        else if (H5Tget_sign(type.get()) == H5T_SGN_NONE)
-            a.type_ = H5T_NATIVE_UINT64;
-        else
-            a.type_ = H5T_NATIVE_INT64;
+        if (H5Tget_class(type.get()) == H5T_FLOAT) a.type_ = H5T_NATIVE_DOUBLE;
+        else if (H5Tget_sign(type.get()) == H5T_SGN_NONE) a.type_ = H5T_NATIVE_UINT64;
+        else a.type_ = H5T_NATIVE_INT64;
         return a;
     }
     /// Appends `nrows` rows (nrows × max(columns,1) elements of the dataset's type, row-major).

@@ -128,10 +128,8 @@ public:
     }
     /// Replaces the entries of particle `id` (restart from a checkpoint; keep the saved order).
     void restore(std::uint64_t id, std::vector<Entry> list) {
-        if (list.empty())
-            map_.erase(id);
-        else
-            map_[id] = std::move(list);
+        if (list.empty()) map_.erase(id);
+        else map_[id] = std::move(list);
     }
     /// Forgets every entry.
     void clear() { map_.clear(); }
