@@ -10,6 +10,7 @@
 #include "screwdem/core/error.hpp"
 #include "screwdem/scene/load_case.hpp"
 #include "screwdem/sim/simulation.hpp"
+#include "test_scenes.hpp"
 
 using namespace screwdem;
 
@@ -42,18 +43,8 @@ hi = [0.05, 0.05, 0.05]
 boundary = "walls"
 wall_material = "glass"
 gravity = [0.0, 0.0, -9.81]
-[[materials]]
-name = "glass"
-youngs_modulus = 5e6
-poisson_ratio = 0.3
-density = 2500.0
-[[interactions]]
-a = "glass"
-b = "glass"
-restitution = 0.5
-friction = )" +
-           std::to_string(friction) + R"(
-[[mesh]]
+)" + test_scenes::soft_glass_with_friction(std::to_string(friction)) +
+           R"([[mesh]]
 name = "cube"
 file = ")" +
            mesh + R"("

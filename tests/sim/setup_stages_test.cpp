@@ -16,6 +16,7 @@
 #include "screwdem/core/constants.hpp"
 #include "screwdem/core/error.hpp"
 #include "screwdem/scene/load_case.hpp"
+#include "test_scenes.hpp"
 
 using namespace screwdem;
 
@@ -24,18 +25,7 @@ namespace {
 const double E = 5e6, nu = 0.3, rho = 2500.0;  // the soft glass of the LIGGGHTS reference cases
 
 std::string case_text(const std::string& domain, const std::string& body, const std::string& time) {
-    return domain + R"([[materials]]
-name = "glass"
-youngs_modulus = 5e6
-poisson_ratio = 0.3
-density = 2500.0
-[[interactions]]
-a = "glass"
-b = "glass"
-restitution = 0.5
-friction = 0.0
-)" + body + "[time]\n" +
-           time + "end_time = 0.01\n";
+    return domain + test_scenes::soft_glass_with_friction("0.0") + body + "[time]\n" + time + "end_time = 0.01\n";
 }
 
 const std::string open_box =

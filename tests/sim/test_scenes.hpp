@@ -13,6 +13,12 @@ poisson_ratio = 0.3
 density = 2500.0
 )";
 
+/// soft_glass and its glass-on-glass interaction (restitution 0.5) with friction `friction`.
+inline std::string soft_glass_with_friction(const std::string& friction) {
+    return soft_glass + "[[interactions]]\na = \"glass\"\nb = \"glass\"\nrestitution = 0.5\nfriction = " + friction +
+           "\n";
+}
+
 /// Beads fed at a rate into a box with a floor; an outlet in one corner of the floor drains the
 /// pile: insertions and removals change the slots every few steps. Runs to `end_time` [s].
 inline std::string feed_and_drain(double end_time = 1.0) {
