@@ -192,7 +192,7 @@ int run_check(const scene::Scene& sc, const Arguments& a) {
     sim::Simulation simulation(sc, a.threads);
     sim::check_case(simulation, sc, std::cout);
     sim::print_accuracy_advice(sim::measured_accuracy_table(), sim::case_knob_values(simulation, sc), target_error,
-                               std::cout, a.case_path, sim::measured_cases_of_compiled_table());
+                               std::cout, a.case_path);
     if (!a.no_estimate) {
         sim::EstimateOptions eo;
         eo.threads = a.threads;

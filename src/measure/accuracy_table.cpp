@@ -81,6 +81,24 @@ std::vector<double> AccuracyTable::settings(const std::string& knob) const {
     return {s.begin(), s.end()};
 }
 
+namespace {
+
+/// A comment line `# measured on: <problem> = <path>` into `out` (other comments: nothing).
+void read_measured_on(const std::string& line, std::map<std::string, std::string>& out) {
+    static const std::string tag = "# measured on:";
+    if (line.compare(0, tag.size(), tag) != 0) return;
+    const std::size_t eq = line.find('=', tag.size());
+    if (eq == std::string::npos) return;
+    const auto trim = [](std::string v) {
+        v.erase(0, v.find_first_not_of(" \t"));
+        v.erase(v.find_last_not_of(" \t\r") + 1);
+        return v;
+    };
+    out[trim(line.substr(tag.size(), eq - tag.size()))] = trim(line.substr(eq + 1));
+}
+
+}  // namespace
+
 AccuracyTable parse_accuracy_table(const std::string& csv_text, const std::string& source) {
     AccuracyTable t;
     t.source = source;
@@ -91,7 +109,11 @@ AccuracyTable parse_accuracy_table(const std::string& csv_text, const std::strin
     const char* required[] = {"knob", "setting", "problem", "observable", "error", "noise", "cpu_seconds"};
     while (std::getline(in, line)) {
         ++lineno;
-        if (line.empty() || line[0] == '#' || line.find_first_not_of(" \r") == std::string::npos) continue;
+        if (!line.empty() && line[0] == '#') {
+            read_measured_on(line, t.measured_on);
+            continue;
+        }
+        if (line.find_first_not_of(" \r") == std::string::npos) continue;
         const auto cells = split_csv(line);
         const SourceLocation where{source, lineno, 0};
         if (col.empty()) {

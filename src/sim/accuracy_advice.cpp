@@ -57,32 +57,6 @@ const measure::AccuracyTable& measured_accuracy_table() {
     return table;
 }
 
-std::map<std::string, std::string> measured_cases(std::string_view text) {
-    std::map<std::string, std::string> cases;
-    constexpr std::string_view tag = "# measured on:";
-    const auto trim = [](std::string_view v) {
-        while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
-        while (!v.empty() && (v.back() == ' ' || v.back() == '\t' || v.back() == '\r')) v.remove_suffix(1);
-        return std::string(v);
-    };
-    for (std::size_t at = 0; at < text.size();) {
-        const std::size_t end = std::min(text.find('\n', at), text.size());
-        const std::string_view line = text.substr(at, end - at);
-        at = end + 1;
-        if (line.substr(0, tag.size()) != tag) continue;
-        const std::string_view rest = line.substr(tag.size());
-        const std::size_t eq = rest.find('=');
-        if (eq == std::string_view::npos) continue;
-        cases[trim(rest.substr(0, eq))] = trim(rest.substr(eq + 1));
-    }
-    return cases;
-}
-
-const std::map<std::string, std::string>& measured_cases_of_compiled_table() {
-    static const auto cases = measured_cases(screwdem_accuracy_table_csv);
-    return cases;
-}
-
 bool is_measured_case(const std::string& case_path, const std::string& measured_path) {
     const auto parts = [](const std::string& p) {
         std::vector<std::string> v;
@@ -111,15 +85,14 @@ std::vector<std::pair<std::string, double>> case_knob_values(const Simulation& s
 }
 
 void print_accuracy_advice(const measure::AccuracyTable& table, const std::vector<std::pair<std::string, double>>& knobs,
-                           std::optional<double> target_error, std::ostream& out, const std::string& case_path,
-                           const std::map<std::string, std::string>& measured_on) {
+                           std::optional<double> target_error, std::ostream& out, const std::string& case_path) {
     std::vector<std::string> problems;
     for (const auto& r : table.rows)
         if (std::find(problems.begin(), problems.end(), r.problem) == problems.end()) problems.push_back(r.problem);
     std::string names, own;
     for (const auto& p : problems) {
-        const auto m = measured_on.find(p);
-        if (m != measured_on.end() && is_measured_case(case_path, m->second))
+        const auto m = table.measured_on.find(p);
+        if (m != table.measured_on.end() && is_measured_case(case_path, m->second))
             own += (own.empty() ? "" : ", ") + p + " (" + m->second + ")";
         else names += (names.empty() ? "" : ", ") + p;
     }

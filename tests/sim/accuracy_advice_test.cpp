@@ -83,16 +83,19 @@ TEST(AccuracyAdvice, CheckRefusesABadTargetError) {
 }
 
 TEST(AccuracyAdvice, NamesTheProblemMeasuredOnTheCaseItself) {
-    const auto measured = sim::measured_cases("# comment\n# measured on: a = cases/x.toml\nknob,setting\n");
-    ASSERT_EQ(measured.size(), 1u);
-    EXPECT_EQ(measured.at("a"), "cases/x.toml");
+    const auto table = measure::parse_accuracy_table(
+        "# comment\n# measured on: a = cases/x.toml\nknob,setting,problem,observable,error,noise,cpu_seconds\n"
+        "dt,0.1,a,x,0.01,0,10\ndt,0.2,a,x,0.02,0,5\n",
+        "with_case.csv");
+    ASSERT_EQ(table.measured_on.size(), 1u);
+    EXPECT_EQ(table.measured_on.at("a"), "cases/x.toml");
     EXPECT_TRUE(sim::is_measured_case("/home/u/screwdem/cases/x.toml", "cases/x.toml"));
     EXPECT_TRUE(sim::is_measured_case("./x.toml", "cases/x.toml"));  // run from inside cases/
     EXPECT_FALSE(sim::is_measured_case("other/x.toml", "cases/x.toml"));
     EXPECT_FALSE(sim::is_measured_case("cases/y.toml", "cases/x.toml"));
     std::ostringstream own, other;
-    sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}}, std::nullopt, own, "/repo/cases/x.toml", measured);
-    sim::print_accuracy_advice(synthetic(), {{"dt", 0.15}}, std::nullopt, other, "/repo/cases/y.toml", measured);
+    sim::print_accuracy_advice(table, {{"dt", 0.15}}, std::nullopt, own, "/repo/cases/x.toml");
+    sim::print_accuracy_advice(table, {{"dt", 0.15}}, std::nullopt, other, "/repo/cases/y.toml");
     EXPECT_NE(own.str().find("problem a (cases/x.toml) measured on this case"), std::string::npos) << own.str();
     EXPECT_EQ(own.str().find("not measured on this case"), std::string::npos) << own.str();
     EXPECT_NE(other.str().find("of the reference problems a; not measured on this case"), std::string::npos)
@@ -101,7 +104,7 @@ TEST(AccuracyAdvice, NamesTheProblemMeasuredOnTheCaseItself) {
 
 TEST(AccuracyAdvice, TheCompiledTableNamesTheCaseOfItsFeederRows) {
     // The feeder rows were measured on this case (docs/accuracy-cost.md §8.1); the file must exist.
-    const auto& m = sim::measured_cases_of_compiled_table();
+    const auto& m = sim::measured_accuracy_table().measured_on;
     ASSERT_EQ(m.count("feeder"), 1u);
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(SCREWDEM_SOURCE_DIR) / m.at("feeder"))) << m.at("feeder");
 }

@@ -10,6 +10,7 @@
 /// extrapolated: a setting outside the measured range gets no estimate, and says so.
 
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct AccuracyRow {
 struct AccuracyTable {
     std::string source;  ///< file name for messages
     std::vector<AccuracyRow> rows;
+    /// The case file each problem was measured on (problem -> path relative to the repository),
+    /// from the comment lines `# measured on: <problem> = <path>`; problems without one are absent.
+    std::map<std::string, std::string> measured_on;
     /// The distinct (problem, observable) pairs measured for `knob`, in table order.
     std::vector<std::pair<std::string, std::string>> observables(const std::string& knob) const;
     /// The distinct settings measured for `knob`, ascending.
@@ -39,7 +43,7 @@ struct AccuracyTable {
 
 /// Parses the CSV text of a table: a header naming at least knob, setting, problem, observable,
 /// error, noise, cpu_seconds (any order, more columns ignored), then one row per line; '#' lines
-/// are comments. Throws InputError naming `source`, the line and the column at fault.
+/// are comments, of which `# measured on: <problem> = <path>` fills `measured_on`. Throws InputError naming `source`, the line and the column at fault.
 AccuracyTable parse_accuracy_table(const std::string& csv_text, const std::string& source);
 
 /// What the table says about one observable at one setting.

@@ -5,11 +5,9 @@
 /// (measure/accuracy_table.hpp; docs/data/accuracy_table.csv, compiled in), with the cheapest
 /// measured setting of each knob that keeps every observable within a target error.
 
-#include <map>
 #include <optional>
 #include <ostream>
 #include <string>
-#include <string_view>
 
 #include "screwdem/measure/accuracy_table.hpp"
 #include "screwdem/scene/scene.hpp"
@@ -19,13 +17,6 @@ namespace screwdem::sim {
 
 /// The table compiled into the program (parsed once).
 const measure::AccuracyTable& measured_accuracy_table();
-
-/// Which case file each problem of a table was measured on, from its comment lines
-/// `# measured on: <problem> = <case path relative to the repository>` (problem -> path).
-std::map<std::string, std::string> measured_cases(std::string_view table_text);
-
-/// measured_cases of the compiled table.
-const std::map<std::string, std::string>& measured_cases_of_compiled_table();
 
 /// Whether `case_path` (as the user gave it) names the case `measured_path` (relative to the
 /// repository): the same file name with the same parent folders as far as both go.
@@ -39,10 +30,9 @@ std::vector<std::pair<std::string, double>> case_knob_values(const Simulation& s
 /// Prints, for each knob, the error band of every measured observable at the case's setting (or
 /// that the setting lies outside the measured range), its CPU cost relative to the most accurate
 /// measured setting, and with `target_error` (relative, e.g. 0.05) the cheapest measured setting
-/// within it and the key to set. With `case_path`, the problems of `measured_on` (problem -> case)
-/// measured on that very case are named as such; the others are reference problems.
+/// within it and the key to set. With `case_path`, the problems of the table measured on that very
+/// case (`AccuracyTable::measured_on`) are named as such; the others are reference problems.
 void print_accuracy_advice(const measure::AccuracyTable& table, const std::vector<std::pair<std::string, double>>& knobs,
-                           std::optional<double> target_error, std::ostream& out, const std::string& case_path = {},
-                           const std::map<std::string, std::string>& measured_on = {});
+                           std::optional<double> target_error, std::ostream& out, const std::string& case_path = {});
 
 }  // namespace screwdem::sim
